@@ -1,0 +1,297 @@
+#include "engine/bake.h"
+
+#include "engine/core/memory.h"
+#include "engine/lightmap/atlas.h"
+#include "engine/lightmap/exr_pages.h"
+#include "engine/lightmap/gltf_export.h"
+#include "engine/output/convergence_svg.h"
+#include "engine/output/preview.h"
+#include "engine/scene/gltf_import.h"
+#include "engine/scene/polygon.h"
+#include "engine/solver/shooting_solver.h"
+#include "engine/visibility/embree_scene.h"
+#include "storage/memory_store.h"
+#include "storage/snapshot.h"
+
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <thread>
+
+namespace rad {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+double cpuSeconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// Wall and CPU time of each phase, in the order they ran.
+class PhaseClock {
+ public:
+  void start(std::string name) {
+    name_ = std::move(name);
+    wall0_ = Clock::now();
+    cpu0_ = cpuSeconds();
+  }
+  void stop() {
+    phases_.push_back({{"phase", name_},
+                       {"wall_s", std::chrono::duration<double>(Clock::now() - wall0_).count()},
+                       {"cpu_s", cpuSeconds() - cpu0_}});
+  }
+  const json& phases() const { return phases_; }
+
+ private:
+  std::string name_;
+  Clock::time_point wall0_;
+  double cpu0_ = 0.0;
+  json phases_ = json::array();
+};
+
+// A scene made ready for solving or querying: imported, merged, and its ray scene built.
+struct PreparedScene {
+  Scene scene;
+  std::vector<Polygon> polygons;
+  std::unique_ptr<EmbreeScene> visibility;
+};
+
+PreparedScene prepare(const std::filesystem::path& path, PhaseClock* clock) {
+  PreparedScene p;
+  if (clock) clock->start("import");
+  p.scene = loadGltf(path);
+  if (clock) clock->stop();
+  if (clock) clock->start("merge");
+  p.polygons = mergeCoplanarTriangles(p.scene);
+  if (clock) clock->stop();
+  if (clock) clock->start("visibility_build");
+  p.visibility = std::make_unique<EmbreeScene>(p.scene, p.polygons);
+  if (clock) clock->stop();
+  return p;
+}
+
+bool hasEmitters(const Scene& scene) {
+  for (const auto& m : scene.materials)
+    if (luminance(m.luminance) > 0.0) return true;
+  return false;
+}
+
+json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution) {
+  json chosen = {
+      {"input_geometry", "complex planar polygons merged from coplanar triangles"},
+      {"basis", "haar (M1)"},
+      {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
+                     std::to_string(o.receiver_quadrature) +
+                     " on the receiver, Lambert closed form on the emitter element"},
+      {"visibility", "embree (shadow rays per quadrature pair)"},
+      {"solver", "progressive shooting (Southwell)"},
+      {"links", "top-level links only; refined interactions recomputed and discarded"},
+      {"spectral", "rgb (linear Rec.709)"},
+      {"element_store", "in-memory"},
+  };
+  json left_out = json::array();
+  if (p.scene.lights.empty())
+    left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
+  if (!hasEmitters(p.scene))
+    left_out.push_back({{"what", "emission from surfaces"}, {"reason", "no material emits"}});
+  size_t single_sided = 0;
+  for (const auto& sides : solution.surface_of) single_sided += sides[1] < 0 ? 1 : 0;
+  if (single_sided > 0)
+    left_out.push_back({{"what", "back sides of " + std::to_string(single_sided) + " single-sided polygons"},
+                        {"reason", "their material is not doubleSided: the back blocks light and receives none"}});
+  left_out.push_back({{"what", "many-band spectra"}, {"reason", "no input spectrum given: RGB carries the scene's colours"}});
+  return {{"chosen", chosen}, {"left_out", left_out}};
+}
+
+json convergenceJson(const std::vector<ConvergencePoint>& series) {
+  json out = json::array();
+  for (const auto& c : series)
+    out.push_back({{"t_s", c.t_s},
+                   {"residual", c.residual},
+                   {"unshot_fraction", c.unshot_fraction},
+                   {"elements", c.elements},
+                   {"rss_bytes", c.rss_bytes}});
+  return out;
+}
+
+void writeJson(const std::filesystem::path& path, const json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+std::vector<double> illuminanceAt(const PreparedScene& p, const Solution& solution,
+                                  const std::vector<IlluminancePoint>& points) {
+  std::vector<double> lux;
+  lux.reserve(points.size());
+  for (const auto& q : points)
+    lux.push_back(luminance(gatherIrradiance(p.scene, p.polygons, solution, *p.visibility,
+                                             q.position, glm::normalize(q.normal))));
+  return lux;
+}
+
+void writeIlluminanceFile(const std::filesystem::path& path, const std::vector<IlluminancePoint>& points,
+                          const std::vector<double>& lux) {
+  std::ofstream out(path);
+  writeIlluminanceCsv(out, points, lux);
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+}  // namespace
+
+BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem::path& out_dir,
+                 const BakeOptions& options, const std::vector<IlluminancePoint>& points,
+                 const ProgressCallback& progress) {
+  const auto t0 = Clock::now();
+  std::optional<tbb::global_control> threads;
+  if (options.threads > 0)
+    threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options.threads));
+  PhaseClock clock;
+  PreparedScene p = prepare(scene_path, &clock);
+  BakeSummary summary;
+  summary.warnings = p.scene.warnings;
+  if (p.scene.lights.empty() && !hasEmitters(p.scene))
+    summary.warnings.push_back("no light in " + scene_path.filename().string() +
+                               ": no punctual light and no emissive material; the lightmaps are black");
+
+  std::filesystem::create_directories(out_dir / "lightmaps");
+  storage::MemoryStore store;
+  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
+  clock.start("solve");
+  const SolveStats stats = solver.solve([&](const ConvergencePoint& c, size_t shots) {
+    if (progress) progress({c.t_s, c.unshot_fraction, c.elements, shots});
+  });
+  clock.stop();
+  const Solution& solution = solver.solution();
+  if (!stats.converged)
+    summary.warnings.push_back("stopped by the time limit at unshot fraction " +
+                               std::to_string(stats.convergence.back().unshot_fraction));
+
+  clock.start("residual_estimate");
+  summary.residual_estimate = estimateResidual(p.scene, p.polygons, solution, *p.visibility);
+  clock.stop();
+
+  clock.start("lightmaps");
+  const Atlas atlas = Atlas::build(p.polygons, solution, options);
+  const auto pages = writeLightmapPages(p.polygons, solution, atlas, out_dir);
+  const GlbExportStats glb = writeLightmappedGlb(p.scene, p.polygons, solution, atlas, out_dir / "scene.glb");
+  clock.stop();
+
+  clock.start("preview");
+  std::vector<ConvergenceSample> samples;
+  for (const auto& c : stats.convergence) samples.push_back({c.t_s, c.residual});
+  writeConvergenceSvg(samples, out_dir / "convergence.svg");
+  std::optional<Camera> camera;
+  if (!p.scene.cameras.empty()) camera = p.scene.cameras.front();
+  const int width = 512;
+  const int height = std::clamp(static_cast<int>(width / (camera ? camera->aspect : 4.0 / 3.0)), 64, 1024);
+  renderPreview(p.scene, p.polygons, solution, *p.visibility, camera, width, height, out_dir / "preview.png");
+  clock.stop();
+
+  if (!points.empty()) {
+    clock.start("illuminance_points");
+    writeIlluminanceFile(out_dir / "illuminance.csv", points, illuminanceAt(p, solution, points));
+    clock.stop();
+  }
+
+  storage::saveSnapshot(store, out_dir / "store.bin");
+  writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
+                                    {"polygons", p.polygons.size()},
+                                    {"surfaces", solution.surfaces.size()},
+                                    {"receiver_quadrature", options.receiver_quadrature}});
+
+  summary.input_triangles = p.scene.input_triangles;
+  summary.polygons = p.polygons.size();
+  summary.surfaces = solution.surfaces.size();
+  summary.elements = elementCount(solution);
+  summary.top_level_links = stats.top_level_links;
+  summary.rays_cast = p.visibility->raysCast();
+  summary.unshot_fraction = stats.convergence.back().unshot_fraction;
+  summary.converged = stats.converged;
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  summary.peak_rss_bytes = peakRssBytes();
+
+  const json report = {
+      {"scene", {{"file", scene_path.string()},
+                 {"input_triangles", p.scene.input_triangles},
+                 {"triangles", p.scene.triangles.size()},
+                 {"polygons", p.polygons.size()},
+                 {"surfaces", solution.surfaces.size()},
+                 {"materials", p.scene.materials.size()},
+                 {"lights", p.scene.lights.size()},
+                 {"cameras", p.scene.cameras.size()}}},
+      {"plan", componentPlan(p, options, solution)},
+      {"options", {{"residual", options.residual},
+                   {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
+                   {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},
+                   {"oracle_tolerance", options.oracle_tolerance},
+                   {"min_element_size_m", solver.minElementSize()},
+                   {"link_rays", options.link_rays},
+                   {"texel_size_m", atlas.texelSize()}}},
+      {"convergence", convergenceJson(stats.convergence)},
+      {"result", {{"converged", stats.converged},
+                  {"stopped_by_time_limit", stats.stopped_by_time},
+                  {"shots", stats.shots},
+                  {"unshot_fraction", summary.unshot_fraction},
+                  {"residual_estimate", summary.residual_estimate},
+                  {"injected_flux_lm", stats.injected_flux_lm},
+                  {"elements", summary.elements},
+                  {"leaves", [&] { size_t n = 0; for (const auto& h : solution.hierarchies) n += h.leafCount(); return n; }()},
+                  {"top_level_links", stats.top_level_links},
+                  {"refined_interactions_discarded", stats.refined_interactions},
+                  {"rays_cast", summary.rays_cast},
+                  {"max_form_factor_sum", stats.max_form_factor_sum},
+                  {"max_power_created_lm", stats.max_power_created_lm}}},
+      {"lightmaps", {{"pages", pages},
+                     {"page_size", atlas.pageSize()},
+                     {"texel_size_m", atlas.texelSize()},
+                     {"texels", atlas.texelCount()},
+                     {"glb_primitives", glb.primitives},
+                     {"glb_back_faces", glb.back_faces}}},
+      {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes}, {"store_bytes", store.byteCount()}}},
+      {"timings", clock.phases()},
+      {"wall_s", summary.wall_s},
+      {"warnings", summary.warnings},
+  };
+  writeJson(out_dir / "report.json", report);
+  return summary;
+}
+
+std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
+                                        const std::vector<IlluminancePoint>& points) {
+  const auto bake_file = bake_dir / "bake.json";
+  std::ifstream in(bake_file);
+  if (!in) throw InputError(bake_file.string() + ": not a bake directory (bake.json missing)");
+  json meta;
+  try {
+    in >> meta;
+  } catch (const json::exception& e) {
+    throw InputError(bake_file.string() + ": " + e.what());
+  }
+  const std::filesystem::path source = meta.value("source", std::string());
+  PreparedScene p = prepare(source, nullptr);
+  if (p.polygons.size() != meta.value("polygons", size_t{0}))
+    throw InputError(source.string() + ": the scene has changed since it was baked into " + bake_dir.string());
+  storage::MemoryStore store;
+  try {
+    storage::loadSnapshot(store, bake_dir / "store.bin");
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  BakeOptions options;
+  options.receiver_quadrature = meta.value("receiver_quadrature", options.receiver_quadrature);
+  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
+  solver.loadHierarchies();
+  return illuminanceAt(p, solver.solution(), points);
+}
+
+}  // namespace rad

@@ -1,0 +1,480 @@
+#include "engine/lightmap/gltf_export.h"
+
+#include "engine/lightmap/exr_pages.h"
+
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <tuple>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+using tinygltf::Value;
+
+constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+constexpr int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER;
+
+// Extensions that describe geometry we replace: dropped from the output.
+const std::set<std::string> kDroppedExtensions{
+    "KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_mesh_quantization",
+    "EXT_mesh_gpu_instancing"};
+
+// ---- reading the source -------------------------------------------------------------
+
+// Keeps an image's encoded bytes as they are (no decoding): they are copied into the glb.
+bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  return true;
+}
+
+// Files are read only inside the scene's folder.
+bool readInsideFolder(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                      void* user) {
+  const fs::path& folder = *static_cast<const fs::path*>(user);
+  const fs::path file = fs::weakly_canonical(path);
+  const auto rel = file.lexically_relative(folder);
+  if (rel.empty() || *rel.begin() == "..") {
+    if (err) *err += path + ": outside the scene folder\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, file.string(), nullptr);
+}
+
+tinygltf::Model loadSource(const fs::path& source) {
+  tinygltf::TinyGLTF loader;
+  const fs::path folder = fs::weakly_canonical(fs::absolute(source).parent_path());
+  loader.SetImageLoader(keepEncodedImage, nullptr);
+  loader.SetFsCallbacks({&tinygltf::FileExists, &tinygltf::ExpandFilePath, &readInsideFolder,
+                         &tinygltf::WriteWholeFile, const_cast<fs::path*>(&folder)});
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool binary = source.extension() == ".glb" || source.extension() == ".GLB";
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, source.string())
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, source.string());
+  if (!ok) throw std::runtime_error(source.string() + ": cannot re-read the scene: " + err);
+  return model;
+}
+
+tinygltf::Material materialFrom(const Material& m) {
+  tinygltf::Material out;
+  out.name = m.name;
+  out.pbrMetallicRoughness.baseColorFactor = {m.reflectance.r, m.reflectance.g, m.reflectance.b,
+                                              1.0};
+  out.pbrMetallicRoughness.metallicFactor = 0.0;
+  out.pbrMetallicRoughness.roughnessFactor = 1.0;
+  out.doubleSided = m.double_sided;
+  return out;
+}
+
+// A stand-in source for a scene built in code: nodes carry the primitives' world matrices.
+tinygltf::Model synthesiseSource(const Scene& scene) {
+  tinygltf::Model model;
+  int node_count = 0;
+  for (const SourcePrimitive& p : scene.primitives) node_count = std::max(node_count, p.node + 1);
+  model.nodes.resize(node_count);
+  tinygltf::Scene root;
+  for (int n = 0; n < node_count; ++n) {
+    model.nodes[n].name = "node_" + std::to_string(n);
+    root.nodes.push_back(n);
+  }
+  for (const SourcePrimitive& p : scene.primitives) {
+    if (p.node < 0) continue;
+    auto& matrix = model.nodes[p.node].matrix;
+    if (!matrix.empty() || p.world == Mat4(1.0)) continue;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) matrix.push_back(p.world[c][r]);  // column-major
+  }
+  model.scenes.push_back(root);
+  model.defaultScene = 0;
+  for (const Material& m : scene.materials) model.materials.push_back(materialFrom(m));
+  return model;
+}
+
+// ---- writing the output -------------------------------------------------------------
+
+class BufferBuilder {
+ public:
+  explicit BufferBuilder(tinygltf::Model& model) : model_(model) {}
+
+  int addView(const void* data, size_t bytes, int target) {
+    auto& buf = data_;
+    buf.resize((buf.size() + 3) & ~size_t(3), 0);  // 4-byte alignment for floats
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buf.size();
+    view.byteLength = bytes;
+    view.target = target;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buf.insert(buf.end(), p, p + bytes);
+    model_.bufferViews.push_back(view);
+    return static_cast<int>(model_.bufferViews.size() - 1);
+  }
+
+  // A float VEC2/VEC3 accessor over its own buffer view, with min/max of the stored floats.
+  int addFloats(const std::vector<float>& values, int components, bool with_bounds) {
+    tinygltf::Accessor acc;
+    acc.bufferView = addView(values.data(), values.size() * sizeof(float), kArrayBuffer);
+    acc.componentType = kFloat;
+    acc.count = values.size() / components;
+    acc.type = components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC2;
+    if (with_bounds) {
+      acc.minValues.assign(components, std::numeric_limits<double>::infinity());
+      acc.maxValues.assign(components, -std::numeric_limits<double>::infinity());
+      for (size_t i = 0; i < values.size(); ++i) {
+        const size_t c = i % components;
+        acc.minValues[c] = std::min(acc.minValues[c], double(values[i]));
+        acc.maxValues[c] = std::max(acc.maxValues[c], double(values[i]));
+      }
+    }
+    model_.accessors.push_back(acc);
+    return static_cast<int>(model_.accessors.size() - 1);
+  }
+
+  void finish() {
+    tinygltf::Buffer buffer;
+    buffer.data = std::move(data_);
+    model_.buffers.push_back(std::move(buffer));
+  }
+
+ private:
+  tinygltf::Model& model_;
+  std::vector<unsigned char> data_;
+};
+
+std::string sniffMimeType(const std::vector<unsigned char>& b) {
+  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG", 4) == 0) return "image/png";
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
+  if (b.size() >= 12 && std::memcmp(b.data() + 8, "WEBP", 4) == 0) return "image/webp";
+  if (b.size() >= 12 && std::memcmp(b.data() + 1, "KTX 20", 6) == 0) return "image/ktx2";
+  return "application/octet-stream";
+}
+
+void copyImages(const tinygltf::Model& src, tinygltf::Model& out, BufferBuilder& buffer) {
+  for (const tinygltf::Image& image : src.images) {
+    tinygltf::Image copy;
+    copy.name = image.name;
+    copy.extras = image.extras;
+    copy.extensions = image.extensions;
+    copy.mimeType = image.mimeType.empty() ? sniffMimeType(image.image) : image.mimeType;
+    copy.bufferView = buffer.addView(image.image.data(), image.image.size(), 0);
+    out.images.push_back(std::move(copy));
+  }
+}
+
+template <class Named>
+void dropGeometryExtensions(Named& object) {
+  for (const std::string& name : kDroppedExtensions) object.extensions.erase(name);
+}
+
+void copyNodeTree(const tinygltf::Model& src, tinygltf::Model& out) {
+  out.scenes = src.scenes;
+  out.defaultScene = src.defaultScene;
+  out.nodes = src.nodes;
+  for (tinygltf::Node& node : out.nodes) {
+    node.mesh = -1;  // reassigned to the rebuilt meshes
+    node.skin = -1;
+    node.weights.clear();
+    dropGeometryExtensions(node);
+  }
+  out.cameras = src.cameras;
+  // Lights stay in the raw root extension (model.lights left empty), so every field of the
+  // source's KHR_lights_punctual survives, including ones tinygltf does not model.
+  out.extensions = src.extensions;
+  for (const std::string& e : src.extensionsUsed)
+    if (!kDroppedExtensions.count(e)) out.extensionsUsed.push_back(e);
+  for (const std::string& e : src.extensionsRequired)
+    if (!kDroppedExtensions.count(e)) out.extensionsRequired.push_back(e);
+  out.extras = src.extras;
+}
+
+Value lightmapExtras(int page) {
+  Value::Object lightmap{{"uri", Value(lightmapPageUri(page))},
+                         {"page", Value(page)},
+                         {"texCoord", Value(1)},
+                         {"quantity", Value(std::string(kLightmapQuantity))}};
+  return Value(Value::Object{{"lightmap", Value(lightmap)}});
+}
+
+Value assetExtras(const tinygltf::Model& src, int pages) {
+  Value::Array uris;
+  for (int p = 0; p < pages; ++p) uris.emplace_back(lightmapPageUri(p));
+  Value::Object lightmaps{
+      {"texCoord", Value(1)},
+      {"quantity", Value(std::string(kLightmapQuantity))},
+      {"description",
+       Value(std::string("Each texel holds the irradiance the surface receives (direct and "
+                         "indirect, excluding its own emission) in lux, as linear Rec.709 RGB "
+                         "whose luminance is the illuminance. Outgoing radiance = albedo * "
+                         "texel / pi, the convention of three.js lightMap. Double-sided "
+                         "materials are split into front and back geometry with their own "
+                         "charts and a single-sided clone of the material."))},
+      {"pages", Value(uris)}};
+  Value::Object extras;
+  if (src.asset.extras.IsObject())
+    for (const std::string& key : src.asset.extras.Keys()) extras[key] = src.asset.extras.Get(key);
+  extras["lightmaps"] = Value(lightmaps);
+  return Value(extras);
+}
+
+// ---- geometry -----------------------------------------------------------------------
+
+struct GroupKey {
+  uint32_t source = 0;  // index into Scene::primitives
+  int side = 0;         // 0 front, 1 back
+  int page = -1;        // -1: the side has no surface (TEXCOORD_1 = 0)
+  bool split = false;   // uses the single-sided clone of a double-sided material
+  auto tie() const { return std::tie(source, side, page, split); }
+  bool operator<(const GroupKey& o) const { return tie() < o.tie(); }
+};
+
+struct Group {
+  std::vector<float> position, normal, uv0, uv1;
+  void push(std::vector<float>& v, const Vec3& x) {
+    v.insert(v.end(), {float(x.x), float(x.y), float(x.z)});
+  }
+  void push(std::vector<float>& v, const Vec2& x) { v.insert(v.end(), {float(x.x), float(x.y)}); }
+};
+
+struct TriangleSite {
+  int32_t polygon = -1;
+  uint32_t local = 0;  // index into Polygon::triangles / local_tris
+};
+
+std::vector<TriangleSite> siteOfTriangles(const Scene& scene, const std::vector<Polygon>& polygons) {
+  std::vector<TriangleSite> sites(scene.triangles.size());
+  for (uint32_t p = 0; p < polygons.size(); ++p)
+    for (uint32_t k = 0; k < polygons[p].triangles.size(); ++k)
+      sites.at(polygons[p].triangles[k]) = {int32_t(p), k};
+  return sites;
+}
+
+Vec3 localNormal(const Triangle& tri, int corner, bool has_normals) {
+  const Vec3 face = glm::cross(tri.p_local[1] - tri.p_local[0], tri.p_local[2] - tri.p_local[0]);
+  const Vec3 n = has_normals ? tri.n_local[corner] : face;
+  const double len = glm::length(n);
+  if (len > 0.0 && std::isfinite(len)) return n / len;
+  const double face_len = glm::length(face);
+  return face_len > 0.0 ? face / face_len : Vec3(0.0, 0.0, 1.0);
+}
+
+class GeometryBuilder {
+ public:
+  GeometryBuilder(const Scene& scene, const std::vector<Polygon>& polygons,
+                  const Solution& solution, const Atlas& atlas,
+                  const std::vector<bool>& double_sided_material)
+      : scene_(scene), polygons_(polygons), solution_(solution), atlas_(atlas),
+        double_sided_(double_sided_material), sites_(siteOfTriangles(scene, polygons)) {}
+
+  std::map<GroupKey, Group> build(GlbExportStats& stats) {
+    std::map<GroupKey, Group> groups;
+    for (uint32_t s = 0; s < scene_.primitives.size(); ++s) {
+      const SourcePrimitive& prim = scene_.primitives[s];
+      for (uint32_t t = prim.first_triangle; t < prim.first_triangle + prim.triangle_count; ++t)
+        for (int side = 0; side < 2; ++side)
+          if (emit(s, t, side, groups)) {
+            ++stats.triangles;
+            stats.back_faces += side;
+          }
+    }
+    return groups;
+  }
+
+ private:
+  int32_t surfaceOf(const TriangleSite& site, int side) const {
+    if (site.polygon < 0 || size_t(site.polygon) >= solution_.surface_of.size()) return -1;
+    return solution_.surface_of[site.polygon][side];
+  }
+
+  bool emit(uint32_t source, uint32_t t, int side, std::map<GroupKey, Group>& groups) const {
+    const TriangleSite site = sites_.at(t);
+    const int32_t surface = surfaceOf(site, side);
+    if (side == 1 && surface < 0) return false;
+    const SourcePrimitive& prim = scene_.primitives[source];
+    const bool split = prim.material >= 0 && size_t(prim.material) < double_sided_.size() &&
+                       double_sided_[prim.material] && surfaceOf(site, 1) >= 0;
+    const int page = surface >= 0 ? atlas_.chart(surface).page : -1;
+    Group& g = groups[GroupKey{source, side, page, split}];
+    const Triangle& tri = scene_.triangles[t];
+    const std::array<int, 3> order = side == 0 ? std::array{0, 1, 2} : std::array{0, 2, 1};
+    for (int corner : order) {
+      g.push(g.position, tri.p_local[corner]);
+      const Vec3 n = localNormal(tri, corner, prim.has_normals);
+      if (prim.has_normals) g.push(g.normal, side == 0 ? n : -n);
+      const Vec2 uv1 = lightmapUv(site, surface, corner);
+      // glTF requires TEXCOORD_n to follow TEXCOORD_0: without source UVs, the lightmap
+      // UVs serve as TEXCOORD_0 too.
+      g.push(g.uv0, prim.has_texcoord0 ? tri.uv0[corner] : uv1);
+      g.push(g.uv1, uv1);
+    }
+    return true;
+  }
+
+  Vec2 lightmapUv(const TriangleSite& site, int32_t surface, int corner) const {
+    if (surface < 0) return Vec2(0.0);
+    const Polygon& polygon = polygons_[site.polygon];
+    const Vec2 st = site.local < polygon.local_tris.size()
+                        ? polygon.local_tris[site.local][corner]
+                        : Vec2(0.5);
+    return atlas_.uv(uint32_t(surface), st.x, st.y);
+  }
+
+  const Scene& scene_;
+  const std::vector<Polygon>& polygons_;
+  const Solution& solution_;
+  const Atlas& atlas_;
+  const std::vector<bool>& double_sided_;
+  std::vector<TriangleSite> sites_;
+};
+
+// The single-sided clone of each double-sided material that gets split, made on first use.
+class MaterialClones {
+ public:
+  explicit MaterialClones(tinygltf::Model& model) : model_(model) {}
+  int materialFor(int source_material, bool split) {
+    if (!split || source_material < 0) return source_material;
+    auto [it, inserted] = clones_.try_emplace(source_material, -1);
+    if (inserted) {
+      tinygltf::Material clone = model_.materials.at(source_material);
+      clone.doubleSided = false;
+      clone.name = (clone.name.empty() ? "material_" + std::to_string(source_material)
+                                       : clone.name) +
+                   " (lightmapped, single-sided)";
+      model_.materials.push_back(std::move(clone));
+      it->second = static_cast<int>(model_.materials.size() - 1);
+    }
+    return it->second;
+  }
+
+ private:
+  tinygltf::Model& model_;
+  std::map<int, int> clones_;
+};
+
+tinygltf::Primitive makePrimitive(const GroupKey& key, const Group& g, int material,
+                                  BufferBuilder& buffer) {
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.material = material;
+  prim.attributes["POSITION"] = buffer.addFloats(g.position, 3, true);
+  if (!g.normal.empty()) prim.attributes["NORMAL"] = buffer.addFloats(g.normal, 3, false);
+  prim.attributes["TEXCOORD_0"] = buffer.addFloats(g.uv0, 2, false);
+  prim.attributes["TEXCOORD_1"] = buffer.addFloats(g.uv1, 2, false);
+  if (key.page >= 0) prim.extras = lightmapExtras(key.page);
+  return prim;
+}
+
+void addMeshes(const Scene& scene, const std::map<GroupKey, Group>& groups, tinygltf::Model& out,
+               BufferBuilder& buffer, GlbExportStats& stats) {
+  MaterialClones clones(out);
+  std::map<int, tinygltf::Mesh> mesh_of_node;  // ordered by node: deterministic output
+  for (const auto& [key, group] : groups) {
+    const SourcePrimitive& src = scene.primitives[key.source];
+    if (src.node < 0 || size_t(src.node) >= out.nodes.size()) continue;
+    tinygltf::Mesh& mesh = mesh_of_node[src.node];
+    if (mesh.name.empty())
+      mesh.name = (out.nodes[src.node].name.empty() ? "node_" + std::to_string(src.node)
+                                                    : out.nodes[src.node].name) +
+                  " (lightmapped)";
+    mesh.primitives.push_back(
+        makePrimitive(key, group, clones.materialFor(src.material, key.split), buffer));
+  }
+  for (auto& [node, mesh] : mesh_of_node) {
+    stats.primitives += mesh.primitives.size();
+    out.nodes[node].mesh = static_cast<int>(out.meshes.size());
+    out.meshes.push_back(std::move(mesh));
+  }
+  stats.meshes = out.meshes.size();
+}
+
+// ---- the glb container ------------------------------------------------------------
+
+uint32_t readU32(const std::string& b, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+
+void appendU32(std::string& b, uint32_t v) { b.append(reinterpret_cast<const char*>(&v), 4); }
+
+// tinygltf 2.7 writes "zfar": 0 for infinite perspective cameras, which is invalid glTF:
+// the JSON chunk is patched to leave zfar out, as the source did.
+void dropZeroZfar(nlohmann::json& gltf) {
+  if (!gltf.contains("cameras")) return;
+  for (auto& camera : gltf["cameras"])
+    if (camera.contains("perspective") && camera["perspective"].value("zfar", 1.0) == 0.0)
+      camera["perspective"].erase("zfar");
+}
+
+std::string patchGlb(const std::string& glb) {
+  if (glb.size() < 20 || readU32(glb, 0) != 0x46546C67u) throw std::runtime_error("not a glb");
+  const uint32_t json_length = readU32(glb, 12);
+  nlohmann::json gltf = nlohmann::json::parse(glb.substr(20, json_length));
+  dropZeroZfar(gltf);
+  std::string json = gltf.dump();
+  json.resize((json.size() + 3) & ~size_t(3), ' ');
+  const std::string rest = glb.substr(20 + json_length);  // the BIN chunk, as written
+  std::string out;
+  appendU32(out, 0x46546C67u);  // "glTF"
+  appendU32(out, 2);
+  appendU32(out, static_cast<uint32_t>(12 + 8 + json.size() + rest.size()));
+  appendU32(out, static_cast<uint32_t>(json.size()));
+  appendU32(out, 0x4E4F534Au);  // "JSON"
+  return out + json + rest;
+}
+
+void writeGlb(const tinygltf::Model& model, const fs::path& path) {
+  std::ostringstream stream;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/true))
+    throw std::runtime_error(path.string() + ": cannot serialise the glb");
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  std::ofstream file(path, std::ios::binary);
+  file << patchGlb(stream.str());
+  if (!file) throw std::runtime_error(path.string() + ": cannot write the glb");
+}
+
+}  // namespace
+
+GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon>& polygons,
+                                   const Solution& solution, const Atlas& atlas,
+                                   const fs::path& out_path) {
+  const tinygltf::Model src =
+      scene.source.empty() ? synthesiseSource(scene) : loadSource(scene.source);
+
+  tinygltf::Model out;
+  out.asset.version = "2.0";
+  out.asset.generator = "radiosity";
+  out.asset.copyright = src.asset.copyright;
+  out.asset.extras = assetExtras(src, atlas.pageCount());
+  copyNodeTree(src, out);
+  out.materials = src.materials;
+  out.textures = src.textures;
+  out.samplers = src.samplers;
+
+  BufferBuilder buffer(out);
+  copyImages(src, out, buffer);
+
+  std::vector<bool> double_sided;
+  for (const tinygltf::Material& m : src.materials) double_sided.push_back(m.doubleSided);
+  GlbExportStats stats;
+  const auto groups = GeometryBuilder(scene, polygons, solution, atlas, double_sided).build(stats);
+  addMeshes(scene, groups, out, buffer, stats);
+  buffer.finish();
+
+  writeGlb(out, out_path);
+  return stats;
+}
+
+}  // namespace rad

@@ -1,0 +1,38 @@
+#pragma once
+// The engine's plain options struct. jobs/ and the CLI fill it; the engine never parses JSON.
+#include <cstddef>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+namespace rad {
+
+enum class BasisKind { haar };
+enum class VisibilityKind { embree };
+enum class LinkPolicy { top };
+enum class SolverKind { shooting };
+
+struct BakeOptions {
+  BasisKind basis = BasisKind::haar;
+  VisibilityKind visibility = VisibilityKind::embree;
+  LinkPolicy links = LinkPolicy::top;
+  SolverKind solver = SolverKind::shooting;
+
+  double residual = 0.01;  // stop when the unshot fraction of the injected power is below
+  double time_limit_s = std::numeric_limits<double>::infinity();
+  int threads = 0;         // 0: all cores
+
+  // Oracle: refine an interaction when its estimated transfer error exceeds this fraction of
+  // the total power injected into the scene.
+  double oracle_tolerance = 2e-4;
+  // Elements are not refined below this edge length (metres); 0 picks one from the scene.
+  double min_element_size = 0.0;
+  int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
+  int link_rays = 2048;         // rays cast from a surface the first time it shoots
+
+  double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
+  size_t target_texels = 1u << 19;
+  int lightmap_page_size = 2048;
+};
+
+}  // namespace rad

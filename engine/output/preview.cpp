@@ -1,0 +1,150 @@
+#include "engine/output/preview.h"
+
+#include <stb_image_write.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+
+namespace rad {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Bounds {
+  Vec3 lo{std::numeric_limits<double>::infinity()};
+  Vec3 hi{-std::numeric_limits<double>::infinity()};
+  Vec3 centre() const { return 0.5 * (lo + hi); }
+  Vec3 extent() const { return hi - lo; }
+};
+
+Bounds sceneBounds(const Scene& scene) {
+  Bounds b;
+  for (const Triangle& t : scene.triangles)
+    for (const Vec3& p : t.p) {
+      b.lo = glm::min(b.lo, p);
+      b.hi = glm::max(b.hi, p);
+    }
+  if (scene.triangles.empty()) b = {Vec3(-1.0), Vec3(1.0)};
+  return b;
+}
+
+bool enclosedFrom(const Vec3& centre, const EmbreeScene& embree) {
+  const std::array<Vec3, 6> axes{Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0),
+                                 Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
+  return std::all_of(axes.begin(), axes.end(), [&](const Vec3& d) {
+    return embree.intersect(centre, d, 0.0, std::numeric_limits<double>::infinity()).has_value();
+  });
+}
+
+// Frame coordinates of a point on the polygon's plane.
+Vec2 frameCoords(const Frame& f, const Vec3& x) {
+  const Vec3 d = x - f.origin;
+  const double uu = glm::dot(f.u, f.u), uv = glm::dot(f.u, f.v), vv = glm::dot(f.v, f.v);
+  const double det = uu * vv - uv * uv;
+  if (!(std::abs(det) > 0.0)) return Vec2(0.5);
+  const double du = glm::dot(d, f.u), dv = glm::dot(d, f.v);
+  return {(du * vv - dv * uv) / det, (dv * uu - du * uv) / det};
+}
+
+Rgb shade(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
+          const RayHit& hit) {
+  const Polygon& polygon = polygons.at(hit.polygon);
+  const Material& material = scene.materials.at(polygon.material);
+  const int side = hit.back ? 1 : 0;
+  Rgb emitted = (!hit.back || material.double_sided) ? material.luminance : Rgb(0.0);
+  const int32_t surface =
+      hit.polygon < solution.surface_of.size() ? solution.surface_of[hit.polygon][side] : -1;
+  if (surface < 0) return emitted;
+  const Vec2 st = glm::clamp(frameCoords(polygon.frame, hit.point), Vec2(0.0), Vec2(1.0));
+  const Rgb e = solution.irradianceAt(uint32_t(surface), st.x, st.y);
+  return solution.surfaces[surface].reflectance * e / kPi + emitted;
+}
+
+double exposureScale(const PreviewImage& image) {
+  std::vector<double> lum;
+  for (const Rgb& c : image.radiance)
+    if (const double y = luminance(c); y > 0.0 && std::isfinite(y)) lum.push_back(y);
+  if (lum.empty()) return 1.0;
+  const size_t k = std::min(lum.size() - 1, static_cast<size_t>(0.95 * double(lum.size())));
+  std::nth_element(lum.begin(), lum.begin() + k, lum.end());
+  return 0.9 / lum[k];
+}
+
+uint8_t srgb8(double linear) {
+  if (!std::isfinite(linear)) linear = 0.0;
+  const double c = std::clamp(linear, 0.0, 1.0);
+  const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+  return static_cast<uint8_t>(std::lround(s * 255.0));
+}
+
+}  // namespace
+
+Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree) {
+  if (!scene.cameras.empty()) return scene.cameras.front();
+  const Bounds b = sceneBounds(scene);
+  const Vec3 centre = b.centre(), extent = b.extent();
+  Camera cam;
+  cam.name = "auto";
+  cam.up = Vec3(0.0, 1.0, 0.0);
+  cam.yfov = 0.9;
+  if (enclosedFrom(centre, embree)) {
+    const bool along_x = extent.x > extent.z;
+    const Vec3 axis = along_x ? Vec3(1, 0, 0) : Vec3(0, 0, 1);
+    const double length = along_x ? extent.x : extent.z;
+    cam.position = centre - axis * (0.45 * length);
+    cam.forward = axis;
+  } else {
+    const Vec3 dir = glm::normalize(Vec3(0.6, 0.5, 1.0));
+    const double radius = std::max(0.5 * glm::length(extent), 1e-3);
+    cam.position = centre + dir * (radius / std::tan(0.5 * cam.yfov) * 1.1);
+    cam.forward = -dir;
+  }
+  return cam;
+}
+
+PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
+                            const Solution& solution, const EmbreeScene& embree,
+                            const Camera& camera, int width, int height) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("preview size must be positive");
+  PreviewImage image{width, height, std::vector<Rgb>(size_t(width) * height, Rgb(0.0))};
+  const Vec3 forward = glm::normalize(camera.forward);
+  Vec3 right = glm::cross(forward, camera.up);
+  if (glm::length(right) < 1e-9) right = glm::cross(forward, Vec3(1, 0, 0));
+  right = glm::normalize(right);
+  const Vec3 up = glm::cross(right, forward);
+  const double tan_half = std::tan(0.5 * camera.yfov);
+  const double aspect = double(width) / height;
+  tbb::parallel_for(0, height, [&](int y) {
+    for (int x = 0; x < width; ++x) {
+      const double px = (2.0 * (x + 0.5) / width - 1.0) * tan_half * aspect;
+      const double py = (1.0 - 2.0 * (y + 0.5) / height) * tan_half;
+      const Vec3 dir = glm::normalize(forward + px * right + py * up);
+      const auto hit = embree.intersect(camera.position, dir, 0.0,
+                                        std::numeric_limits<double>::infinity());
+      if (hit) image.radiance[size_t(y) * width + x] = shade(scene, polygons, solution, *hit);
+    }
+  });
+  return image;
+}
+
+void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
+                   const Solution& solution, const EmbreeScene& embree,
+                   const std::optional<Camera>& camera, int width, int height,
+                   const std::filesystem::path& path) {
+  const Camera cam = camera ? *camera : choosePreviewCamera(scene, embree);
+  const PreviewImage image = renderRadiance(scene, polygons, solution, embree, cam, width, height);
+  const double scale = exposureScale(image);
+  std::vector<uint8_t> pixels;
+  pixels.reserve(image.radiance.size() * 3);
+  for (const Rgb& c : image.radiance)
+    for (int k = 0; k < 3; ++k) pixels.push_back(srgb8(c[k] * scale));
+  if (!stbi_write_png(path.c_str(), width, height, 3, pixels.data(), width * 3))
+    throw std::runtime_error(path.string() + ": cannot write the preview PNG");
+}
+
+}  // namespace rad

@@ -1,0 +1,39 @@
+#pragma once
+// preview.png: a ray-cast view of the solved scene. Pixel = reflectance × E / π + emitted
+// luminance (cd/m²), exposed so that the 95th percentile of the lit pixels' luminance maps
+// to 0.9, then sRGB-encoded.
+#include "engine/scene/polygon.h"
+#include "engine/scene/scene.h"
+#include "engine/solver/solution.h"
+#include "engine/visibility/embree_scene.h"
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+namespace rad {
+
+// The first glTF camera, or an automatic view: for a closed room (rays from the bounding
+// box's centre hit something in all six axis directions) from inside, at the centre moved
+// back by 0.45 of the extent along the longest horizontal axis, looking along it; otherwise
+// from outside the bounding box towards its centre.
+Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree);
+
+struct PreviewImage {
+  int width = 0, height = 0;
+  std::vector<Rgb> radiance;  // cd/m², row-major from the top row
+};
+
+// Linear radiance per pixel (black where the ray hits nothing).
+PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
+                            const Solution& solution, const EmbreeScene& embree,
+                            const Camera& camera, int width, int height);
+
+// Renders from `camera`, or from choosePreviewCamera when it is empty, and writes an 8-bit
+// sRGB PNG. Throws std::runtime_error naming the file when it cannot be written.
+void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
+                   const Solution& solution, const EmbreeScene& embree,
+                   const std::optional<Camera>& camera, int width, int height,
+                   const std::filesystem::path& path);
+
+}  // namespace rad

@@ -1,0 +1,44 @@
+#pragma once
+// Planar polygons (concave, with holes) merged from coplanar triangles, and the 2D frame
+// on which each polygon's radiosity function lives.
+#include "engine/core/types.h"
+#include "engine/scene/scene.h"
+
+#include <vector>
+
+namespace rad {
+
+// A parallelogram frame: x(s, t) = origin + s·u + t·v for s, t in [0, 1]. u × v points
+// along the polygon's front normal.
+struct Frame {
+  Vec3 origin{0.0};
+  Vec3 u{1.0, 0.0, 0.0};
+  Vec3 v{0.0, 1.0, 0.0};
+
+  Vec3 point(double s, double t) const { return origin + s * u + t * v; }
+  Vec3 normal() const { return glm::normalize(glm::cross(u, v)); }
+  double area() const { return glm::length(glm::cross(u, v)); }
+  // Frame coordinates of a point on (or projected onto) the frame's plane.
+  Vec2 local(const Vec3& x) const;
+};
+
+struct Polygon {
+  uint32_t material = 0;
+  Vec3 normal{0.0, 0.0, 1.0};  // front side
+  double plane_d = 0.0;        // normal · x = plane_d
+  Frame frame;
+  double area = 0.0;           // area inside the polygon (sum of its triangles)
+  std::vector<uint32_t> triangles;              // indices into Scene::triangles
+  std::vector<std::array<Vec2, 3>> local_tris;  // the same triangles in frame coordinates
+  std::vector<std::vector<Vec3>> loops;         // boundary: outer loops and holes, world space
+};
+
+struct MergeOptions {
+  double angle_tolerance = 1e-6;     // 1 − cos of the largest angle between merged normals
+  double distance_tolerance = 1e-6;  // × scene diagonal: off-plane distance still coplanar
+};
+
+// Merges adjacent coplanar triangles of one material (and one facing) into polygons.
+std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options = {});
+
+}  // namespace rad

@@ -1,0 +1,149 @@
+// Irradiance at arbitrary points from the solved radiosity: the `illuminance` query and the
+// residual estimate. Each surface's leaves are integrated in closed form (Lambert) with
+// shadow rays; leaves close to the point are subdivided for visibility only.
+#include "engine/kernel/form_factor.h"
+#include "engine/kernel/gauss_legendre.h"
+#include "engine/solver/hierarchy.h"
+#include "engine/solver/shooting_solver.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rad {
+namespace {
+
+constexpr int kExtraVisibilityLevels = 3;
+
+struct GatherContext {
+  const EmbreeScene& vis;
+  const Frame& frame;
+  const Vec3& emitter_normal;
+  const Vec3& x;
+  const Vec3& n;
+  Vec3 ray_origin;
+};
+
+std::vector<Vec3> samplePoints(const GatherContext& c, const FrameRect& r, const Pieces& pieces) {
+  std::vector<Vec3> samples;
+  const double eps = c.vis.epsilon();
+  if (pieces.size() == 1 && pieces[0].size() == 4) {
+    const GaussRule g = gaussLegendre(2);
+    for (double a : g.nodes)
+      for (double b : g.nodes)
+        samples.push_back(c.frame.point(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0)) +
+                          eps * c.emitter_normal);
+    return samples;
+  }
+  for (const auto& p : pieces) {
+    const Vec2 m = centroid(p);
+    samples.push_back(c.frame.point(m.x, m.y) + eps * c.emitter_normal);
+    if (samples.size() == 4) break;
+  }
+  return samples;
+}
+
+double visibleFraction(const GatherContext& c, const std::vector<Vec3>& samples) {
+  int counted = 0, visible = 0;
+  for (const Vec3& y : samples) {
+    if (glm::dot(c.n, y - c.x) <= 0.0) continue;
+    ++counted;
+    if (!c.vis.occluded(c.ray_origin, y)) ++visible;
+  }
+  return counted == 0 ? 0.0 : static_cast<double>(visible) / counted;
+}
+
+double piecesFormFactor(const GatherContext& c, const Pieces& pieces) {
+  double f = 0.0;
+  for (const auto& p : pieces) f += pointPolygonFormFactor(c.x, c.n, toWorld(c.frame, p), c.emitter_normal);
+  return f;
+}
+
+// Visible form factor of one leaf's pieces, subdividing for visibility near the point.
+double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Pieces& pieces, int level) {
+  const double f = piecesFormFactor(c, pieces);
+  if (f <= 0.0) return 0.0;
+  const Vec3 centre = c.frame.point(0.5 * (r.s0 + r.s1), 0.5 * (r.t0 + r.t1));
+  const double diameter = glm::length((r.s1 - r.s0) * c.frame.u + (r.t1 - r.t0) * c.frame.v);
+  if (level < kExtraVisibilityLevels && glm::length(centre - c.x) < 2.0 * diameter) {
+    double sum = 0.0;
+    for (const FrameRect& child : childRects(r, c.frame)) {
+      const Pieces p = clipPieces(pieces, child.s0, child.t0, child.s1, child.t1);
+      if (!p.empty()) sum += visibleFormFactor(c, child, p, level + 1);
+    }
+    return sum;
+  }
+  return f * visibleFraction(c, samplePoints(c, r, pieces));
+}
+
+Rgb gatherFrom(const GatherContext& c, const SurfaceHierarchy& h, int32_t index, const Pieces& pieces) {
+  const Element& e = h.elements[index];
+  if (!e.isLeaf()) {
+    Rgb sum(0.0);
+    for (int32_t k = 0; k < e.child_count; ++k) {
+      const Element& child = h.elements[e.first_child + k];
+      if (child.radiosity == Rgb(0.0)) continue;
+      const Pieces p = clipPieces(pieces, child.s0, child.t0, child.s1, child.t1);
+      if (!p.empty()) sum += gatherFrom(c, h, e.first_child + k, p);
+    }
+    return sum;
+  }
+  if (e.radiosity == Rgb(0.0)) return Rgb(0.0);
+  return e.radiosity * visibleFormFactor(c, rectOf(e), pieces, 0);
+}
+
+bool facesPoint(const Frame& f, const Vec3& emitter_normal, const Vec3& x, const Vec3& n, double eps) {
+  if (glm::dot(emitter_normal, x - f.origin) <= eps) return false;
+  const Vec3 corners[4] = {f.point(0, 0), f.point(1, 0), f.point(0, 1), f.point(1, 1)};
+  return std::any_of(std::begin(corners), std::end(corners),
+                     [&](const Vec3& p) { return glm::dot(n, p - x) > 0.0; });
+}
+
+}  // namespace
+
+Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
+                     const Solution& solution, const EmbreeScene& vis, const Vec3& x,
+                     const Vec3& n, bool include_lights) {
+  Rgb total(0.0);
+  for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
+    const Surface& s = solution.surfaces[si];
+    const Polygon& p = polygons[s.polygon];
+    const SurfaceHierarchy& h = solution.hierarchies[si];
+    if (h.elements[0].radiosity == Rgb(0.0)) continue;
+    if (!facesPoint(p.frame, s.normal, x, n, 0.1 * vis.epsilon())) continue;
+    const GatherContext c{vis, p.frame, s.normal, x, n, x + vis.epsilon() * n};
+    total += gatherFrom(c, h, 0, polygonPieces(p));
+  }
+  if (include_lights)
+    for (const auto& light : scene.lights) total += punctualIrradiance(light, vis, x, n);
+  return total;
+}
+
+double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
+                        const Solution& solution, const EmbreeScene& vis, size_t samples) {
+  struct Leaf {
+    uint32_t surface;
+    int32_t element;
+  };
+  std::vector<Leaf> leaves;
+  for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
+    const auto& elements = solution.hierarchies[si].elements;
+    for (int32_t e = 0; e < static_cast<int32_t>(elements.size()); ++e)
+      if (elements[e].isLeaf() && elements[e].coverage > 0.5) leaves.push_back({si, e});
+  }
+  if (leaves.empty()) return 0.0;
+  const size_t stride = std::max<size_t>(1, leaves.size() / samples);
+  double residual = 0.0, norm = 0.0;
+  for (size_t i = stride / 2; i < leaves.size(); i += stride) {
+    const Surface& s = solution.surfaces[leaves[i].surface];
+    const Frame& f = polygons[s.polygon].frame;
+    const Element& e = solution.hierarchies[leaves[i].surface].elements[leaves[i].element];
+    const Vec3 centre = f.point(0.5 * (e.s0 + e.s1), 0.5 * (e.t0 + e.t1));
+    const Rgb gathered = gatherIrradiance(scene, polygons, solution, vis, centre, s.normal);
+    const double area = elementArea(f, e);
+    residual += area * std::abs(luminance(s.reflectance * (gathered - e.irradiance)));
+    norm += area * luminance(e.radiosity);
+  }
+  return norm > 0.0 ? residual / norm : 0.0;
+}
+
+}  // namespace rad

@@ -1,0 +1,617 @@
+#include "engine/solver/shooting_solver.h"
+
+#include "engine/core/memory.h"
+#include "engine/kernel/form_factor.h"
+#include "engine/kernel/gauss_legendre.h"
+#include "engine/solver/hierarchy.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace rad {
+namespace {
+
+constexpr int kMaxDepth = 24;
+// Relative spread of a transfer over an element above which it is evaluated on the
+// element's existing children rather than deposited as one average.
+constexpr double kDepositSpread = 1e-3;
+constexpr int kNearFieldQuadrature = 6;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct QuadPoint {
+  Vec3 x;
+  double w;
+};
+
+std::vector<QuadPoint> receiverPoints(const Frame& f, const FrameRect& r, int n) {
+  const GaussRule g = gaussLegendre(n);
+  std::vector<QuadPoint> points;
+  points.reserve(static_cast<size_t>(n * n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double s = r.s0 + g.nodes[i] * (r.s1 - r.s0);
+      const double t = r.t0 + g.nodes[j] * (r.t1 - r.t0);
+      points.push_back({f.point(s, t), g.weights[i] * g.weights[j]});
+    }
+  return points;
+}
+
+double rectDiameter(const Frame& f, const FrameRect& r) {
+  return glm::length((r.s1 - r.s0) * f.u + (r.t1 - r.t0) * f.v);
+}
+double rectArea(const Frame& f, const FrameRect& r) { return (r.s1 - r.s0) * (r.t1 - r.t0) * f.area(); }
+double rectMaxEdge(const Frame& f, const FrameRect& r) {
+  return std::max((r.s1 - r.s0) * glm::length(f.u), (r.t1 - r.t0) * glm::length(f.v));
+}
+
+bool isFullRect(const Pieces& pieces) { return pieces.size() == 1 && pieces[0].size() == 4; }
+
+// Points that stand for an emitter element in shadow rays: the 2×2 Gauss points of a fully
+// covered rectangle, else the centroids of its largest pieces.
+std::vector<Vec3> visibilitySamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
+                                    const Vec3& normal, double eps) {
+  std::vector<Vec3> samples;
+  if (isFullRect(pieces)) {
+    const GaussRule g = gaussLegendre(2);
+    for (double a : g.nodes)
+      for (double b : g.nodes)
+        samples.push_back(f.point(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0)) + eps * normal);
+    return samples;
+  }
+  std::vector<std::pair<double, Vec2>> by_area;
+  for (const auto& p : pieces) by_area.emplace_back(std::abs(signedArea(p)), centroid(p));
+  std::stable_sort(by_area.begin(), by_area.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (size_t i = 0; i < std::min<size_t>(4, by_area.size()); ++i)
+    samples.push_back(f.point(by_area[i].second.x, by_area[i].second.y) + eps * normal);
+  return samples;
+}
+
+double formFactorToPieces(const Vec3& x, const Vec3& n, const std::vector<std::vector<Vec3>>& world,
+                          const Vec3& emitter_normal) {
+  double f = 0.0;
+  for (const auto& piece : world) f += pointPolygonFormFactor(x, n, piece, emitter_normal);
+  return std::min(f, 1.0);
+}
+
+double visibleFraction(const EmbreeScene& vis, const Vec3& from, const Vec3& n,
+                       const std::vector<Vec3>& samples) {
+  int counted = 0, visible = 0;
+  for (const Vec3& y : samples) {
+    if (glm::dot(n, y - from) <= 0.0) continue;
+    ++counted;
+    if (!vis.occluded(from, y)) ++visible;
+  }
+  return counted == 0 ? 1.0 : static_cast<double>(visible) / counted;
+}
+
+double radicalInverse(uint64_t k, uint64_t base) {
+  double inv = 1.0 / static_cast<double>(base), f = inv, r = 0.0;
+  while (k > 0) {
+    r += f * static_cast<double>(k % base);
+    k /= base;
+    f *= inv;
+  }
+  return r;
+}
+
+void orthonormalBasis(const Vec3& n, Vec3& a, Vec3& b) {
+  a = glm::normalize(std::abs(n.x) > 0.9 ? glm::cross(n, Vec3(0, 1, 0)) : glm::cross(n, Vec3(1, 0, 0)));
+  b = glm::cross(n, a);
+}
+
+double spotAttenuation(const PunctualLight& light, const Vec3& to_receiver) {
+  if (light.type != LightType::spot) return 1.0;
+  const double cd = glm::dot(light.direction, to_receiver);
+  const double cos_outer = std::cos(light.outer_cone);
+  const double cos_inner = std::cos(light.inner_cone);
+  const double scale = 1.0 / std::max(0.001, cos_inner - cos_outer);
+  const double a = std::clamp((cd - cos_outer) * scale, 0.0, 1.0);
+  return a * a;
+}
+
+double rangeWindow(const PunctualLight& light, double distance) {
+  if (light.range <= 0.0) return 1.0;
+  const double r = distance / light.range;
+  return std::clamp(1.0 - r * r * r * r, 0.0, 1.0);
+}
+
+std::vector<std::byte> toBytes(const void* data, size_t size) {
+  std::vector<std::byte> bytes(size);
+  if (size) std::memcpy(bytes.data(), data, size);
+  return bytes;
+}
+
+}  // namespace
+
+Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const Vec3& n) {
+  if (light.type == LightType::directional) {
+    return light.intensity * std::max(0.0, -glm::dot(light.direction, n));
+  }
+  const Vec3 d = x - light.position;
+  const double d2 = glm::dot(d, d);
+  if (!(d2 > 0.0)) return Rgb(0.0);
+  const double dist = std::sqrt(d2);
+  const Vec3 dir = d / dist;
+  const double cos_r = -glm::dot(n, dir);
+  if (cos_r <= 0.0) return Rgb(0.0);
+  return light.intensity * (spotAttenuation(light, dir) * rangeWindow(light, dist) * cos_r / d2);
+}
+
+Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
+                       const Vec3& n) {
+  const Rgb e = lightIrradianceUnshadowed(light, x, n);
+  if (e == Rgb(0.0)) return e;
+  const Vec3 from = x + vis.epsilon() * n;
+  const Vec3 to = light.type == LightType::directional ? from - light.direction * vis.farDistance()
+                                                       : light.position;
+  return vis.occluded(from, to) ? Rgb(0.0) : e;
+}
+
+struct ShooterNode {
+  FrameRect rect;
+  int32_t element = -1;  // the real element, or -1 below the hierarchy's leaves
+  Rgb unshot{0.0};
+  Pieces pieces;
+  std::vector<std::vector<Vec3>> world;
+  std::vector<Vec3> samples;
+};
+
+namespace {
+
+ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect,
+                            int32_t element, const Rgb& unshot, Pieces pieces) {
+  ShooterNode node;
+  node.rect = rect;
+  node.element = element;
+  node.unshot = unshot;
+  node.pieces = std::move(pieces);
+  for (const auto& p : node.pieces) node.world.push_back(toWorld(f, p));
+  node.samples = visibilitySamples(f, rect, node.pieces, normal, eps);
+  return node;
+}
+
+std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h,
+                                         const Frame& f, const Vec3& normal, double eps) {
+  std::vector<ShooterNode> children;
+  if (node.element >= 0 && !h.elements[node.element].isLeaf()) {
+    const Element& e = h.elements[node.element];
+    for (int32_t c = 0; c < e.child_count; ++c) {
+      const Element& child = h.elements[e.first_child + c];
+      Pieces p = clipPieces(node.pieces, child.s0, child.t0, child.s1, child.t1);
+      if (p.empty() || luminance(child.unshot) <= 0.0) continue;
+      children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c,
+                                         child.unshot, std::move(p)));
+    }
+    return children;
+  }
+  for (const FrameRect& r : childRects(node.rect, f)) {
+    Pieces p = clipPieces(node.pieces, r.s0, r.t0, r.s1, r.t1);
+    if (p.empty()) continue;
+    children.push_back(makeShooterNode(f, normal, eps, r, -1, node.unshot, std::move(p)));
+  }
+  return children;
+}
+
+// Spread of the unshot radiosity among a shooter element's real children (luminance).
+double unshotSpread(const ShooterNode& node, const SurfaceHierarchy& h) {
+  if (node.element < 0 || h.elements[node.element].isLeaf()) return 0.0;
+  const Element& e = h.elements[node.element];
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (int32_t c = 0; c < e.child_count; ++c) {
+    const Element& child = h.elements[e.first_child + c];
+    if (child.coverage <= 0.0) continue;
+    lo = std::min(lo, luminance(child.unshot));
+    hi = std::max(hi, luminance(child.unshot));
+  }
+  return hi > lo ? hi - lo : 0.0;
+}
+
+}  // namespace
+
+ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
+                               const EmbreeScene& visibility, storage::ElementStore& store,
+                               const BakeOptions& options)
+    : scene_(scene), polygons_(polygons), vis_(visibility), store_(store), options_(options) {
+  min_size_ = options.min_element_size > 0.0 ? options.min_element_size : scene.diagonal() / 400.0;
+  solution_.surface_of.assign(polygons.size(), {-1, -1});
+  for (uint32_t pi = 0; pi < polygons.size(); ++pi) {
+    const Polygon& p = polygons[pi];
+    const Material& m = scene.materials[p.material];
+    for (int side = 0; side < (m.double_sided ? 2 : 1); ++side) {
+      Surface s;
+      s.polygon = pi;
+      s.back = side == 1;
+      s.normal = side == 1 ? -p.normal : p.normal;
+      s.reflectance = m.reflectance;
+      s.exitance = std::numbers::pi * m.luminance;
+      solution_.surface_of[pi][side] = static_cast<int32_t>(solution_.surfaces.size());
+      solution_.surfaces.push_back(s);
+      SurfaceHierarchy h = makeHierarchy(p);
+      h.elements[0].radiosity = s.exitance;
+      h.elements[0].unshot = s.exitance;
+      solution_.hierarchies.push_back(std::move(h));
+    }
+    root_pieces_.push_back(polygonPieces(p));
+  }
+  links_.resize(solution_.surfaces.size());
+  links_known_.assign(solution_.surfaces.size(), false);
+}
+
+void ShootingSolver::loadHierarchies() {
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const auto bytes = store_.get({storage::RecordKind::hierarchy, s});
+    if (!bytes || bytes->empty() || bytes->size() % sizeof(Element) != 0)
+      throw std::runtime_error("element store: surface " + std::to_string(s) + " has no valid hierarchy");
+    auto& elements = solution_.hierarchies[s].elements;
+    elements.resize(bytes->size() / sizeof(Element));
+    std::memcpy(elements.data(), bytes->data(), bytes->size());
+    for (const Element& e : elements)
+      if (e.first_child >= static_cast<int32_t>(elements.size()) ||
+          e.first_child + e.child_count > static_cast<int32_t>(elements.size()))
+        throw std::runtime_error("element store: surface " + std::to_string(s) + " has a broken hierarchy");
+  }
+}
+
+Rgb ShootingSolver::lightIrradiance(const PunctualLight& light, const Vec3& x, const Vec3& n) const {
+  return punctualIrradiance(light, vis_, x, n);
+}
+
+bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface) const {
+  const Surface& s = solution_.surfaces[surface];
+  const Frame& f = polygons_[s.polygon].frame;
+  const Vec3 corners[4] = {f.point(0, 0), f.point(1, 0), f.point(0, 1), f.point(1, 1)};
+  if (light.type == LightType::directional) return glm::dot(light.direction, s.normal) < 0.0;
+  // The light must be in front of the receiving side.
+  if (glm::dot(s.normal, light.position - corners[0]) <= 0.0) return false;
+  const Vec3 centre = f.point(0.5, 0.5);
+  const double radius = 0.5 * glm::length(f.u + f.v) + 0.5 * glm::length(f.u - f.v);
+  const double distance = glm::length(centre - light.position);
+  if (light.range > 0.0 && distance - radius > light.range) return false;
+  if (light.type == LightType::spot && distance > radius) {
+    const double angle = std::acos(std::clamp(glm::dot(light.direction, (centre - light.position) / distance), -1.0, 1.0));
+    const double half_width = std::asin(std::min(1.0, radius / distance));
+    if (angle - half_width > light.outer_cone) return false;
+  }
+  return true;
+}
+
+void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Pieces& pieces,
+                                  const PunctualLight& light, double eps, int depth) {
+  const Surface& s = solution_.surfaces[surface];
+  const Frame& f = polygons_[s.polygon].frame;
+  SurfaceHierarchy& h = solution_.hierarchies[surface];
+  const FrameRect rect = rectOf(h.elements[element]);
+  const auto points = receiverPoints(f, rect, options_.receiver_quadrature);
+  Rgb mean(0.0);
+  std::vector<double> values;
+  values.reserve(points.size());
+  bool lit = false, shadowed = false;
+  for (const auto& q : points) {
+    const Rgb unshadowed = lightIrradianceUnshadowed(light, q.x, s.normal);
+    const Rgb e = unshadowed == Rgb(0.0) ? unshadowed : lightIrradiance(light, q.x, s.normal);
+    if (unshadowed != Rgb(0.0)) (e == Rgb(0.0) ? shadowed : lit) = true;
+    mean += q.w * e;
+    values.push_back(luminance(e));
+  }
+  double variance = 0.0;
+  for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
+  const double area = rectArea(f, rect);
+  double error = area * std::sqrt(variance);
+  if (lit && shadowed) error = std::max(error, area * luminance(mean));
+  const bool can_split = h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
+                         depth < kMaxDepth;
+  if (error > eps && can_split) {
+    const std::vector<Pieces> children = h.elements[element].isLeaf()
+                                             ? splitElement(h, element, f, pieces)
+                                             : childPieces(h, element, pieces);
+    const int32_t first = h.elements[element].first_child;
+    for (size_t c = 0; c < children.size(); ++c)
+      directRefine(surface, first + static_cast<int32_t>(c), children[c], light, eps, depth + 1);
+    return;
+  }
+  h.elements[element].gathered += mean;
+}
+
+double lightFlux(const PunctualLight& light, double scene_area) {
+  const double i = luminance(light.intensity);
+  switch (light.type) {
+    case LightType::point: return 4.0 * std::numbers::pi * i;
+    case LightType::spot: return 2.0 * std::numbers::pi * (1.0 - std::cos(light.outer_cone)) * i;
+    case LightType::directional: return 0.5 * i * scene_area;
+  }
+  return 0.0;
+}
+
+void ShootingSolver::directPass() {
+  double scene_area = 0.0;
+  for (const auto& p : polygons_) scene_area += p.area;
+  const size_t n = solution_.surfaces.size();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t si = range.begin(); si != range.end(); ++si) {
+      bool touched = false;
+      for (const PunctualLight& light : scene_.lights) {
+        if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
+        const double eps = options_.oracle_tolerance * lightFlux(light, scene_area);
+        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], light, eps, 0);
+        touched = true;
+      }
+      if (touched) pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
+    }
+  });
+}
+
+std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
+  const Surface& s = solution_.surfaces[surface];
+  const Polygon& p = polygons_[s.polygon];
+  std::vector<double> cdf;
+  double total = 0.0;
+  for (uint32_t ti : p.triangles) {
+    total += scene_.triangles[ti].area();
+    cdf.push_back(total);
+  }
+  Vec3 a, b;
+  orthonormalBasis(s.normal, a, b);
+  std::vector<char> seen(solution_.surfaces.size(), 0);
+  const int rays = std::max(16, options_.link_rays);
+  for (int k = 0; k < rays; ++k) {
+    const uint64_t i = static_cast<uint64_t>(k) + 1;
+    const double pick = radicalInverse(i, 2) * total;
+    const size_t t_index = std::min<size_t>(
+        static_cast<size_t>(std::lower_bound(cdf.begin(), cdf.end(), pick) - cdf.begin()), cdf.size() - 1);
+    const Triangle& tri = scene_.triangles[p.triangles[t_index]];
+    const double r1 = std::sqrt(radicalInverse(i, 3)), r2 = radicalInverse(i, 5);
+    const Vec3 origin = (1.0 - r1) * tri.p[0] + r1 * (1.0 - r2) * tri.p[1] + r1 * r2 * tri.p[2];
+    const double u = radicalInverse(i, 7), phi = 2.0 * std::numbers::pi * radicalInverse(i, 11);
+    const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
+    const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * s.normal);
+    const auto hit = vis_.intersect(origin + vis_.epsilon() * s.normal, dir, vis_.epsilon(),
+                                    std::numeric_limits<double>::infinity());
+    if (!hit) continue;
+    const int32_t target = solution_.surface_of[hit->polygon][hit->back ? 1 : 0];
+    if (target >= 0 && static_cast<uint32_t>(target) != surface) seen[target] = 1;
+  }
+  std::vector<uint32_t> links;
+  for (uint32_t i = 0; i < seen.size(); ++i)
+    if (seen[i]) links.push_back(i);
+  return links;
+}
+
+const std::vector<uint32_t>& ShootingSolver::linksOf(uint32_t surface) {
+  if (!links_known_[surface]) {
+    const storage::RecordKey key{storage::RecordKind::links, surface};
+    if (auto bytes = store_.get(key)) {
+      links_[surface].resize(bytes->size() / sizeof(uint32_t));
+      std::memcpy(links_[surface].data(), bytes->data(), links_[surface].size() * sizeof(uint32_t));
+    } else {
+      links_[surface] = discoverLinks(surface);
+      store_.put(key, toBytes(links_[surface].data(), links_[surface].size() * sizeof(uint32_t)));
+    }
+    links_known_[surface] = true;
+    total_links_ += links_[surface].size();
+  }
+  return links_[surface];
+}
+
+void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32_t element,
+                            const Pieces& pieces, double eps, int depth, size_t& interactions) {
+  ++interactions;
+  const Surface& rs = solution_.surfaces[receiver];
+  const Frame& rf = polygons_[rs.polygon].frame;
+  SurfaceHierarchy& rh = solution_.hierarchies[receiver];
+  const Surface& ss = solution_.surfaces[shooter_surface_];
+  const Frame& sf = polygons_[ss.polygon].frame;
+  const SurfaceHierarchy& sh = solution_.hierarchies[shooter_surface_];
+
+  const FrameRect rect = rectOf(rh.elements[element]);
+  // Next to the shooter the kernel is near-singular: a higher-order rule keeps the
+  // quadrature from overshooting the closed form there.
+  const bool near_field = glm::length(rf.point(0.5 * (rect.s0 + rect.s1), 0.5 * (rect.t0 + rect.t1)) -
+                                      sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
+                                               0.5 * (shooter.rect.t0 + shooter.rect.t1))) <
+                          0.5 * (rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect));
+  const int order = near_field ? std::max(options_.receiver_quadrature, kNearFieldQuadrature)
+                               : options_.receiver_quadrature;
+  const auto points = receiverPoints(rf, rect, order);
+  double mean = 0.0;
+  std::vector<double> g(points.size());
+  bool any_visible = false, any_blocked = false;
+  for (size_t q = 0; q < points.size(); ++q) {
+    const double f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
+    double v = 1.0;
+    if (f > 0.0) {
+      v = visibleFraction(vis_, points[q].x + vis_.epsilon() * rs.normal, rs.normal, shooter.samples);
+      if (v > 0.0) any_visible = true;
+      if (v < 1.0) any_blocked = true;
+    }
+    g[q] = f * v;
+    mean += points[q].w * g[q];
+  }
+  if (mean <= 0.0 && !any_visible && !any_blocked) return;  // nothing reaches this element
+  double variance = 0.0;
+  for (size_t q = 0; q < points.size(); ++q) variance += points[q].w * (g[q] - mean) * (g[q] - mean);
+  const double b = luminance(shooter.unshot);
+  const double area = rectArea(rf, rect);
+  const double error_receiver = b * area * std::sqrt(variance);
+  const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
+  const double error_source = area * mean * unshotSpread(shooter, sh);
+
+  const bool receiver_splittable = rh.elements[element].coverage > 0.0 &&
+                                   rectMaxEdge(rf, rect) > min_size_ && depth < kMaxDepth;
+  const bool shooter_splittable = rectMaxEdge(sf, shooter.rect) > min_size_ && depth < kMaxDepth;
+  const bool shooter_larger = rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);
+
+  auto refineShooter = [&] {
+    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon()))
+      refine(child, receiver, element, pieces, eps, depth + 1, interactions);
+  };
+  auto refineReceiver = [&] {
+    const std::vector<Pieces> children = rh.elements[element].isLeaf()
+                                             ? splitElement(rh, element, rf, pieces)
+                                             : childPieces(rh, element, pieces);
+    const int32_t first = rh.elements[element].first_child;
+    for (size_t c = 0; c < children.size(); ++c)
+      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions);
+  };
+
+  if (error_source > eps && shooter.element >= 0 && !sh.elements[shooter.element].isLeaf())
+    return refineShooter();
+  if (std::max(error_receiver, error_visibility) > eps) {
+    if (error_visibility > error_receiver && shooter_larger && shooter_splittable) return refineShooter();
+    if (receiver_splittable) return refineReceiver();
+    if (shooter_splittable && error_visibility > 0.0) return refineShooter();
+  }
+  // Elements below this one exist already (other shooters refined them). Where this
+  // transfer varies across the element, evaluate it on those children instead of spreading
+  // the average: every shooter then deposits on the same quadrature points, so the
+  // transfers into a leaf sum to what the kernel gives there (exactly 1 in a closed room).
+  if (!rh.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * mean) {
+    const std::vector<Pieces> children = childPieces(rh, element, pieces);
+    const int32_t first = rh.elements[element].first_child;
+    for (size_t c = 0; c < children.size(); ++c)
+      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions);
+    return;
+  }
+  rh.elements[element].gathered += shooter.unshot * mean;
+}
+
+// Flux (lm) deposited on a receiver during the current shot: gathered irradiance times the
+// area inside the polygon, over every level of its hierarchy.
+double gatheredFlux(const SurfaceHierarchy& h, const Frame& f) {
+  double flux = 0.0;
+  for (const Element& e : h.elements) flux += luminance(e.gathered) * elementArea(f, e) * e.coverage;
+  return flux;
+}
+
+void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
+  const std::vector<uint32_t>& links = linksOf(shooter);
+  shooter_surface_ = shooter;
+  const Surface& ss = solution_.surfaces[shooter];
+  const Frame& sf = polygons_[ss.polygon].frame;
+  const SurfaceHierarchy& sh = solution_.hierarchies[shooter];
+  const double shot_flux = luminance(unshotFlux(sh, sf));
+  const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0,
+                                           sh.elements[0].unshot, root_pieces_[ss.polygon]);
+  std::atomic<size_t> interactions{0};
+  std::vector<double> received(links.size(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+    size_t local = 0;
+    for (size_t li = range.begin(); li != range.end(); ++li) {
+      const uint32_t r = links[li];
+      refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, local);
+      received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
+    }
+    interactions.fetch_add(local, std::memory_order_relaxed);
+  });
+  // Summed in link order, so the result does not depend on the thread schedule.
+  double total_received = 0.0;
+  for (double r : received) total_received += r;
+  const double form_factor_sum = shot_flux > 0.0 ? total_received / shot_flux : 0.0;
+  stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, form_factor_sum);
+  // Quadrature can overshoot by a hair next to the emitter; never let a shot create light.
+  const double scale = form_factor_sum > 1.0 ? 1.0 / form_factor_sum : 1.0;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t li = range.begin(); li != range.end(); ++li) {
+      SurfaceHierarchy& h = solution_.hierarchies[links[li]];
+      if (scale < 1.0)
+        for (Element& e : h.elements) e.gathered *= scale;
+      pushPull(h, solution_.surfaces[links[li]].reflectance);
+    }
+  });
+  refined_interactions_ += interactions.load();
+  clearUnshot(solution_.hierarchies[shooter]);
+}
+
+int32_t ShootingSolver::selectShooter(double& unshot_lm) const {
+  int32_t best = -1;
+  unshot_lm = 0.0;
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
+    const double u = luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
+    if (u > unshot_lm) {
+      unshot_lm = u;
+      best = static_cast<int32_t>(s);
+    }
+  }
+  return best;
+}
+
+double ShootingSolver::totalUnshot() const {
+  double total = 0.0;
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
+    total += luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
+  return total;
+}
+
+size_t elementCount(const Solution& solution) {
+  size_t n = 0;
+  for (const auto& h : solution.hierarchies) n += h.elements.size();
+  return n;
+}
+
+SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
+  SolveStats stats;
+  const auto t0 = Clock::now();
+  directPass();
+  stats.direct_s = secondsSince(t0);
+  injected_ = totalUnshot();
+  stats.injected_flux_lm = injected_;
+  const double eps = options_.oracle_tolerance * injected_;
+  const auto record = [&](double unshot) {
+    ConvergencePoint p;
+    p.t_s = secondsSince(t0);
+    p.unshot_fraction = injected_ > 0.0 ? unshot / injected_ : 0.0;
+    p.residual = p.unshot_fraction;
+    p.elements = elementCount(solution_);
+    p.rss_bytes = currentRssBytes();
+    // Keep the series short: every shot early on, then a geometric thinning.
+    if (stats.shots < 64 || (stats.shots & (stats.shots - 1)) == 0 || stats.convergence.empty() ||
+        p.t_s - stats.convergence.back().t_s > 0.25)
+      stats.convergence.push_back(p);
+    if (progress) progress(p, stats.shots);
+    return p.unshot_fraction;
+  };
+  const auto t_shoot = Clock::now();
+  while (true) {
+    double unshot_max = 0.0;
+    const int32_t shooter = selectShooter(unshot_max);
+    const double fraction = record(totalUnshot());
+    if (!std::isfinite(fraction)) throw std::runtime_error("solver: the unshot power is not finite");
+    if (shooter < 0 || fraction <= options_.residual) {
+      stats.converged = true;
+      break;
+    }
+    if (secondsSince(t0) > options_.time_limit_s) {
+      stats.stopped_by_time = true;
+      break;
+    }
+    const double before = totalUnshot();
+    shoot(static_cast<uint32_t>(shooter), eps, stats);
+    ++stats.shots;
+    stats.max_power_created_lm = std::max(stats.max_power_created_lm, totalUnshot() - before);
+  }
+  if (stats.convergence.empty() || stats.convergence.back().t_s < secondsSince(t0)) record(totalUnshot());
+  stats.shooting_s = secondsSince(t_shoot);
+  stats.top_level_links = total_links_;
+  stats.refined_interactions = refined_interactions_;
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const auto& e = solution_.hierarchies[s].elements;
+    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
+  }
+  store_.checkpoint();
+  return stats;
+}
+
+}  // namespace rad

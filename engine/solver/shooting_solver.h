@@ -1,0 +1,106 @@
+#pragma once
+// Progressive (Southwell) shooting over Haar hierarchies with top-level links only.
+#include "engine/options.h"
+#include "engine/scene/polygon.h"
+#include "engine/scene/scene.h"
+#include "engine/solver/hierarchy.h"
+#include "engine/solver/solution.h"
+#include "engine/visibility/embree_scene.h"
+#include "storage/element_store.h"
+
+#include <functional>
+#include <vector>
+
+namespace rad {
+
+struct ConvergencePoint {
+  double t_s = 0.0;
+  double residual = 1.0;         // the unshot fraction: the stopping criterion
+  double unshot_fraction = 1.0;
+  size_t elements = 0;
+  size_t rss_bytes = 0;
+};
+
+struct SolveStats {
+  size_t shots = 0;
+  size_t top_level_links = 0;
+  size_t refined_interactions = 0;  // computed and discarded
+  double injected_flux_lm = 0.0;    // emitted plus first reflection of direct light
+  double direct_s = 0.0;
+  double shooting_s = 0.0;
+  bool converged = false;
+  bool stopped_by_time = false;
+  // Energy accounting: the largest flux received in one shot over the flux shot (the
+  // shooter's form-factor sum, before any clamp), and the largest rise of the total unshot
+  // power in one shot (a shot can only lower it when every reflectance is below 1).
+  double max_form_factor_sum = 0.0;
+  double max_power_created_lm = 0.0;
+  std::vector<ConvergencePoint> convergence;
+};
+
+struct ShooterNode;
+
+class ShootingSolver {
+ public:
+  ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
+                 const EmbreeScene& visibility, storage::ElementStore& store,
+                 const BakeOptions& options);
+
+  // Direct light of the punctual lights, then shooting until the residual or time limit.
+  SolveStats solve(const std::function<void(const ConvergencePoint&, size_t shots)>& progress = {});
+
+  // Reads every surface's hierarchy back from the store (a finished or checkpointed bake).
+  // Throws std::runtime_error when a record is missing or does not fit.
+  void loadHierarchies();
+
+  const Solution& solution() const { return solution_; }
+  Solution& solution() { return solution_; }
+  double minElementSize() const { return min_size_; }
+
+ private:
+  void directPass();
+  void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const PunctualLight& light,
+                    double eps, int depth);
+  Rgb lightIrradiance(const PunctualLight& light, const Vec3& x, const Vec3& n) const;
+  bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
+  const std::vector<uint32_t>& linksOf(uint32_t surface);
+  std::vector<uint32_t> discoverLinks(uint32_t surface) const;
+  void shoot(uint32_t shooter, double eps, SolveStats& stats);
+  void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
+              double eps, int depth, size_t& interactions);
+  int32_t selectShooter(double& unshot_lm) const;
+  double totalUnshot() const;
+
+  const Scene& scene_;
+  const std::vector<Polygon>& polygons_;
+  const EmbreeScene& vis_;
+  storage::ElementStore& store_;
+  BakeOptions options_;
+  Solution solution_;
+  std::vector<Pieces> root_pieces_;           // per polygon
+  std::vector<std::vector<uint32_t>> links_;  // per surface, loaded from the store
+  std::vector<bool> links_known_;
+  double min_size_ = 0.0;
+  double injected_ = 0.0;
+  size_t total_links_ = 0;
+  size_t refined_interactions_ = 0;
+  uint32_t shooter_surface_ = 0;  // the surface shooting now; read-only during a shot
+};
+
+size_t elementCount(const Solution& solution);
+
+// Irradiance (lux, RGB) at a point from every surface's radiosity and from the punctual
+// lights: the `illuminance` query and the residual estimate share it.
+Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
+                     const Solution& solution, const EmbreeScene& vis, const Vec3& x,
+                     const Vec3& n, bool include_lights = true);
+
+Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const Vec3& n);
+Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
+                       const Vec3& n);
+
+// ‖B − E − KB‖ / ‖B‖ estimated on a deterministic sample of leaves.
+double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
+                        const Solution& solution, const EmbreeScene& vis, size_t samples = 64);
+
+}  // namespace rad

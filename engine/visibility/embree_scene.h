@@ -1,0 +1,44 @@
+#pragma once
+// Visibility by Embree 3 rays over the merged polygons' triangles.
+#include "engine/core/types.h"
+#include "engine/scene/polygon.h"
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace rad {
+
+struct RayHit {
+  uint32_t polygon = 0;
+  bool back = false;  // the ray arrived on the polygon's back side
+  double t = 0.0;
+  Vec3 point{0.0};
+};
+
+class EmbreeScene {
+ public:
+  EmbreeScene(const Scene& scene, const std::vector<Polygon>& polygons);
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  // True when the open segment between a and b is blocked. Thread-safe.
+  bool occluded(const Vec3& a, const Vec3& b) const;
+  // Nearest hit along origin + t·direction (direction unit) for t in (tnear, tfar).
+  std::optional<RayHit> intersect(const Vec3& origin, const Vec3& direction, double tnear,
+                                  double tfar) const;
+  // Distance used to keep shadow-ray ends off their own surfaces.
+  double epsilon() const { return epsilon_; }
+  // Far enough to leave the scene: the end of a ray towards a directional light.
+  double farDistance() const { return far_; }
+  uint64_t raysCast() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double epsilon_ = 1e-6;
+  double far_ = 1.0;
+};
+
+}  // namespace rad

@@ -1,0 +1,231 @@
+#include "jobs/job_spec.h"
+
+#include "engine/core/types.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace rad::jobs {
+namespace {
+
+using nlohmann::json;
+
+// ---- choice options -------------------------------------------------------------------------
+
+template <class Enum>
+struct Named {
+  std::string_view name;
+  Enum value;
+};
+
+constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
+constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
+constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
+constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
+
+template <class Enum, size_t N>
+std::vector<std::string_view> namesOf(const std::array<Named<Enum>, N>& table) {
+  std::vector<std::string_view> names;
+  for (const auto& entry : table) names.push_back(entry.name);
+  return names;
+}
+
+std::string joined(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (const auto name : names) {
+    if (!out.empty()) out += ", ";
+    out += name;
+  }
+  return out;
+}
+
+template <class Enum, size_t N>
+Enum lookUp(const std::array<Named<Enum>, N>& table, std::string_view value) {
+  for (const auto& entry : table)
+    if (entry.name == value) return entry.value;
+  throw OptionValueError("'" + std::string(value) + "' is not available (available: " +
+                         joined(namesOf(table)) + ")");
+}
+
+// ---- numeric options ------------------------------------------------------------------------
+
+enum class Range { positive, non_negative, unit_interval };
+
+struct NumberRule {
+  std::string_view key;
+  Range range;
+  bool whole;          // counts something: must be an integer
+  double max;          // inclusive upper bound
+  void (*set)(BakeOptions&, double);
+};
+
+constexpr double kUnbounded = 1e300;
+
+const std::array kNumberRules{
+    NumberRule{"residual", Range::unit_interval, false, 1.0,
+               [](BakeOptions& o, double v) { o.residual = v; }},
+    NumberRule{"time_limit_s", Range::positive, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.time_limit_s = v; }},
+    NumberRule{"threads", Range::non_negative, true, 4096.0,
+               [](BakeOptions& o, double v) { o.threads = static_cast<int>(v); }},
+    NumberRule{"texel_size", Range::non_negative, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.texel_size = v; }},
+    NumberRule{"oracle_tolerance", Range::positive, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.oracle_tolerance = v; }},
+    NumberRule{"min_element_size", Range::non_negative, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.min_element_size = v; }},
+    NumberRule{"link_rays", Range::positive, true, 16777216.0,
+               [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
+};
+
+const NumberRule* findNumberRule(std::string_view key) {
+  for (const auto& rule : kNumberRules)
+    if (rule.key == key) return &rule;
+  return nullptr;
+}
+
+std::string shortNumber(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+void checkNumber(const NumberRule& rule, double value) {
+  const std::string got = ", got " + shortNumber(value);
+  if (!std::isfinite(value)) throw OptionValueError("must be a finite number" + got);
+  switch (rule.range) {
+    case Range::positive:
+      if (value <= 0.0) throw OptionValueError("must be positive" + got);
+      break;
+    case Range::non_negative:
+      if (value < 0.0) throw OptionValueError("must not be negative" + got);
+      break;
+    case Range::unit_interval:
+      if (value <= 0.0 || value > 1.0) throw OptionValueError("must be in (0, 1]" + got);
+      break;
+  }
+  if (value > rule.max) throw OptionValueError("must be at most " + shortNumber(rule.max) + got);
+  if (rule.whole && std::floor(value) != value)
+    throw OptionValueError("must be a whole number" + got);
+}
+
+// ---- the spec file --------------------------------------------------------------------------
+
+std::string withoutExceptionTag(const std::string& what) {
+  // nlohmann prefixes "[json.exception.parse_error.101] "; the rest names line and column.
+  const auto close = what.find("] ");
+  return what.starts_with("[json.exception.") && close != std::string::npos
+             ? what.substr(close + 2)
+             : what;
+}
+
+json parseSpecFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open job spec");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path.string() + ": invalid JSON: " + withoutExceptionTag(e.what()));
+  }
+}
+
+std::string typeName(const json& value) { return value.type_name(); }
+
+class SpecReader {
+ public:
+  SpecReader(std::filesystem::path path, BakeOptions defaults)
+      : path_(std::move(path)), spec_{std::move(defaults), std::nullopt} {}
+
+  JobSpec read(const json& root) {
+    if (!root.is_object())
+      throw InputError(path_.string() + ": the job spec must be a JSON object, not " +
+                       typeName(root));
+    for (const auto& [key, value] : root.items()) readEntry(key, value);
+    return spec_;
+  }
+
+ private:
+  [[noreturn]] void fail(std::string_view key, const std::string& what) const {
+    throw InputError(path_.string() + ": " + std::string(key) + ": " + what);
+  }
+
+  void readEntry(const std::string& key, const json& value) {
+    if (isChoiceOption(key)) return readChoice(key, value);
+    if (isNumberOption(key)) return readNumber(key, value);
+    if (key == "points") return readPoints(value);
+    fail(key, "unknown key");
+  }
+
+  void readChoice(const std::string& key, const json& value) {
+    if (!value.is_string()) fail(key, "expected a string, got " + typeName(value));
+    try {
+      setChoiceOption(spec_.options, key, value.get<std::string>());
+    } catch (const OptionValueError& e) {
+      fail(key, e.what());
+    }
+  }
+
+  void readNumber(const std::string& key, const json& value) {
+    if (!value.is_number()) fail(key, "expected a number, got " + typeName(value));
+    try {
+      setNumberOption(spec_.options, key, value.get<double>());
+    } catch (const OptionValueError& e) {
+      fail(key, e.what());
+    }
+  }
+
+  void readPoints(const json& value) {
+    if (!value.is_string()) fail("points", "expected a string (a path), got " + typeName(value));
+    const std::filesystem::path points = value.get<std::string>();
+    if (points.empty()) fail("points", "the path is empty");
+    spec_.points = points.is_absolute() ? points : path_.parent_path() / points;
+  }
+
+  std::filesystem::path path_;
+  JobSpec spec_;
+};
+
+}  // namespace
+
+bool isChoiceOption(std::string_view key) {
+  return key == "basis" || key == "visibility" || key == "links" || key == "solver";
+}
+
+std::vector<std::string_view> availableChoices(std::string_view key) {
+  if (key == "basis") return namesOf(kBases);
+  if (key == "visibility") return namesOf(kVisibilities);
+  if (key == "links") return namesOf(kLinkPolicies);
+  if (key == "solver") return namesOf(kSolvers);
+  throw std::invalid_argument("not a choice option: " + std::string(key));
+}
+
+void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value) {
+  if (key == "basis") options.basis = lookUp(kBases, value);
+  else if (key == "visibility") options.visibility = lookUp(kVisibilities, value);
+  else if (key == "links") options.links = lookUp(kLinkPolicies, value);
+  else if (key == "solver") options.solver = lookUp(kSolvers, value);
+  else throw std::invalid_argument("not a choice option: " + std::string(key));
+}
+
+bool isNumberOption(std::string_view key) { return findNumberRule(key) != nullptr; }
+
+void setNumberOption(BakeOptions& options, std::string_view key, double value) {
+  const NumberRule* rule = findNumberRule(key);
+  if (rule == nullptr) throw std::invalid_argument("not a numeric option: " + std::string(key));
+  checkNumber(*rule, value);
+  rule->set(options, value);
+}
+
+JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults) {
+  return SpecReader(path, std::move(defaults)).read(parseSpecFile(path));
+}
+
+BakeOptions readJobSpec(const std::filesystem::path& path, BakeOptions defaults) {
+  return readJobSpecFile(path, std::move(defaults)).options;
+}
+
+}  // namespace rad::jobs

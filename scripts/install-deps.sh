@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Installs what building and testing radiosity needs on Debian 12: the compiler and build tools,
+# the libraries (see README.md, "Which library does what") and Node.js for the glTF validator
+# used by the tests. Safe to run again: apt-get runs only when a package is missing, npm only
+# when tests/tools has no node_modules yet.
+set -euo pipefail
+
+readonly repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+readonly packages=(
+  g++ cmake ninja-build pkg-config
+  libembree-dev libopenvdb-dev libboost-iostreams-dev libopenexr-dev libtinygltf-dev
+  libsqlite3-dev libglm-dev libcpp-httplib-dev nlohmann-json3-dev libtbb-dev
+  libgtest-dev libbenchmark-dev libstb-dev
+)
+# Node.js from another source (e.g. NodeSource's nodejs, which bundles npm and conflicts with
+# Debian's npm package) is fine: the Debian packages are installed only when node or npm is missing.
+readonly node_packages=(nodejs npm)
+
+as_root() {
+  if [[ "$(id -u)" -eq 0 ]]; then
+    "$@"
+  elif command -v sudo >/dev/null; then
+    sudo "$@"
+  else
+    echo "install-deps.sh: run as root (or install sudo) to install: ${missing[*]}" >&2
+    exit 1
+  fi
+}
+
+is_installed() {
+  dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"
+}
+
+missing=()
+for package in "${packages[@]}"; do
+  is_installed "$package" || missing+=("$package")
+done
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  missing+=("${node_packages[@]}")
+fi
+
+if ((${#missing[@]} > 0)); then
+  echo "install-deps.sh: installing ${missing[*]}"
+  as_root apt-get update
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps.sh: all Debian packages present"
+fi
+
+readonly tools_dir="$repo_root/tests/tools"
+if [[ -f "$tools_dir/package.json" ]]; then
+  if [[ -d "$tools_dir/node_modules" ]]; then
+    echo "install-deps.sh: $tools_dir/node_modules present"
+  else
+    echo "install-deps.sh: npm install in $tools_dir"
+    (cd "$tools_dir" && npm install --no-audit --no-fund)
+  fi
+fi

@@ -1,0 +1,355 @@
+// The `radiosity` command line: subcommands bake and illuminance.
+// Exit codes: 0 ok, 1 failure (bad input files, a scene without light, errors), 2 bad usage.
+// Every error is one line on stderr; results go to stdout.
+#include "service/cli.h"
+
+#include "engine/bake.h"
+#include "engine/core/types.h"
+#include "jobs/job_spec.h"
+#include "service/cli_args.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#ifndef RADIOSITY_VERSION
+#define RADIOSITY_VERSION "unknown"
+#endif
+
+namespace rad::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+enum ExitCode : int { kOk = 0, kFailure = 1, kUsage = 2 };
+
+constexpr std::string_view kProgramUsage =
+    "usage: radiosity <command> [options]\n"
+    "\n"
+    "Diffuse global illumination (wavelet radiosity) of a glTF 2.0 scene, baked into lightmaps.\n"
+    "\n"
+    "commands:\n"
+    "  bake SCENE --out DIR [options]        bake lightmaps, report and preview into DIR\n"
+    "  illuminance DIR --points FILE.csv     illuminance (lux) at points, from a finished bake\n"
+    "\n"
+    "options:\n"
+    "  -h, --help     this help; 'radiosity <command> --help' for a command's options\n"
+    "  --version      the program's version\n"
+    "\n"
+    "exit codes: 0 ok, 1 failure, 2 bad usage\n";
+
+constexpr std::string_view kBakeUsage =
+    "usage: radiosity bake SCENE.(gltf|glb) --out DIR [options]\n"
+    "\n"
+    "Bakes SCENE into DIR: scene.glb (with TEXCOORD_1 and lightmap references),\n"
+    "lightmaps/page_*.exr, report.json, convergence.svg, preview.png, and\n"
+    "illuminance.csv when --points is given. Flags override the --config file.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR              output folder (created if missing)\n"
+    "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
+    "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
+    "                         min_element_size, link_rays, points)\n"
+    "  --basis NAME           element basis (available: haar)\n"
+    "  --visibility NAME      visibility (available: embree)\n"
+    "  --links NAME           link policy (available: top)\n"
+    "  --solver NAME          solver (available: shooting)\n"
+    "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
+    "  --time-limit S         stop after S seconds of solving (no limit)\n"
+    "  --threads N            worker threads, 0 for all cores (0)\n"
+    "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
+    "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
+    "  -h, --help             this help\n"
+    "\n"
+    "Progress goes to stderr, the summary to stdout. A scene with no light is baked\n"
+    "(black lightmaps) but the command exits 1.\n";
+
+constexpr std::string_view kIlluminanceUsage =
+    "usage: radiosity illuminance DIR --points FILE.csv\n"
+    "\n"
+    "Prints the total illuminance (lux) at each point of FILE.csv, from the bake in DIR,\n"
+    "as CSV on stdout: x,y,z,nx,ny,nz,lux. FILE.csv has the header x,y,z,nx,ny,nz: world\n"
+    "coordinates (metres) and the normal of the receiving side.\n"
+    "\n"
+    "options:\n"
+    "  --points FILE.csv      the points (required)\n"
+    "  -h, --help             this help\n";
+
+// Command-line flag → job-spec key, for the options the spec and the command line share.
+struct SharedOption {
+  std::string_view flag;
+  std::string_view key;
+};
+constexpr std::array kSharedOptions{
+    SharedOption{"--basis", "basis"},         SharedOption{"--visibility", "visibility"},
+    SharedOption{"--links", "links"},         SharedOption{"--solver", "solver"},
+    SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
+    SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
+};
+constexpr auto kBakeFlags = [] {
+  std::array<std::string_view, 3 + kSharedOptions.size()> flags{"--out", "--config", "--points"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[3 + i] = kSharedOptions[i].flag;
+  return flags;
+}();
+constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
+
+// A usage error of one subcommand: printed as "radiosity <command>: <what>".
+struct CommandUsageError {
+  std::string command;
+  std::string what;
+};
+
+std::string oneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+// ---- bake -----------------------------------------------------------------------------------
+
+struct BakeRequest {
+  fs::path scene;
+  fs::path out_dir;
+  BakeOptions options;
+  std::optional<fs::path> points;
+};
+
+void requireFile(const fs::path& path, std::string_view what) {
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (!fs::exists(status)) throw InputError(path.string() + ": no such file");
+  if (fs::is_directory(status))
+    throw InputError(path.string() + ": is a folder, expected " + std::string(what));
+}
+
+void requireFolder(const fs::path& path, std::string_view what) {
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (!fs::exists(status)) throw InputError(path.string() + ": no such folder");
+  if (!fs::is_directory(status))
+    throw InputError(path.string() + ": is not a folder, expected " + std::string(what));
+}
+
+void applySharedOption(BakeOptions& options, const SharedOption& option, const std::string& text) {
+  try {
+    if (jobs::isChoiceOption(option.key))
+      jobs::setChoiceOption(options, option.key, text);
+    else
+      jobs::setNumberOption(options, option.key, parseNumber(option.flag, text));
+  } catch (const jobs::OptionValueError& e) {
+    throw UsageError(std::string(option.flag) + ": " + e.what());
+  }
+}
+
+// Checks what can be checked without reading files; throws UsageError.
+void checkBakeUsage(const ParsedArgs& args) {
+  if (args.positional.empty()) throw UsageError("missing SCENE (a .gltf or .glb file)");
+  if (args.positional.size() > 1)
+    throw UsageError("unexpected argument '" + args.positional[1] + "' (one SCENE only)");
+  if (!args.value("--out")) throw UsageError("missing --out DIR");
+  if (args.value("--out")->empty()) throw UsageError("--out: empty path");
+  // Values are checked before any file is read, so bad usage exits 2 whatever the files hold.
+  BakeOptions scratch;
+  for (const auto& option : kSharedOptions)
+    if (const auto text = args.value(option.flag)) applySharedOption(scratch, option, *text);
+}
+
+BakeRequest bakeRequestFrom(const ParsedArgs& args) {
+  checkBakeUsage(args);
+  BakeRequest request{args.positional[0], *args.value("--out"), BakeOptions{}, std::nullopt};
+  if (const auto config = args.value("--config")) {
+    requireFile(*config, "a job spec (.json)");
+    const jobs::JobSpec spec = jobs::readJobSpecFile(*config);
+    request.options = spec.options;
+    request.points = spec.points;
+  }
+  for (const auto& option : kSharedOptions)
+    if (const auto text = args.value(option.flag))
+      applySharedOption(request.options, option, *text);
+  if (const auto points = args.value("--points")) request.points = fs::path(*points);
+  return request;
+}
+
+std::vector<IlluminancePoint> readRequestedPoints(const std::optional<fs::path>& path) {
+  if (!path) return {};
+  requireFile(*path, "a points file (.csv)");
+  return readPointsCsv(*path);
+}
+
+void checkOutputFolder(const fs::path& out_dir) {
+  std::error_code ec;
+  const auto status = fs::status(out_dir, ec);
+  if (fs::exists(status) && !fs::is_directory(status))
+    throw InputError(out_dir.string() + ": exists and is not a folder");
+}
+
+// Prints progress to stderr, at most two lines a second. Safe to call from several threads.
+class ProgressPrinter {
+ public:
+  void operator()(const Progress& p) {
+    const std::scoped_lock lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (printed_any_ && now - last_ < std::chrono::milliseconds(500)) return;
+    printed_any_ = true;
+    last_ = now;
+    std::fprintf(stderr, "radiosity: bake %7.1f s  unshot %.4g%%  elements %zu  shots %zu\n",
+                 p.t_s, 100.0 * p.unshot_fraction, p.elements, p.shots);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point last_{};
+  bool printed_any_ = false;
+};
+
+std::string mebibytes(size_t bytes) {
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.1f MiB", static_cast<double>(bytes) / 1048576.0);
+  return text.data();
+}
+
+void printSummary(std::ostream& out, const BakeSummary& s, const fs::path& out_dir) {
+  out << "baked " << out_dir.string() << "\n"
+      << "  input triangles    " << s.input_triangles << "\n"
+      << "  polygons           " << s.polygons << "\n"
+      << "  surfaces           " << s.surfaces << "\n"
+      << "  elements           " << s.elements << "\n"
+      << "  top-level links    " << s.top_level_links << "\n"
+      << "  rays cast          " << s.rays_cast << "\n"
+      << "  unshot fraction    " << s.unshot_fraction
+      << (s.converged ? " (reached the residual)" : " (stopped by the time limit)") << "\n"
+      << "  residual estimate  " << s.residual_estimate << "\n"
+      << "  wall time          " << s.wall_s << " s\n"
+      << "  peak RSS           " << mebibytes(s.peak_rss_bytes) << "\n";
+}
+
+bool isNoLightWarning(const std::string& warning) { return warning.starts_with("no light"); }
+
+// Prints the warnings to stderr; returns whether one says the scene has no light.
+bool reportWarnings(const std::vector<std::string>& warnings) {
+  bool no_light = false;
+  for (const auto& warning : warnings) {
+    std::cerr << "radiosity: warning: " << oneLine(warning) << "\n";
+    no_light = no_light || isNoLightWarning(warning);
+  }
+  return no_light;
+}
+
+int runBake(const ParsedArgs& args) {
+  if (args.help) {
+    std::cout << kBakeUsage;
+    return kOk;
+  }
+  const BakeRequest request = bakeRequestFrom(args);
+  requireFile(request.scene, "a .gltf or .glb file");
+  checkOutputFolder(request.out_dir);
+  const auto points = readRequestedPoints(request.points);
+
+  ProgressPrinter printer;
+  const ProgressCallback progress = [&printer](const Progress& p) { printer(p); };
+  const BakeSummary summary =
+      bake(request.scene, request.out_dir, request.options, points, progress);
+
+  printSummary(std::cout, summary, request.out_dir);
+  std::cout.flush();
+  const bool no_light = reportWarnings(summary.warnings);
+  if (no_light) {
+    std::cerr << "radiosity: " << request.scene.string()
+              << ": the scene has no light; the lightmaps are black\n";
+    return kFailure;
+  }
+  return kOk;
+}
+
+// ---- illuminance ----------------------------------------------------------------------------
+
+int runIlluminance(const ParsedArgs& args) {
+  if (args.help) {
+    std::cout << kIlluminanceUsage;
+    return kOk;
+  }
+  if (args.positional.empty()) throw UsageError("missing DIR (the folder of a finished bake)");
+  if (args.positional.size() > 1)
+    throw UsageError("unexpected argument '" + args.positional[1] + "' (one DIR only)");
+  const auto points_file = args.value("--points");
+  if (!points_file) throw UsageError("missing --points FILE.csv");
+
+  const fs::path bake_dir = args.positional[0];
+  requireFolder(bake_dir, "the folder of a finished bake");
+  requireFile(*points_file, "a points file (.csv)");
+  const auto points = readPointsCsv(*points_file);
+  const auto lux = illuminanceFromBake(bake_dir, points);
+  writeIlluminanceCsv(std::cout, points, lux);
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("cannot write to standard output");
+  return kOk;
+}
+
+// ---- dispatch -------------------------------------------------------------------------------
+
+int runCommand(const std::string& command, std::span<const std::string> rest) {
+  try {
+    if (command == "bake") return runBake(parseArgs(rest, kBakeFlags));
+    if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
+  } catch (const UsageError& e) {
+    throw CommandUsageError{command, e.what()};
+  }
+  throw CommandUsageError{"", "unknown command '" + command +
+                                  "' (available: bake, illuminance; see 'radiosity --help')"};
+}
+
+int runProgram(const std::vector<std::string>& args) {
+  if (args.empty()) {
+    std::cerr << kProgramUsage;
+    return kUsage;
+  }
+  const std::string& first = args.front();
+  if (first == "-h" || first == "--help" || first == "help") {
+    std::cout << kProgramUsage;
+    return kOk;
+  }
+  if (first == "--version") {
+    std::cout << "radiosity " << RADIOSITY_VERSION << "\n";
+    return kOk;
+  }
+  if (first.starts_with('-'))
+    throw CommandUsageError{"", "unknown option '" + first + "' (see 'radiosity --help')"};
+  return runCommand(first, std::span(args).subspan(1));
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  try {
+    const std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
+    return runProgram(args);
+  } catch (const CommandUsageError& e) {
+    const std::string prefix = e.command.empty() ? "radiosity" : "radiosity " + e.command;
+    std::cerr << prefix << ": " << oneLine(e.what) << "\n";
+    return kUsage;
+  } catch (const InputError& e) {
+    std::cerr << "radiosity: " << oneLine(e.what()) << "\n";
+    return kFailure;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "radiosity: out of memory\n";
+    return kFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "radiosity: error: " << oneLine(e.what()) << "\n";
+    return kFailure;
+  } catch (...) {
+    std::cerr << "radiosity: error: unknown failure\n";
+    return kFailure;
+  }
+}
+
+}  // namespace rad::cli

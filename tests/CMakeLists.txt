@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cpp)
+add_executable(unit_tests ${UNIT_TESTS} test_paths.cpp)
+target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
+target_compile_definitions(unit_tests PRIVATE
+  RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
+add_dependencies(unit_tests radiosity)
+include(GoogleTest)
+gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+file(GLOB_RECURSE INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
+if(INTEGRATION_TESTS)
+  add_executable(integration_tests ${INTEGRATION_TESTS} test_paths.cpp)
+  target_link_libraries(integration_tests PRIVATE radiosity_engine radiosity_jobs nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(integration_tests PRIVATE
+    RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
+  add_dependencies(integration_tests radiosity)
+  gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
+endif()
+
+if(RADIOSITY_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

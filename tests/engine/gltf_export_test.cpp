@@ -1,0 +1,305 @@
+#include "engine/lightmap/gltf_export.h"
+
+#include "engine/lightmap/atlas.h"
+#include "engine/lightmap/exr_pages.h"
+#include "engine/scene/gltf_import.h"
+#include "tests/engine/lightmap_test_scene.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <optional>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- the Khronos validator ----------------------------------------------------------
+
+// NODE_PATH for gltf-validator: tests/tools/node_modules (npm install there) first, then
+// the machine-wide copy. Empty optional when neither exists.
+std::optional<std::string> validatorNodePath() {
+  const fs::path local = test::sourceDir() / "tests/tools/node_modules";
+  if (fs::exists(local / "gltf-validator/package.json")) return local.string();
+  const fs::path system = "/opt/gltfv/node_modules";
+  if (fs::exists(system / "gltf-validator/package.json")) return system.string();
+  return std::nullopt;
+}
+
+bool onCi() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+// Runs tests/tools/validate_gltf.mjs; returns the report (numErrors checked by the caller).
+nlohmann::json validate(const fs::path& glb) {
+  const auto node_path = validatorNodePath();
+  if (!node_path) return nullptr;
+  const fs::path report = glb.parent_path() / "validation.json";
+  const std::string command = "NODE_PATH='" + *node_path + "' node '" +
+                              (test::sourceDir() / "tests/tools/validate_gltf.mjs").string() +
+                              "' '" + glb.string() + "' > '" + report.string() + "'";
+  const int rc = std::system(command.c_str());
+  std::ifstream in(report);
+  nlohmann::json json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (json.is_discarded()) ADD_FAILURE() << "no JSON report from: " << command << " (rc " << rc << ")";
+  else if (rc != 0 && json["issues"]["numErrors"] == 0) ADD_FAILURE() << "validator exit " << rc;
+  return json;
+}
+
+#define REQUIRE_VALIDATOR()                                                               \
+  do {                                                                                    \
+    if (!validatorNodePath()) {                                                           \
+      if (onCi()) FAIL() << "gltf-validator missing: run npm install in tests/tools";    \
+      GTEST_SKIP() << "gltf-validator not installed (npm install in tests/tools)";       \
+    }                                                                                     \
+  } while (0)
+
+void expectValid(const fs::path& glb) {
+  const nlohmann::json report = validate(glb);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["issues"]["numErrors"], 0) << report["issues"]["messages"].dump(2);
+}
+
+// ---- reading the output back --------------------------------------------------------
+
+tinygltf::Model readGlb(const fs::path& path) {
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(
+      [](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+         int, void*) { return true; },
+      nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path.string())) << err;
+  return model;
+}
+
+template <int N>
+std::vector<glm::vec<N, float>> readFloats(const tinygltf::Model& m, int accessor) {
+  const tinygltf::Accessor& a = m.accessors.at(accessor);
+  const tinygltf::BufferView& v = m.bufferViews.at(a.bufferView);
+  EXPECT_EQ(a.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  std::vector<glm::vec<N, float>> out(a.count);
+  std::memcpy(out.data(), m.buffers.at(v.buffer).data.data() + v.byteOffset + a.byteOffset,
+              a.count * sizeof(float) * N);
+  return out;
+}
+
+struct ExportCheck {
+  size_t triangles = 0;
+  size_t back_triangles = 0;
+};
+
+// Every triangle primitive has TEXCOORD_1 in [0, 1], and each triangle's lightmap texels
+// land inside the chart of the surface it belongs to: the chart's polygon contains the
+// triangle (plane and facing) and the chart is on the page the primitive's extras name.
+ExportCheck checkLightmapUvs(const tinygltf::Model& m, const Scene& scene,
+                             const std::vector<Polygon>& polygons, const Solution& solution,
+                             const Atlas& atlas) {
+  ExportCheck check;
+  const double size = atlas.pageSize();
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    if (m.nodes[n].mesh < 0) continue;
+    Mat4 world(1.0);
+    for (const SourcePrimitive& p : scene.primitives)
+      if (p.node == int(n)) world = p.world;
+    for (const tinygltf::Primitive& prim : m.meshes[m.nodes[n].mesh].primitives) {
+      EXPECT_EQ(prim.mode, TINYGLTF_MODE_TRIANGLES);
+      EXPECT_LT(prim.indices, 0);
+      EXPECT_EQ(prim.attributes.count("TEXCOORD_1"), 1u);
+      const auto pos = readFloats<3>(m, prim.attributes.at("POSITION"));
+      const auto uv1 = readFloats<2>(m, prim.attributes.at("TEXCOORD_1"));
+      EXPECT_EQ(pos.size(), uv1.size());
+      EXPECT_EQ(pos.size() % 3, 0u);
+      const tinygltf::Value& lm = prim.extras.Get("lightmap");
+      EXPECT_TRUE(lm.IsObject());
+      const int page = lm.Get("page").GetNumberAsInt();
+      EXPECT_EQ(lm.Get("uri").Get<std::string>(), lightmapPageUri(page));
+      EXPECT_EQ(lm.Get("texCoord").GetNumberAsInt(), 1);
+      EXPECT_EQ(lm.Get("quantity").Get<std::string>(), kLightmapQuantity);
+      for (size_t i = 0; i + 2 < pos.size(); i += 3) {
+        glm::dvec2 centroid(0.0);
+        std::array<Vec3, 3> p;
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_GE(uv1[i + k].x, 0.0f);
+          EXPECT_LE(uv1[i + k].x, 1.0f);
+          EXPECT_GE(uv1[i + k].y, 0.0f);
+          EXPECT_LE(uv1[i + k].y, 1.0f);
+          centroid += glm::dvec2(uv1[i + k]) * size / 3.0;
+          p[k] = Vec3(world * glm::dvec4(Vec3(pos[i + k]), 1.0));
+        }
+        const Vec3 mid = (p[0] + p[1] + p[2]) / 3.0;
+        const Vec3 facing = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+        const int tx = int(std::floor(centroid.x)), ty = int(std::floor(centroid.y));
+        bool found = false;
+        for (const Chart& c : atlas.charts()) {
+          if (c.page != page || !c.containsTexel(tx, ty)) continue;
+          const Surface& s = solution.surfaces[c.surface];
+          const Polygon& poly = polygons[s.polygon];
+          found = std::abs(glm::dot(poly.normal, mid) - poly.plane_d) < 1e-4 &&
+                  glm::dot(facing, s.normal) > 0.99;
+          check.back_triangles += found && s.back;
+        }
+        EXPECT_TRUE(found) << "triangle " << i / 3 << " of node " << n << " at texel " << tx
+                           << "," << ty << " page " << page;
+        ++check.triangles;
+      }
+    }
+  }
+  return check;
+}
+
+// ---- tests --------------------------------------------------------------------------
+
+TEST(GlbExport, HandBuiltSceneIsValidAndSplitsTheDoubleSidedPanel) {
+  REQUIRE_VALIDATOR();
+  const test::LitScene lit = test::twoQuads();
+  BakeOptions options;
+  options.texel_size = 0.1;
+  options.lightmap_page_size = 64;
+  const Atlas atlas = Atlas::build(lit.polygons, lit.solution, options);
+  const fs::path dir = test::freshTempDir("glb-hand");
+  writeLightmapPages(lit.polygons, lit.solution, atlas, dir);
+  const GlbExportStats stats =
+      writeLightmappedGlb(lit.scene, lit.polygons, lit.solution, atlas, dir / "scene.glb");
+  EXPECT_EQ(stats.triangles, 6u);  // floor 2, panel front 2 and back 2
+  EXPECT_EQ(stats.back_faces, 2u);
+  expectValid(dir / "scene.glb");
+
+  const tinygltf::Model m = readGlb(dir / "scene.glb");
+  ASSERT_EQ(m.nodes.size(), 2u);
+  ASSERT_EQ(m.meshes.size(), 2u);
+  EXPECT_EQ(m.meshes[m.nodes[1].mesh].primitives.size(), 2u);  // front and back
+  for (const tinygltf::Primitive& prim : m.meshes[m.nodes[1].mesh].primitives) {
+    const tinygltf::Material& mat = m.materials.at(prim.material);
+    EXPECT_FALSE(mat.doubleSided) << mat.name;
+    EXPECT_NE(mat.name.find("panel"), std::string::npos);
+    const auto normals = readFloats<3>(m, prim.attributes.at("NORMAL"));
+    const auto pos = readFloats<3>(m, prim.attributes.at("POSITION"));
+    const glm::vec3 face = glm::cross(pos[1] - pos[0], pos[2] - pos[0]);
+    EXPECT_GT(glm::dot(face, normals[0]), 0.0f);  // winding agrees with the normals
+  }
+  const ExportCheck check = checkLightmapUvs(m, lit.scene, lit.polygons, lit.solution, atlas);
+  EXPECT_EQ(check.triangles, 6u);
+  EXPECT_EQ(check.back_triangles, 2u);
+  EXPECT_TRUE(m.asset.extras.Get("lightmaps").IsObject());
+  EXPECT_TRUE(fs::exists(dir / lightmapPageUri(0)));
+}
+
+// A plausible solution for an imported scene: every polygon's front lit uniformly, the
+// back of double-sided polygons too.
+Solution uniformSolution(const Scene& scene, const std::vector<Polygon>& polygons) {
+  Solution s;
+  for (uint32_t p = 0; p < polygons.size(); ++p) {
+    s.surface_of.push_back({-1, -1});
+    const int sides = scene.materials[polygons[p].material].double_sided ? 2 : 1;
+    for (int side = 0; side < sides; ++side) {
+      Surface surface;
+      surface.polygon = p;
+      surface.back = side == 1;
+      surface.normal = side ? -polygons[p].normal : polygons[p].normal;
+      s.surface_of[p][side] = int32_t(s.surfaces.size());
+      s.surfaces.push_back(surface);
+      SurfaceHierarchy h;
+      h.elements.resize(1);
+      h.elements[0].irradiance = Rgb(10.0 + p);
+      s.hierarchies.push_back(h);
+    }
+  }
+  return s;
+}
+
+struct Exported {
+  Scene scene;
+  std::vector<Polygon> polygons;
+  Solution solution;
+  Atlas atlas;
+  GlbExportStats stats;
+  tinygltf::Model model;
+};
+
+// Imports `source`, lights it uniformly, writes and validates scene.glb, reads it back.
+Exported exportImported(const fs::path& source, const std::string& name) {
+  Exported e;
+  e.scene = loadGltf(source);
+  e.polygons = mergeCoplanarTriangles(e.scene);
+  e.solution = uniformSolution(e.scene, e.polygons);
+  BakeOptions options;
+  options.target_texels = 20000;
+  options.lightmap_page_size = 256;
+  e.atlas = Atlas::build(e.polygons, e.solution, options);
+  const fs::path dir = test::freshTempDir(name);
+  writeLightmapPages(e.polygons, e.solution, e.atlas, dir);
+  e.stats = writeLightmappedGlb(e.scene, e.polygons, e.solution, e.atlas, dir / "scene.glb");
+  expectValid(dir / "scene.glb");
+  e.model = readGlb(dir / "scene.glb");
+  return e;
+}
+
+TEST(GlbExport, CornellBoxKeepsNodesAndCamerasAndIsValid) {
+  REQUIRE_VALIDATOR();
+  const fs::path source = test::sharedData() / "scenes/cornell_box.gltf";
+  ASSERT_TRUE(fs::exists(source));
+  const Exported e = exportImported(source, "glb-cornell");
+  EXPECT_EQ(e.stats.triangles, e.scene.triangles.size());
+  const tinygltf::Model& m = e.model;
+  ASSERT_EQ(m.nodes.size(), 2u);
+  EXPECT_EQ(m.nodes[0].name, "geometry");
+  EXPECT_EQ(m.nodes[1].name, "camera");
+  EXPECT_EQ(m.nodes[1].camera, 0);
+  EXPECT_EQ(m.nodes[1].rotation, (std::vector<double>{0.0, 1.0, 0.0, 0.0}));
+  EXPECT_EQ(m.cameras.size(), 1u);
+  EXPECT_EQ(m.materials.size(), 4u);
+  EXPECT_TRUE(m.materials[3].extensions.count("KHR_materials_emissive_strength"));
+  const ExportCheck check = checkLightmapUvs(m, e.scene, e.polygons, e.solution, e.atlas);
+  EXPECT_EQ(check.triangles, e.scene.triangles.size());
+}
+
+TEST(GlbExport, ClassroomGlbSplitsDoubleSidedMaterials) {
+  REQUIRE_VALIDATOR();
+  const fs::path source = test::sharedData() / "scenes/classroom.glb";
+  ASSERT_TRUE(fs::exists(source));
+  const Exported e = exportImported(source, "glb-classroom");
+  EXPECT_GT(e.stats.back_faces, 0u);
+  EXPECT_EQ(e.stats.triangles, e.scene.triangles.size() + e.stats.back_faces);
+  for (const tinygltf::Mesh& mesh : e.model.meshes)
+    for (const tinygltf::Primitive& prim : mesh.primitives) {
+      ASSERT_GE(prim.material, 0);
+      EXPECT_FALSE(e.model.materials[prim.material].doubleSided);
+    }
+  const ExportCheck check = checkLightmapUvs(e.model, e.scene, e.polygons, e.solution, e.atlas);
+  EXPECT_EQ(check.triangles, e.stats.triangles);
+  EXPECT_EQ(check.back_triangles, e.stats.back_faces);
+}
+
+TEST(GlbExport, ValidatorRejectsABrokenFile) {
+  // The check above can fail: a glb with a bad accessor reference must report errors.
+  REQUIRE_VALIDATOR();
+  const fs::path dir = test::freshTempDir("glb-broken");
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  tinygltf::Mesh mesh;
+  tinygltf::Primitive prim;
+  prim.attributes["POSITION"] = 7;  // no such accessor
+  mesh.primitives.push_back(prim);
+  model.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = 0;
+  model.nodes.push_back(node);
+  tinygltf::TinyGLTF writer;
+  ASSERT_TRUE(writer.WriteGltfSceneToFile(&model, (dir / "broken.glb").string(), false, true,
+                                          false, true));
+  const nlohmann::json report = validate(dir / "broken.glb");
+  ASSERT_TRUE(report.is_object());
+  EXPECT_GT(report["issues"]["numErrors"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace rad

@@ -1,0 +1,135 @@
+// jobs/job_spec: the JSON job spec and the option checks the command line shares with it.
+#include "jobs/job_spec.h"
+
+#include "engine/core/types.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+namespace rad::jobs {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path writeSpec(const std::string& test, const std::string& text) {
+  const fs::path path = test::freshTempDir("job_spec_" + test) / "job.json";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The InputError message of reading `text` as a spec; fails the test when it reads fine.
+std::string errorOf(const std::string& test, const std::string& text) {
+  const fs::path path = writeSpec(test, text);
+  try {
+    readJobSpecFile(path);
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path.string()), std::string::npos) << "names the file: " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
+    return message;
+  }
+  ADD_FAILURE() << "no error for " << text;
+  return {};
+}
+
+TEST(JobSpec, ReadsEveryKey) {
+  const fs::path path = writeSpec("every_key", R"({
+    "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
+    "residual": 0.05, "time_limit_s": 30, "threads": 3, "texel_size": 0.02,
+    "oracle_tolerance": 1e-3, "min_element_size": 0.01, "link_rays": 512,
+    "points": "grid/points.csv" })");
+  const JobSpec spec = readJobSpecFile(path);
+  EXPECT_EQ(spec.options.basis, BasisKind::haar);
+  EXPECT_DOUBLE_EQ(spec.options.residual, 0.05);
+  EXPECT_DOUBLE_EQ(spec.options.time_limit_s, 30.0);
+  EXPECT_EQ(spec.options.threads, 3);
+  EXPECT_DOUBLE_EQ(spec.options.texel_size, 0.02);
+  EXPECT_DOUBLE_EQ(spec.options.oracle_tolerance, 1e-3);
+  EXPECT_DOUBLE_EQ(spec.options.min_element_size, 0.01);
+  EXPECT_EQ(spec.options.link_rays, 512);
+  ASSERT_TRUE(spec.points.has_value());
+  EXPECT_EQ(*spec.points, path.parent_path() / "grid/points.csv") << "relative to the spec file";
+}
+
+TEST(JobSpec, KeepsDefaultsForKeysNotGiven) {
+  BakeOptions defaults;
+  defaults.link_rays = 77;
+  defaults.residual = 0.2;
+  const JobSpec spec = readJobSpecFile(writeSpec("defaults", R"({"residual": 0.03})"), defaults);
+  EXPECT_DOUBLE_EQ(spec.options.residual, 0.03);
+  EXPECT_EQ(spec.options.link_rays, 77);
+  EXPECT_FALSE(spec.points.has_value());
+}
+
+TEST(JobSpec, AbsolutePointsPathIsKept) {
+  const JobSpec spec = readJobSpecFile(writeSpec("absolute", R"({"points": "/data/p.csv"})"));
+  ASSERT_TRUE(spec.points.has_value());
+  EXPECT_EQ(*spec.points, fs::path("/data/p.csv"));
+}
+
+TEST(JobSpec, UnknownKeyIsNamed) {
+  const std::string message = errorOf("unknown", R"({"residual": 0.1, "resdiual": 0.1})");
+  EXPECT_NE(message.find(": resdiual: unknown key"), std::string::npos) << message;
+}
+
+TEST(JobSpec, WrongTypeIsNamed) {
+  const std::string message = errorOf("wrong_type", R"({"threads": "four"})");
+  EXPECT_NE(message.find(": threads: expected a number, got string"), std::string::npos)
+      << message;
+  const std::string choice = errorOf("wrong_type_choice", R"({"basis": 1})");
+  EXPECT_NE(choice.find(": basis: expected a string, got number"), std::string::npos) << choice;
+}
+
+TEST(JobSpec, UnavailableChoiceListsTheAvailableOnes) {
+  const std::string message = errorOf("choice", R"({"basis": "linear"})");
+  EXPECT_NE(message.find("basis: 'linear' is not available (available: haar)"),
+            std::string::npos)
+      << message;
+}
+
+TEST(JobSpec, OutOfRangeNumbersAreRefused) {
+  EXPECT_NE(errorOf("negative_residual", R"({"residual": -0.1})").find("residual: must be"),
+            std::string::npos);
+  EXPECT_NE(errorOf("zero_time", R"({"time_limit_s": 0})").find("time_limit_s: must be positive"),
+            std::string::npos);
+  EXPECT_NE(errorOf("fractional_threads", R"({"threads": 2.5})").find("whole number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("zero_rays", R"({"link_rays": 0})").find("link_rays: must be positive"),
+            std::string::npos);
+}
+
+TEST(JobSpec, InvalidJsonGivesTheParsePosition) {
+  const std::string message = errorOf("bad_json", "{\n  \"residual\": 0.1,\n  oops\n}");
+  EXPECT_NE(message.find("invalid JSON"), std::string::npos) << message;
+  EXPECT_NE(message.find("line 3"), std::string::npos) << message;
+}
+
+TEST(JobSpec, TopLevelMustBeAnObject) {
+  EXPECT_NE(errorOf("array", "[1, 2]").find("must be a JSON object"), std::string::npos);
+}
+
+TEST(JobSpec, MissingFileIsAnInputError) {
+  EXPECT_THROW(readJobSpecFile(test::freshTempDir("job_spec_missing") / "none.json"), InputError);
+}
+
+TEST(OptionChecks, SetNumberOptionRefusesNonFiniteValues) {
+  BakeOptions options;
+  EXPECT_THROW(setNumberOption(options, "texel_size", std::nan("")), OptionValueError);
+  EXPECT_THROW(setNumberOption(options, "residual", 1.5), OptionValueError);
+  EXPECT_THROW(setNumberOption(options, "no_such_option", 1.0), std::invalid_argument);
+  setNumberOption(options, "texel_size", 0.0);  // 0: pick from the scene
+  EXPECT_DOUBLE_EQ(options.texel_size, 0.0);
+}
+
+TEST(OptionChecks, AvailableChoicesAreWhatTheEngineSupports) {
+  EXPECT_EQ(availableChoices("basis"), std::vector<std::string_view>{"haar"});
+  EXPECT_EQ(availableChoices("visibility"), std::vector<std::string_view>{"embree"});
+  EXPECT_EQ(availableChoices("links"), std::vector<std::string_view>{"top"});
+  EXPECT_EQ(availableChoices("solver"), std::vector<std::string_view>{"shooting"});
+}
+
+}  // namespace
+}  // namespace rad::jobs

@@ -1,0 +1,252 @@
+// engine/scene/polygon.cpp: mergeCoplanarTriangles and Frame::local.
+#include "engine/scene/gltf_import.h"
+#include "engine/scene/polygon.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+namespace rad {
+namespace {
+
+// Places 2D points of the plane z = 0 into world space.
+struct Placement {
+  Vec3 origin{0.0};
+  Vec3 e1{1, 0, 0}, e2{0, 1, 0};
+  Vec3 operator()(double x, double y) const { return origin + x * e1 + y * e2; }
+};
+
+void addTriangle(Scene& s, const Vec3& a, const Vec3& b, const Vec3& c, uint32_t material = 0) {
+  Triangle t;
+  t.p = {a, b, c};
+  t.p_local = t.p;
+  t.material = material;
+  s.triangles.push_back(t);
+}
+
+// The axis-aligned square [x, x+1]×[y, y+1] as two counter-clockwise triangles.
+void addSquare(Scene& s, const Placement& at, double x, double y, uint32_t material = 0) {
+  addTriangle(s, at(x, y), at(x + 1, y), at(x + 1, y + 1), material);
+  addTriangle(s, at(x, y), at(x + 1, y + 1), at(x, y + 1), material);
+}
+
+Scene emptyScene(int materials = 2) {
+  Scene s;
+  s.materials.resize(static_cast<size_t>(materials));
+  return s;
+}
+
+// Properties every merge must have, whatever the scene.
+void expectWellFormed(const Scene& scene, const std::vector<Polygon>& polygons) {
+  size_t covered = 0;
+  uint32_t previousFirst = 0;
+  for (size_t i = 0; i < polygons.size(); ++i) {
+    const Polygon& p = polygons[i];
+    SCOPED_TRACE("polygon " + std::to_string(i));
+    ASSERT_FALSE(p.triangles.empty());
+    if (i > 0) {
+      EXPECT_GT(p.triangles.front(), previousFirst) << "sorted by smallest triangle";
+    }
+    previousFirst = p.triangles.front();
+    covered += p.triangles.size();
+    ASSERT_EQ(p.local_tris.size(), p.triangles.size());
+    EXPECT_GT(glm::dot(p.frame.normal(), p.normal), 1.0 - 1e-9) << "u × v along the front normal";
+    EXPECT_GE(p.frame.area(), p.area * (1.0 - 1e-9)) << "the frame contains the polygon";
+    double area = 0.0;
+    for (size_t k = 0; k < p.triangles.size(); ++k) {
+      const Triangle& t = scene.triangles[p.triangles[k]];
+      EXPECT_EQ(t.material, p.material);
+      area += t.area();
+      for (int c = 0; c < 3; ++c) {
+        const Vec2 st = p.local_tris[k][static_cast<size_t>(c)];
+        EXPECT_GE(st.x, -1e-9);
+        EXPECT_LE(st.x, 1.0 + 1e-9);
+        EXPECT_GE(st.y, -1e-9);
+        EXPECT_LE(st.y, 1.0 + 1e-9);
+        const Vec3 back = p.frame.point(st.x, st.y);
+        EXPECT_LT(glm::length(back - t.p[static_cast<size_t>(c)]), 1e-9 * std::sqrt(p.frame.area()) + 1e-12);
+        EXPECT_NEAR(glm::dot(p.normal, t.p[static_cast<size_t>(c)]), p.plane_d, 1e-9);
+      }
+    }
+    EXPECT_NEAR(p.area, area, 1e-12 * area);
+  }
+  EXPECT_EQ(covered, scene.triangles.size()) << "every triangle in exactly one polygon";
+}
+
+// Signed area of a loop in the polygon's frame: positive counter-clockwise from the front.
+double signedArea(const Polygon& p, const std::vector<Vec3>& loop) {
+  double twice = 0.0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Vec2 a = p.frame.local(loop[i]), b = p.frame.local(loop[(i + 1) % loop.size()]);
+    twice += a.x * b.y - a.y * b.x;
+  }
+  return 0.5 * twice * p.frame.area();
+}
+
+// Loop vertices where the boundary turns (not on a straight run).
+int corners(const std::vector<Vec3>& loop) {
+  int n = 0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Vec3 a = loop[(i + loop.size() - 1) % loop.size()], b = loop[i], c = loop[(i + 1) % loop.size()];
+    if (glm::length(glm::cross(b - a, c - b)) > 1e-9) ++n;
+  }
+  return n;
+}
+
+TEST(Polygon, FrameLocalInvertsPoint) {
+  Frame f;
+  f.origin = {1, 2, 3};
+  f.u = {2, 0, 0};
+  f.v = {1, 3, 0};  // a true parallelogram
+  const Vec2 st = f.local(f.point(0.25, 0.75) + Vec3(0, 0, 5));  // off-plane points project
+  EXPECT_NEAR(st.x, 0.25, 1e-14);
+  EXPECT_NEAR(st.y, 0.75, 1e-14);
+}
+
+TEST(Polygon, RotatedSquareInATiltedPlaneGetsAUnitFrame) {
+  // The plane through (3, −2, 7) tilted about two axes; the square turned 30° inside it,
+  // so no axis-aligned box would be minimal (that one would have area (cos30+sin30)² ≈ 1.87).
+  const Vec3 n = glm::normalize(Vec3(1, 2, 3));
+  const Vec3 a = glm::normalize(glm::cross(n, Vec3(0, 0, 1)));
+  const Vec3 b = glm::cross(n, a);
+  const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
+  const Placement at{{3, -2, 7}, c * a + s * b, -s * a + c * b};
+  Scene scene = emptyScene();
+  addSquare(scene, at, 0, 0);
+  const auto polygons = mergeCoplanarTriangles(scene);
+  ASSERT_EQ(polygons.size(), 1u);
+  const Polygon& p = polygons[0];
+  EXPECT_NEAR(p.area, 1.0, 1e-12);
+  EXPECT_NEAR(p.frame.area(), 1.0, 1e-6);
+  EXPECT_NEAR(glm::dot(p.normal, glm::cross(a, b)), 1.0, 1e-12);
+  ASSERT_EQ(p.loops.size(), 1u);
+  EXPECT_EQ(p.loops[0].size(), 4u);
+  EXPECT_NEAR(signedArea(p, p.loops[0]), 1.0, 1e-6);
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, LShapeIsOneConcavePolygon) {
+  Scene scene = emptyScene();
+  const Placement at;
+  addSquare(scene, at, 0, 0);
+  addSquare(scene, at, 1, 0);
+  addSquare(scene, at, 0, 1);
+  const auto polygons = mergeCoplanarTriangles(scene);
+  ASSERT_EQ(polygons.size(), 1u);
+  const Polygon& p = polygons[0];
+  EXPECT_NEAR(p.area, 3.0, 1e-12);
+  EXPECT_NEAR(p.frame.area(), 4.0, 1e-6);  // the 2×2 box: no rectangle is smaller
+  ASSERT_EQ(p.loops.size(), 1u);
+  EXPECT_EQ(p.loops[0].size(), 8u);  // the boundary keeps the grid's vertices
+  EXPECT_EQ(corners(p.loops[0]), 6);
+  EXPECT_NEAR(signedArea(p, p.loops[0]), 3.0, 1e-6);
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, SquareWithAHoleHasTwoLoops) {
+  Scene scene = emptyScene();
+  const Placement at{{0, 0, 2}, {0, 1, 0}, {0, 0, 1}};  // in the plane x = 0, facing +X
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 3; ++x)
+      if (x != 1 || y != 1) addSquare(scene, at, x, y);
+  const auto polygons = mergeCoplanarTriangles(scene);
+  ASSERT_EQ(polygons.size(), 1u);
+  const Polygon& p = polygons[0];
+  EXPECT_NEAR(p.area, 9.0 - 1.0, 1e-12);
+  EXPECT_NEAR(p.frame.area(), 9.0, 1e-6);
+  ASSERT_EQ(p.loops.size(), 2u);
+  std::vector<double> areas = {signedArea(p, p.loops[0]), signedArea(p, p.loops[1])};
+  std::sort(areas.begin(), areas.end());
+  EXPECT_NEAR(areas[0], -1.0, 1e-6);  // the hole runs clockwise
+  EXPECT_NEAR(areas[1], 9.0, 1e-6);   // the outer loop counter-clockwise
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, MaterialsAndFacingsStayApart) {
+  Scene scene = emptyScene();
+  const Placement at;
+  addSquare(scene, at, 0, 0, 0);
+  addSquare(scene, at, 1, 0, 1);  // coplanar neighbour of another material
+  // The back face of the first square: same plane and edges, opposite normal.
+  addTriangle(scene, at(0, 0), at(1, 1), at(1, 0), 0);
+  const auto polygons = mergeCoplanarTriangles(scene);
+  ASSERT_EQ(polygons.size(), 3u);
+  EXPECT_EQ(polygons[0].triangles, (std::vector<uint32_t>{0, 1}));
+  EXPECT_EQ(polygons[1].material, 1u);
+  EXPECT_NEAR(polygons[2].normal.z, -1.0, 1e-12);
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, CubeHasSixFaces) {
+  Scene scene = emptyScene();
+  // Each face seen from outside: origin corner and two edges with e1 × e2 outward.
+  const Placement faces[] = {
+      {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}},  // z = 0, facing −Z
+      {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},  // z = 1, +Z
+      {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}},  // y = 0, −Y
+      {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}},  // y = 1, +Y
+      {{0, 0, 0}, {0, 0, 1}, {0, 1, 0}},  // x = 0, −X
+      {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},  // x = 1, +X
+  };
+  for (const Placement& f : faces) addSquare(scene, f, 0, 0);
+  const auto polygons = mergeCoplanarTriangles(scene);
+  ASSERT_EQ(polygons.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(polygons[i].area, 1.0, 1e-12);
+    EXPECT_NEAR(glm::dot(polygons[i].normal, glm::cross(faces[i].e1, faces[i].e2)), 1.0, 1e-12);
+    EXPECT_NEAR(polygons[i].frame.area(), 1.0, 1e-6);
+  }
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, GentlyCurvedStripDoesNotChainIntoOnePolygon) {
+  // 200 quads, each turned 1 mrad from the last: every neighbour pair is within the angle
+  // tolerance (1 − cos 1 mrad = 5e-7), but the strip bends 0.2 rad overall.
+  Scene scene = emptyScene();
+  Vec3 p(0.0);
+  double angle = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 step(std::cos(angle) * 0.05, 0.0, std::sin(angle) * 0.05);
+    const Vec3 q = p + step;
+    addTriangle(scene, p, q, q + Vec3(0, 1, 0));
+    addTriangle(scene, p, q + Vec3(0, 1, 0), p + Vec3(0, 1, 0));
+    p = q;
+    angle += 1e-3;
+  }
+  const auto polygons = mergeCoplanarTriangles(scene);
+  EXPECT_GT(polygons.size(), 20u);
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, WeldsAcrossAQuantisationBoundary) {
+  // Two triangles of one square whose shared edge sits on a weld-cell boundary, one copy
+  // a hundredth of the tolerance on each side: rounding to cells would split them.
+  Scene probe = emptyScene();
+  addSquare(probe, Placement{}, 0, 0);
+  const MergeOptions options;
+  const double cell = options.distance_tolerance * probe.diagonal();
+  const double x = std::round(0.5 / cell) * cell;
+  Scene scene = emptyScene();
+  const Vec3 lo(x - 0.01 * cell, 0, 0), hi(x + 0.01 * cell, 0, 0);
+  addTriangle(scene, {0, 0, 0}, lo, {0, 1, 0});
+  addTriangle(scene, {0, 1, 0}, hi, {1, 1, 0});  // shares the edge (x, 0)–(0, 1)
+  addTriangle(scene, hi, {1, 0, 0}, {1, 1, 0});
+  const auto polygons = mergeCoplanarTriangles(scene, options);
+  ASSERT_EQ(polygons.size(), 1u);
+  EXPECT_EQ(polygons[0].loops.size(), 1u);
+  expectWellFormed(scene, polygons);
+}
+
+TEST(Polygon, ClassroomMergesIntoAtMostItsRectangles) {
+  const Scene scene = loadGltf(test::sharedData() / "scenes" / "classroom.glb");
+  const auto polygons = mergeCoplanarTriangles(scene);
+  std::cout << "[ classroom ] " << scene.triangles.size() << " triangles -> " << polygons.size() << " polygons\n";
+  EXPECT_LE(polygons.size(), 3138u);
+  EXPECT_GT(polygons.size(), 100u);
+  expectWellFormed(scene, polygons);
+}
+
+}  // namespace
+}  // namespace rad

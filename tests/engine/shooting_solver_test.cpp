@@ -1,0 +1,211 @@
+// The solver against physics: Howell's closed forms, the inverse-square law, the furnace
+// and the flux balance of a closed room, energy conservation, and determinism.
+#include "engine/solver/shooting_solver.h"
+
+#include "engine/scene/gltf_import.h"
+#include "engine/scene/polygon.h"
+#include "storage/memory_store.h"
+#include "tests/engine/scene_fixtures.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <numbers>
+
+namespace rad {
+namespace {
+
+using test::addClosedBox;
+using test::addMaterial;
+using test::addQuad;
+using test::cornerFormFactor;
+
+struct Solved {
+  Scene scene;
+  std::vector<Polygon> polygons;
+  std::unique_ptr<EmbreeScene> vis;
+  storage::MemoryStore store;
+  std::unique_ptr<ShootingSolver> solver;
+  SolveStats stats;
+
+  double luxAt(const Vec3& x, const Vec3& n) const {
+    return luminance(gatherIrradiance(scene, polygons, solver->solution(), *vis, x, n));
+  }
+  // The lightmap value: the leaf holding the point on the surface whose plane contains it.
+  double leafLuxAt(const Vec3& x, const Vec3& n) const {
+    const Solution& s = solver->solution();
+    for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
+      const Polygon& p = polygons[s.surfaces[i].polygon];
+      if (glm::dot(s.surfaces[i].normal, n) < 0.999) continue;
+      if (std::abs(glm::dot(p.normal, x) - p.plane_d) > 1e-9) continue;
+      const Vec2 st = p.frame.local(x);
+      if (st.x < 0 || st.x > 1 || st.y < 0 || st.y > 1) continue;
+      return luminance(s.irradianceAt(i, st.x, st.y));
+    }
+    ADD_FAILURE() << "no surface at " << x.x << "," << x.y << "," << x.z;
+    return 0.0;
+  }
+  // Area-weighted mean irradiance over every surface (inside the polygons).
+  double meanLux() const {
+    const Solution& s = solver->solution();
+    double sum = 0.0, area = 0.0;
+    for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
+      const Frame& f = polygons[s.surfaces[i].polygon].frame;
+      for (const Element& e : s.hierarchies[i].elements)
+        if (e.isLeaf()) {
+          const double a = elementArea(f, e) * e.coverage;
+          sum += a * luminance(e.irradiance);
+          area += a;
+        }
+    }
+    return sum / area;
+  }
+};
+
+std::unique_ptr<Solved> solve(Scene scene, BakeOptions options = {}) {
+  auto s = std::make_unique<Solved>();
+  s->scene = std::move(scene);
+  s->polygons = mergeCoplanarTriangles(s->scene);
+  s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
+  s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
+  s->stats = s->solver->solve();
+  return s;
+}
+
+// Two unit squares: an emitter of exitance 1 and a black receiver. The receiver's mean
+// irradiance is then its form factor to the emitter.
+double receiverFormFactor(const Vec3 (&emitter)[4], const Vec3 (&receiver)[4]) {
+  Scene scene;
+  const uint32_t light = addMaterial(scene, 0.0, 1.0 / std::numbers::pi);
+  const uint32_t black = addMaterial(scene, 0.0);
+  addQuad(scene, emitter[0], emitter[1], emitter[2], emitter[3], light);
+  addQuad(scene, receiver[0], receiver[1], receiver[2], receiver[3], black);
+  BakeOptions options;
+  options.residual = 1e-9;
+  const auto s = solve(std::move(scene), options);
+  const Solution& sol = s->solver->solution();
+  const int32_t r = sol.surface_of[1][0];
+  return luminance(sol.hierarchies[r].elements[0].irradiance);
+}
+
+TEST(ShootingSolver, DirectlyOpposedUnitSquares) {
+  const Vec3 emitter[4] = {{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}};  // facing −z
+  const Vec3 receiver[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};  // facing +z
+  EXPECT_NEAR(receiverFormFactor(emitter, receiver) / 0.19982, 1.0, 5e-3);
+}
+
+TEST(ShootingSolver, PerpendicularUnitSquaresSharingAnEdge) {
+  const Vec3 emitter[4] = {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // y = 0, facing +y
+  const Vec3 receiver[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};  // z = 0, facing +z
+  EXPECT_NEAR(receiverFormFactor(emitter, receiver) / 0.20004, 1.0, 5e-3);
+}
+
+TEST(ShootingSolver, PointLightAboveBlackFloorFollowsInverseSquare) {
+  Scene scene;
+  const uint32_t black = addMaterial(scene, 0.0);
+  addQuad(scene, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, black);
+  scene.lights.push_back(test::pointLight({0, 2, 0}, 1000.0));
+  const auto s = solve(std::move(scene));
+  for (const Vec3 x : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 1), Vec3(-3, 0, 4), Vec3(6, 0, -6)}) {
+    const Vec3 d = Vec3(0, 2, 0) - x;
+    const double expected = 1000.0 * (2.0 / glm::length(d)) / glm::dot(d, d);
+    EXPECT_NEAR(s->luxAt(x, {0, 1, 0}) / expected, 1.0, 0.01) << x.x << "," << x.z;
+    EXPECT_NEAR(s->leafLuxAt(x, {0, 1, 0}) / expected, 1.0, 0.03) << x.x << "," << x.z;
+  }
+}
+
+TEST(ShootingSolver, LambertianEmitterAboveBlackFloor) {
+  Scene scene;
+  const double L = 1000.0;
+  const uint32_t light = addMaterial(scene, 0.0, L);
+  const uint32_t black = addMaterial(scene, 0.0);
+  addQuad(scene, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}, light);  // y = 1, facing −y
+  addQuad(scene, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, black);
+  const auto s = solve(std::move(scene));
+  const double pi_l = std::numbers::pi * L;
+  const struct {
+    Vec3 x;
+    double f;
+  } cases[] = {
+      {{0.5, 0, 0.5}, 4.0 * cornerFormFactor(0.5, 0.5, 1.0)},
+      {{0.0, 0, 0.0}, cornerFormFactor(1.0, 1.0, 1.0)},
+      {{1.5, 0, 0.5}, 2.0 * (cornerFormFactor(1.5, 0.5, 1.0) - cornerFormFactor(0.5, 0.5, 1.0))},
+  };
+  for (const auto& c : cases) {
+    EXPECT_NEAR(s->luxAt(c.x, {0, 1, 0}) / (pi_l * c.f), 1.0, 0.02) << c.x.x << "," << c.x.z;
+    EXPECT_NEAR(s->leafLuxAt(c.x, {0, 1, 0}) / (pi_l * c.f), 1.0, 0.05) << c.x.x << "," << c.x.z;
+  }
+}
+
+class Furnace : public ::testing::TestWithParam<double> {};
+
+TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
+  const double rho = GetParam();
+  const double le = 100.0;
+  Scene scene;
+  addClosedBox(scene, {0, 0, 0}, {1, 1, 1}, addMaterial(scene, rho, le));
+  BakeOptions options;
+  options.residual = 1e-4;
+  const auto s = solve(std::move(scene), options);
+  ASSERT_TRUE(s->stats.converged);
+  const double expected = std::numbers::pi * le / (1.0 - rho);
+  const struct {
+    Vec3 x, n;
+  } points[] = {
+      {{0.5, 0, 0.5}, {0, 1, 0}},      {{0.005, 0, 0.005}, {0, 1, 0}}, {{0.995, 0.002, 0}, {0, 0, 1}},
+      {{0, 0.5, 0.999}, {1, 0, 0}},    {{0.5, 1, 0.5}, {0, -1, 0}},    {{0.3, 0.6, 0.4}, {0.6, 0.8, 0}},
+  };
+  for (const auto& p : points) {
+    EXPECT_NEAR(s->luxAt(p.x, p.n) / expected, 1.0, 0.01) << p.x.x << "," << p.x.y << "," << p.x.z;
+  }
+  // Every element, the ones in the corners included.
+  const Solution& sol = s->solver->solution();
+  for (const auto& h : sol.hierarchies)
+    for (const Element& e : h.elements)
+      if (e.isLeaf()) ASSERT_NEAR(luminance(e.irradiance) / expected, 1.0, 0.01);
+  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  EXPECT_LE(s->stats.max_power_created_lm, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace, ::testing::Values(0.5, 0.9));
+
+class FluxBalance : public ::testing::TestWithParam<double> {};
+
+TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
+  const double rho = GetParam();
+  const double flux = 1000.0;
+  Scene scene;
+  addClosedBox(scene, {0, 0, 0}, {4, 3, 5}, addMaterial(scene, rho));
+  scene.lights.push_back(test::pointLight({1.7, 2.1, 3.2}, flux / (4.0 * std::numbers::pi)));
+  BakeOptions options;
+  options.residual = 1e-3;
+  const auto s = solve(std::move(scene), options);
+  const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
+  EXPECT_NEAR(s->meanLux() / (flux / (area * (1.0 - rho))), 1.0, 0.02);
+  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  EXPECT_LE(s->stats.max_power_created_lm, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Reflectance, FluxBalance, ::testing::Values(0.5, 0.9));
+
+std::vector<double> cornellLeaves(int threads) {
+  tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
+  const auto s = solve(loadGltf(test::sharedData() / "scenes/cornell_box.gltf"));
+  std::vector<double> values;
+  for (const auto& h : s->solver->solution().hierarchies)
+    for (const Element& e : h.elements) values.push_back(luminance(e.irradiance));
+  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  EXPECT_LE(s->stats.max_power_created_lm, 0.0);
+  return values;
+}
+
+TEST(ShootingSolver, SameAnswerWithOneThreadOrTwo) {
+  const auto one = cornellLeaves(1);
+  const auto two = cornellLeaves(2);
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "element " << i;
+}
+
+}  // namespace
+}  // namespace rad

@@ -1,0 +1,340 @@
+// The built `radiosity` command, run as a subprocess: exit codes, one-line errors, outputs.
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int exit_code = -1;  // -1: killed by a signal
+  std::string out;
+  std::string err;
+};
+
+std::string readText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Runs `radiosity args...` with stdout and stderr captured to files in `dir`.
+CliResult runCli(const std::vector<std::string>& args, const fs::path& dir) {
+  const std::string program = test::cliPath().string();
+  std::vector<std::string> argv_text{program};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& arg : argv_text) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+
+  const fs::path out_file = dir / "cli.stdout";
+  const fs::path err_file = dir / "cli.stderr";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_TRUNC;
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_file.c_str(), kFlags, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(), kFlags, 0644);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) {
+    ADD_FAILURE() << "cannot start " << program;
+    return {};
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  CliResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = readText(out_file);
+  result.err = readText(err_file);
+  return result;
+}
+
+std::vector<std::string> linesOf(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// The stderr of a failure: exactly one line, naming `file`.
+void expectOneLineNaming(const CliResult& result, const std::string& file) {
+  const auto lines = linesOf(result.err);
+  ASSERT_EQ(lines.size(), 1u) << "stderr:\n" << result.err;
+  EXPECT_TRUE(lines[0].starts_with("radiosity")) << lines[0];
+  EXPECT_TRUE(contains(lines[0], file)) << lines[0];
+}
+
+// ---- small glTF files, written by the tests -------------------------------------------------
+
+std::string base64(const std::vector<uint8_t>& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const uint32_t b0 = bytes[i];
+    const uint32_t b1 = i + 1 < bytes.size() ? bytes[i + 1] : 0;
+    const uint32_t b2 = i + 2 < bytes.size() ? bytes[i + 2] : 0;
+    const uint32_t triple = (b0 << 16) | (b1 << 8) | b2;
+    out += kAlphabet[(triple >> 18) & 63];
+    out += kAlphabet[(triple >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(triple >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? kAlphabet[triple & 63] : '=';
+  }
+  return out;
+}
+
+template <class T>
+void append(std::vector<uint8_t>& bytes, const T& value) {
+  const auto* raw = reinterpret_cast<const uint8_t*>(&value);
+  bytes.insert(bytes.end(), raw, raw + sizeof(T));
+}
+
+// A 1 m × 1 m floor facing +Y and a 1 m × 1 m wall facing +Z, white, no emission, no lights.
+// `node_extra` is merged into the node (e.g. a translation).
+std::string unlitQuadsGltf(const std::string& node_extra = "") {
+  const std::vector<float> positions{0, 0, 0, 0, 0, -1, 1, 0, -1, 1, 0, 0,    // floor
+                                     0, 0, -1, 1, 0, -1, 1, 1, -1, 0, 1, -1};  // wall
+  const std::vector<uint16_t> indices{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+  std::vector<uint8_t> bytes;
+  for (const float p : positions) append(bytes, p);
+  for (const uint16_t i : indices) append(bytes, i);
+  const size_t position_bytes = positions.size() * sizeof(float);
+  const size_t index_bytes = indices.size() * sizeof(uint16_t);
+  std::ostringstream gltf;
+  gltf << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],)"
+       << R"("nodes":[{"mesh":0)" << node_extra << "}],"
+       << R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"material":0}]}],)"
+       << R"("materials":[{"pbrMetallicRoughness":)"
+       << R"({"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":0}}],)"
+       << R"("accessors":[)"
+       << R"({"bufferView":0,"componentType":5126,"count":8,"type":"VEC3",)"
+       << R"("min":[0,0,-1],"max":[1,1,0]},)"
+       << R"({"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}],)"
+       << R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" << position_bytes
+       << R"(,"target":34962},{"buffer":0,"byteOffset":)" << position_bytes
+       << R"(,"byteLength":)" << index_bytes << R"(,"target":34963}],)"
+       << R"("buffers":[{"byteLength":)" << bytes.size()
+       << R"(,"uri":"data:application/octet-stream;base64,)" << base64(bytes) << R"("}]})";
+  return gltf.str();
+}
+
+fs::path writeFile(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+// ---- usage ----------------------------------------------------------------------------------
+
+TEST(Cli, HelpExitsZeroOnProgramAndSubcommands) {
+  const fs::path dir = test::freshTempDir("cli_help");
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--help"}, {"bake", "--help"}, {"illuminance", "--help"}}) {
+    const CliResult result = runCli(args, dir);
+    EXPECT_EQ(result.exit_code, 0) << args[0];
+    EXPECT_TRUE(contains(result.out, "usage: radiosity")) << result.out;
+    EXPECT_TRUE(result.err.empty()) << result.err;
+  }
+  EXPECT_TRUE(contains(runCli({"bake", "--help"}, dir).out, "--texel-size"));
+}
+
+TEST(Cli, VersionExitsZero) {
+  const CliResult result = runCli({"--version"}, test::freshTempDir("cli_version"));
+  EXPECT_EQ(result.exit_code, 0);
+  EXPECT_TRUE(result.out.starts_with("radiosity ")) << result.out;
+}
+
+TEST(Cli, NoArgumentsIsBadUsage) {
+  EXPECT_EQ(runCli({}, test::freshTempDir("cli_no_args")).exit_code, 2);
+}
+
+TEST(Cli, UnknownSubcommandIsBadUsage) {
+  const CliResult result = runCli({"frobnicate"}, test::freshTempDir("cli_unknown_command"));
+  EXPECT_EQ(result.exit_code, 2);
+  expectOneLineNaming(result, "frobnicate");
+}
+
+TEST(Cli, UnknownOptionIsBadUsage) {
+  const fs::path dir = test::freshTempDir("cli_unknown_option");
+  const CliResult result = runCli({"bake", "scene.gltf", "--out", "o", "--colour", "red"}, dir);
+  EXPECT_EQ(result.exit_code, 2);
+  expectOneLineNaming(result, "--colour");
+}
+
+TEST(Cli, UnavailableBasisIsBadUsageListingTheAvailableOnes) {
+  const fs::path dir = test::freshTempDir("cli_basis");
+  const CliResult result =
+      runCli({"bake", (dir / "missing.gltf").string(), "--out", "o", "--basis", "linear"}, dir);
+  EXPECT_EQ(result.exit_code, 2) << "usage is checked before the scene is read";
+  ASSERT_EQ(linesOf(result.err).size(), 1u) << result.err;
+  EXPECT_EQ(linesOf(result.err)[0],
+            "radiosity bake: --basis: 'linear' is not available (available: haar)");
+}
+
+TEST(Cli, BadNumbersAreBadUsage) {
+  const fs::path dir = test::freshTempDir("cli_numbers");
+  const std::vector<std::vector<std::string>> bad{
+      {"--residual", "abc"}, {"--residual", "-0.1"}, {"--time-limit", "nan"},
+      {"--time-limit", "0"}, {"--threads", "1.5"},   {"--texel-size", "inf"},
+      {"--texel-size", "-1"}};
+  for (const auto& flag : bad) {
+    const CliResult result =
+        runCli({"bake", "scene.gltf", "--out", (dir / "o").string(), flag[0], flag[1]}, dir);
+    EXPECT_EQ(result.exit_code, 2) << flag[0] << " " << flag[1];
+    expectOneLineNaming(result, flag[0]);
+  }
+}
+
+TEST(Cli, MissingOutIsBadUsage) {
+  const CliResult result = runCli({"bake", "scene.gltf"}, test::freshTempDir("cli_missing_out"));
+  EXPECT_EQ(result.exit_code, 2);
+  expectOneLineNaming(result, "--out");
+}
+
+TEST(Cli, IlluminanceWithoutPointsIsBadUsage) {
+  const fs::path dir = test::freshTempDir("cli_illuminance_usage");
+  EXPECT_EQ(runCli({"illuminance", dir.string()}, dir).exit_code, 2);
+}
+
+// ---- bad input: exit 1, one line naming the file --------------------------------------------
+
+TEST(Cli, MissingSceneFails) {
+  const fs::path dir = test::freshTempDir("cli_missing_scene");
+  const fs::path scene = dir / "no_such_scene.gltf";
+  const CliResult result = runCli({"bake", scene.string(), "--out", (dir / "out").string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, scene.string());
+}
+
+TEST(Cli, BadConfigFailsNamingTheFileAndKey) {
+  const fs::path dir = test::freshTempDir("cli_bad_config");
+  const fs::path scene = writeFile(dir / "quads.gltf", unlitQuadsGltf());
+  const fs::path config = writeFile(dir / "job.json", R"({"residual": 0.1, "colour": "red"})");
+  const CliResult result = runCli(
+      {"bake", scene.string(), "--out", (dir / "out").string(), "--config", config.string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, config.string());
+  EXPECT_TRUE(contains(result.err, "colour: unknown key")) << result.err;
+}
+
+TEST(Cli, BadPointsFileFailsBeforeBaking) {
+  const fs::path dir = test::freshTempDir("cli_bad_points");
+  const fs::path scene = writeFile(dir / "quads.gltf", unlitQuadsGltf());
+  const fs::path points = writeFile(dir / "points.csv", "x,y,z\n1,2,3\n");
+  const fs::path out = dir / "out";
+  const CliResult result =
+      runCli({"bake", scene.string(), "--out", out.string(), "--points", points.string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, points.string());
+  EXPECT_FALSE(fs::exists(out / "report.json")) << "nothing is baked for a bad points file";
+}
+
+TEST(Cli, NonGltfFileFails) {
+  const fs::path dir = test::freshTempDir("cli_noise");
+  std::mt19937 random(1234);
+  std::string noise(4096, '\0');
+  for (char& c : noise) c = static_cast<char>(random() & 0xFF);
+  const fs::path scene = writeFile(dir / "noise.glb", noise);
+  const CliResult result = runCli({"bake", scene.string(), "--out", (dir / "out").string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, scene.string());
+}
+
+TEST(Cli, GltfWithoutGeometryFails) {
+  const fs::path dir = test::freshTempDir("cli_no_geometry");
+  const fs::path scene = writeFile(
+      dir / "empty.gltf",
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],)"
+      R"("nodes":[{"name":"nothing"}]})");
+  const CliResult result = runCli({"bake", scene.string(), "--out", (dir / "out").string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, scene.string());
+}
+
+TEST(Cli, NanInNodeTranslationFails) {
+  const fs::path dir = test::freshTempDir("cli_nan_translation");
+  const fs::path scene =
+      writeFile(dir / "nan.gltf", unlitQuadsGltf(R"(,"translation":[NaN,0,0])"));
+  const CliResult result = runCli({"bake", scene.string(), "--out", (dir / "out").string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, scene.string());
+}
+
+TEST(Cli, SceneWithoutLightWarnsWritesOutputsAndFails) {
+  const fs::path dir = test::freshTempDir("cli_no_light");
+  const fs::path scene = writeFile(dir / "unlit.gltf", unlitQuadsGltf());
+  const fs::path out = dir / "out";
+  const CliResult result =
+      runCli({"bake", scene.string(), "--out", out.string(), "--texel-size", "0.1"}, dir);
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.exit_code, 2) << "not a usage error";
+  EXPECT_TRUE(contains(result.err, "warning: no light")) << result.err;
+  EXPECT_TRUE(fs::exists(out / "scene.glb"));
+  EXPECT_TRUE(fs::exists(out / "report.json"));
+  EXPECT_TRUE(fs::exists(out / "lightmaps" / "page_000.exr"));
+}
+
+// ---- the Cornell box, end to end ------------------------------------------------------------
+
+TEST(Cli, BakesTheCornellBoxAndAnswersIlluminance) {
+  const fs::path dir = test::freshTempDir("cli_cornell_box");
+  const fs::path out = dir / "out";
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const CliResult baked =
+      runCli({"bake", scene.string(), "--out", out.string(), "--texel-size", "0.02"}, dir);
+  ASSERT_EQ(baked.exit_code, 0) << baked.err;
+  EXPECT_TRUE(contains(baked.out, "elements")) << "summary on stdout:\n" << baked.out;
+  for (const char* file :
+       {"scene.glb", "lightmaps/page_000.exr", "report.json", "convergence.svg", "preview.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
+  const auto report = nlohmann::json::parse(readText(out / "report.json"));
+  EXPECT_TRUE(report.is_object()) << "report.json holds an object";
+
+  const fs::path points =
+      writeFile(dir / "floor_centre.csv", "x,y,z,nx,ny,nz\n0.278,0.001,0.28,0,1,0\n");
+  const CliResult lit = runCli({"illuminance", out.string(), "--points", points.string()}, dir);
+  ASSERT_EQ(lit.exit_code, 0) << lit.err;
+  const auto lines = linesOf(lit.out);
+  ASSERT_EQ(lines.size(), 2u) << lit.out;
+  EXPECT_EQ(lines[0], "x,y,z,nx,ny,nz,lux");
+  const std::string lux_text = lines[1].substr(lines[1].rfind(',') + 1);
+  const double lux = std::stod(lux_text);
+  EXPECT_TRUE(std::isfinite(lux)) << lines[1];
+  EXPECT_GT(lux, 0.0) << lines[1];
+}
+
+TEST(Cli, IlluminanceOfAMissingBakeFails) {
+  const fs::path dir = test::freshTempDir("cli_illuminance_missing");
+  const fs::path points = writeFile(dir / "p.csv", "x,y,z,nx,ny,nz\n0,0,0,0,1,0\n");
+  const fs::path missing = dir / "no_bake_here";
+  const CliResult result =
+      runCli({"illuminance", missing.string(), "--points", points.string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, missing.string());
+}
+
+}  // namespace
+}  // namespace rad

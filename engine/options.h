@@ -27,6 +27,11 @@ struct BakeOptions {
   double oracle_tolerance = 2e-4;
   // Elements are not refined below this edge length (metres); 0 picks one from the scene.
   double min_element_size = 0.0;
+  // The solve runs again on the mesh the previous pass refined, until a pass grows the mesh by
+  // less than 1% (at most this many passes): otherwise a transfer deposited before a later shot
+  // subdivided its receiver stays spread evenly over the pieces (the order effect of
+  // progressive hierarchical radiosity).
+  int passes = 4;
   int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
 

@@ -80,6 +80,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.min_element_size = v; }},
     NumberRule{"link_rays", Range::positive, true, 16777216.0,
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
+    NumberRule{"passes", Range::positive, true, 16.0,
+               [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
 };
 
 const NumberRule* findNumberRule(std::string_view key) {

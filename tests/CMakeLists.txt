@@ -1,4 +1,9 @@
 find_package(GTest REQUIRED)
+# GCC 12 at -O3 reports false stringop-overflow / restrict warnings inside libstdc++'s string
+# construction (GCC bugs 105329, 105651) for the tests' string building; they are not ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-stringop-overflow -Wno-restrict)
+endif()
 file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cpp)
 add_executable(unit_tests ${UNIT_TESTS} test_paths.cpp)
 target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)

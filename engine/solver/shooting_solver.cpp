@@ -25,6 +25,7 @@ constexpr int kMaxDepth = 24;
 // element's existing children rather than deposited as one average.
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
+constexpr double kDirectTolerance = 0.1;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
@@ -314,7 +315,8 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
   const bool can_split = h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
                          depth < kMaxDepth;
-  if (error > eps && can_split) {
+  if ((error > eps && can_split) ||
+      (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
                                              ? splitElement(h, element, f, pieces)
                                              : childPieces(h, element, pieces);
@@ -345,7 +347,9 @@ void ShootingSolver::directPass() {
       bool touched = false;
       for (const PunctualLight& light : scene_.lights) {
         if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
-        const double eps = options_.oracle_tolerance * lightFlux(light, scene_area);
+        // Direct light is most of what a lightmap shows and needs no links: it gets a
+        // tenth of the shooting tolerance.
+        const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], light, eps, 0);
         touched = true;
       }
@@ -407,7 +411,8 @@ const std::vector<uint32_t>& ShootingSolver::linksOf(uint32_t surface) {
 }
 
 void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32_t element,
-                            const Pieces& pieces, double eps, int depth, size_t& interactions) {
+                            const Pieces& pieces, double eps, int depth, size_t& interactions,
+                            bool unoccluded) {
   ++interactions;
   const Surface& rs = solution_.surfaces[receiver];
   const Frame& rf = polygons_[rs.polygon].frame;
@@ -432,7 +437,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   for (size_t q = 0; q < points.size(); ++q) {
     const double f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
     double v = 1.0;
-    if (f > 0.0) {
+    if (f > 0.0 && !unoccluded) {
       v = visibleFraction(vis_, points[q].x + vis_.epsilon() * rs.normal, rs.normal, shooter.samples);
       if (v > 0.0) any_visible = true;
       if (v < 1.0) any_blocked = true;
@@ -445,6 +450,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   for (size_t q = 0; q < points.size(); ++q) variance += points[q].w * (g[q] - mean) * (g[q] - mean);
   const double b = luminance(shooter.unshot);
   const double area = rectArea(rf, rect);
+  // The oracle: L2 projection error of the received energy, weighted by the power carried.
   const double error_receiver = b * area * std::sqrt(variance);
   const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
@@ -454,9 +460,13 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   const bool shooter_splittable = rectMaxEdge(sf, shooter.rect) > min_size_ && depth < kMaxDepth;
   const bool shooter_larger = rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);
 
+  // Every shadow ray between the two was clear: the parts of this pair are taken as clear
+  // too (a blocker smaller than the quadrature spacing can be missed; the oracle's
+  // visibility term only sees what the rays saw).
+  const bool clear = unoccluded || (any_visible && !any_blocked);
   auto refineShooter = [&] {
     for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon()))
-      refine(child, receiver, element, pieces, eps, depth + 1, interactions);
+      refine(child, receiver, element, pieces, eps, depth + 1, interactions, clear);
   };
   auto refineReceiver = [&] {
     const std::vector<Pieces> children = rh.elements[element].isLeaf()
@@ -464,7 +474,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                              : childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
-      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions);
+      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
   };
 
   if (error_source > eps && shooter.element >= 0 && !sh.elements[shooter.element].isLeaf())
@@ -482,7 +492,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
     const std::vector<Pieces> children = childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
-      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions);
+      refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
     return;
   }
   rh.elements[element].gathered += shooter.unshot * mean;
@@ -511,7 +521,7 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
     size_t local = 0;
     for (size_t li = range.begin(); li != range.end(); ++li) {
       const uint32_t r = links[li];
-      refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, local);
+      refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, local, false);
       received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
     }
     interactions.fetch_add(local, std::memory_order_relaxed);
@@ -520,17 +530,25 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   double total_received = 0.0;
   for (double r : received) total_received += r;
   const double form_factor_sum = shot_flux > 0.0 ? total_received / shot_flux : 0.0;
-  stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, form_factor_sum);
+  if (form_factor_sum > stats.max_raw_form_factor_sum) {
+    stats.max_raw_form_factor_sum = form_factor_sum;
+    stats.max_form_factor_surface = shooter;
+  }
   // Quadrature can overshoot by a hair next to the emitter; never let a shot create light.
   const double scale = form_factor_sum > 1.0 ? 1.0 / form_factor_sum : 1.0;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t li = range.begin(); li != range.end(); ++li) {
       SurfaceHierarchy& h = solution_.hierarchies[links[li]];
-      if (scale < 1.0)
+      if (scale < 1.0) {
         for (Element& e : h.elements) e.gathered *= scale;
+        received[li] = gatheredFlux(h, polygons_[solution_.surfaces[links[li]].polygon].frame);
+      }
       pushPull(h, solution_.surfaces[links[li]].reflectance);
     }
   });
+  double delivered = 0.0;
+  for (double r : received) delivered += r;
+  if (shot_flux > 0.0) stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, delivered / shot_flux);
   refined_interactions_ += interactions.load();
   clearUnshot(solution_.hierarchies[shooter]);
 }
@@ -561,11 +579,44 @@ size_t elementCount(const Solution& solution) {
   return n;
 }
 
+void ShootingSolver::resetToEmission() {
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
+    for (Element& e : solution_.hierarchies[s].elements) {
+      e.irradiance = Rgb(0.0);
+      e.radiosity = solution_.surfaces[s].exitance;
+      e.unshot = solution_.surfaces[s].exitance;
+      e.gathered = Rgb(0.0);
+    }
+}
+
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
   SolveStats stats;
   const auto t0 = Clock::now();
+  size_t mesh_before = 0;
+  for (int pass = 0; pass < std::max(1, options_.passes); ++pass) {
+    if (pass > 0) resetToEmission();
+    mesh_before = elementCount(solution_);
+    solvePass(stats, t0, progress);
+    ++stats.passes;
+    // A pass that refined less than 1% more leaves the mesh as good as settled.
+    if (stats.stopped_by_time || elementCount(solution_) <= mesh_before + mesh_before / 100) break;
+  }
+  stats.top_level_links = total_links_;
+  stats.refined_interactions = refined_interactions_;
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const auto& e = solution_.hierarchies[s].elements;
+    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
+  }
+  store_.checkpoint();
+  return stats;
+}
+
+void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
+                               const std::function<void(const ConvergencePoint&, size_t)>& progress) {
+  stats.converged = false;
+  const auto t_direct = Clock::now();
   directPass();
-  stats.direct_s = secondsSince(t0);
+  stats.direct_s += secondsSince(t_direct);
   injected_ = totalUnshot();
   stats.injected_flux_lm = injected_;
   const double eps = options_.oracle_tolerance * injected_;
@@ -603,15 +654,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
     stats.max_power_created_lm = std::max(stats.max_power_created_lm, totalUnshot() - before);
   }
   if (stats.convergence.empty() || stats.convergence.back().t_s < secondsSince(t0)) record(totalUnshot());
-  stats.shooting_s = secondsSince(t_shoot);
-  stats.top_level_links = total_links_;
-  stats.refined_interactions = refined_interactions_;
-  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    const auto& e = solution_.hierarchies[s].elements;
-    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
-  }
-  store_.checkpoint();
-  return stats;
+  stats.shooting_s += secondsSince(t_shoot);
 }
 
 }  // namespace rad

@@ -8,6 +8,7 @@
 #include "engine/visibility/embree_scene.h"
 #include "storage/element_store.h"
 
+#include <chrono>
 #include <functional>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct ConvergencePoint {
 
 struct SolveStats {
   size_t shots = 0;
+  int passes = 0;  // solves run; the last ran on the mesh the one before it left unchanged
   size_t top_level_links = 0;
   size_t refined_interactions = 0;  // computed and discarded
   double injected_flux_lm = 0.0;    // emitted plus first reflection of direct light
@@ -31,9 +33,12 @@ struct SolveStats {
   bool converged = false;
   bool stopped_by_time = false;
   // Energy accounting: the largest flux received in one shot over the flux shot (the
-  // shooter's form-factor sum, before any clamp), and the largest rise of the total unshot
+  // shooter's form-factor sum; quadrature next to the shooter and coincident receivers can
+  // push it over 1, and the shot is then scaled back to 1), and the largest rise of the total unshot
   // power in one shot (a shot can only lower it when every reflectance is below 1).
-  double max_form_factor_sum = 0.0;
+  double max_form_factor_sum = 0.0;      // as delivered, after the conservation clamp
+  double max_raw_form_factor_sum = 0.0;  // as the quadrature gave it
+  uint32_t max_form_factor_surface = 0;  // the shooter of the raw maximum
   double max_power_created_lm = 0.0;
   std::vector<ConvergencePoint> convergence;
 };
@@ -58,6 +63,9 @@ class ShootingSolver {
   double minElementSize() const { return min_size_; }
 
  private:
+  void resetToEmission();
+  void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
+                 const std::function<void(const ConvergencePoint&, size_t shots)>& progress);
   void directPass();
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const PunctualLight& light,
                     double eps, int depth);
@@ -67,7 +75,7 @@ class ShootingSolver {
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;
   void shoot(uint32_t shooter, double eps, SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
-              double eps, int depth, size_t& interactions);
+              double eps, int depth, size_t& interactions, bool unoccluded);
   int32_t selectShooter(double& unshot_lm) const;
   double totalUnshot() const;
 

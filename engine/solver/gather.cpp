@@ -3,6 +3,7 @@
 // shadow rays; leaves close to the point are subdivided for visibility only.
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
+#include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/shooting_solver.h"
 
@@ -22,35 +23,6 @@ struct GatherContext {
   const Vec3& n;
   Vec3 ray_origin;
 };
-
-std::vector<Vec3> samplePoints(const GatherContext& c, const FrameRect& r, const Pieces& pieces) {
-  std::vector<Vec3> samples;
-  const double eps = c.vis.epsilon();
-  if (pieces.size() == 1 && pieces[0].size() == 4) {
-    const GaussRule g = gaussLegendre(2);
-    for (double a : g.nodes)
-      for (double b : g.nodes)
-        samples.push_back(c.frame.point(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0)) +
-                          eps * c.emitter_normal);
-    return samples;
-  }
-  for (const auto& p : pieces) {
-    const Vec2 m = centroid(p);
-    samples.push_back(c.frame.point(m.x, m.y) + eps * c.emitter_normal);
-    if (samples.size() == 4) break;
-  }
-  return samples;
-}
-
-double visibleFraction(const GatherContext& c, const std::vector<Vec3>& samples) {
-  int counted = 0, visible = 0;
-  for (const Vec3& y : samples) {
-    if (glm::dot(c.n, y - c.x) <= 0.0) continue;
-    ++counted;
-    if (!c.vis.occluded(c.ray_origin, y)) ++visible;
-  }
-  return counted == 0 ? 0.0 : static_cast<double>(visible) / counted;
-}
 
 double piecesFormFactor(const GatherContext& c, const Pieces& pieces) {
   double f = 0.0;
@@ -72,7 +44,8 @@ double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Piece
     }
     return sum;
   }
-  return f * visibleFraction(c, samplePoints(c, r, pieces));
+  return f * visibleFraction(c.vis, c.ray_origin, c.n,
+                             emitterSamples(c.frame, r, pieces, c.emitter_normal, c.vis.epsilon()));
 }
 
 Rgb gatherFrom(const GatherContext& c, const SurfaceHierarchy& h, int32_t index, const Pieces& pieces) {

@@ -3,6 +3,7 @@
 #include "engine/core/memory.h"
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
+#include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
 
 #include <tbb/blocked_range.h>
@@ -58,45 +59,11 @@ double rectMaxEdge(const Frame& f, const FrameRect& r) {
   return std::max((r.s1 - r.s0) * glm::length(f.u), (r.t1 - r.t0) * glm::length(f.v));
 }
 
-bool isFullRect(const Pieces& pieces) { return pieces.size() == 1 && pieces[0].size() == 4; }
-
-// Points that stand for an emitter element in shadow rays: the 2×2 Gauss points of a fully
-// covered rectangle, else the centroids of its largest pieces.
-std::vector<Vec3> visibilitySamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
-                                    const Vec3& normal, double eps) {
-  std::vector<Vec3> samples;
-  if (isFullRect(pieces)) {
-    const GaussRule g = gaussLegendre(2);
-    for (double a : g.nodes)
-      for (double b : g.nodes)
-        samples.push_back(f.point(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0)) + eps * normal);
-    return samples;
-  }
-  std::vector<std::pair<double, Vec2>> by_area;
-  for (const auto& p : pieces) by_area.emplace_back(std::abs(signedArea(p)), centroid(p));
-  std::stable_sort(by_area.begin(), by_area.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  for (size_t i = 0; i < std::min<size_t>(4, by_area.size()); ++i)
-    samples.push_back(f.point(by_area[i].second.x, by_area[i].second.y) + eps * normal);
-  return samples;
-}
-
 double formFactorToPieces(const Vec3& x, const Vec3& n, const std::vector<std::vector<Vec3>>& world,
                           const Vec3& emitter_normal) {
   double f = 0.0;
   for (const auto& piece : world) f += pointPolygonFormFactor(x, n, piece, emitter_normal);
   return std::min(f, 1.0);
-}
-
-double visibleFraction(const EmbreeScene& vis, const Vec3& from, const Vec3& n,
-                       const std::vector<Vec3>& samples) {
-  int counted = 0, visible = 0;
-  for (const Vec3& y : samples) {
-    if (glm::dot(n, y - from) <= 0.0) continue;
-    ++counted;
-    if (!vis.occluded(from, y)) ++visible;
-  }
-  return counted == 0 ? 1.0 : static_cast<double>(visible) / counted;
 }
 
 double radicalInverse(uint64_t k, uint64_t base) {
@@ -181,7 +148,7 @@ ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, Fram
   node.unshot = unshot;
   node.pieces = std::move(pieces);
   for (const auto& p : node.pieces) node.world.push_back(toWorld(f, p));
-  node.samples = visibilitySamples(f, rect, node.pieces, normal, eps);
+  node.samples = emitterSamples(f, rect, node.pieces, normal, eps);
   return node;
 }
 

@@ -1,0 +1,21 @@
+#pragma once
+// The points that stand for an emitter element in shadow rays, and the share of them a
+// receiver point sees. The solver's transfers and the point gather use the same ones.
+#include "engine/solver/hierarchy.h"
+#include "engine/visibility/embree_scene.h"
+
+#include <vector>
+
+namespace rad {
+
+// The 2×2 Gauss points of a fully covered rectangle, else the centroids of its (up to four)
+// largest pieces; lifted off the surface by eps along its normal.
+std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
+                                 const Vec3& normal, double eps);
+
+// Share of `samples` above the horizon of (from, n) that `from` sees. With none above the
+// horizon the closed-form factor is all there is to go by, so it counts as visible.
+double visibleFraction(const EmbreeScene& vis, const Vec3& from, const Vec3& n,
+                       const std::vector<Vec3>& samples);
+
+}  // namespace rad

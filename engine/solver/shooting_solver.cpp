@@ -587,7 +587,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   injected_ = totalUnshot();
   stats.injected_flux_lm = injected_;
   const double eps = options_.oracle_tolerance * injected_;
-  const auto record = [&](double unshot) {
+  const auto record = [&](double unshot, bool last) {
     ConvergencePoint p;
     p.t_s = secondsSince(t0);
     p.unshot_fraction = injected_ > 0.0 ? unshot / injected_ : 0.0;
@@ -595,7 +595,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     p.elements = elementCount(solution_);
     p.rss_bytes = currentRssBytes();
     // Keep the series short: every shot early on, then a geometric thinning.
-    if (stats.shots < 64 || (stats.shots & (stats.shots - 1)) == 0 || stats.convergence.empty() ||
+    if (last || stats.shots < 64 || (stats.shots & (stats.shots - 1)) == 0 || stats.convergence.empty() ||
         p.t_s - stats.convergence.back().t_s > 0.25)
       stats.convergence.push_back(p);
     if (progress) progress(p, stats.shots);
@@ -605,7 +605,10 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   while (true) {
     double unshot_max = 0.0;
     const int32_t shooter = selectShooter(unshot_max);
-    const double fraction = record(totalUnshot());
+    const double unshot = totalUnshot();
+    const double fraction = injected_ > 0.0 ? unshot / injected_ : 0.0;
+    const bool last = shooter < 0 || fraction <= options_.residual || secondsSince(t0) > options_.time_limit_s;
+    record(unshot, last);
     if (!std::isfinite(fraction)) throw std::runtime_error("solver: the unshot power is not finite");
     if (shooter < 0 || fraction <= options_.residual) {
       stats.converged = true;
@@ -620,7 +623,6 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     ++stats.shots;
     stats.max_power_created_lm = std::max(stats.max_power_created_lm, totalUnshot() - before);
   }
-  if (stats.convergence.empty() || stats.convergence.back().t_s < secondsSince(t0)) record(totalUnshot());
   stats.shooting_s += secondsSince(t_shoot);
 }
 

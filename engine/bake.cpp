@@ -119,7 +119,8 @@ json convergenceJson(const std::vector<ConvergencePoint>& series) {
                    {"residual", c.residual},
                    {"unshot_fraction", c.unshot_fraction},
                    {"elements", c.elements},
-                   {"rss_bytes", c.rss_bytes}});
+                   {"rss_bytes", c.rss_bytes},
+                   {"pass", c.pass}});
   return out;
 }
 

@@ -2,7 +2,6 @@
 // residual estimate. Each surface's leaves are integrated in closed form (Lambert) with
 // shadow rays; leaves close to the point are subdivided for visibility only.
 #include "engine/kernel/form_factor.h"
-#include "engine/kernel/gauss_legendre.h"
 #include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/shooting_solver.h"

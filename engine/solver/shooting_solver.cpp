@@ -234,9 +234,6 @@ void ShootingSolver::loadHierarchies() {
   }
 }
 
-Rgb ShootingSolver::lightIrradiance(const PunctualLight& light, const Vec3& x, const Vec3& n) const {
-  return punctualIrradiance(light, vis_, x, n);
-}
 
 bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface) const {
   const Surface& s = solution_.surfaces[surface];
@@ -270,7 +267,7 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   bool lit = false, shadowed = false;
   for (const auto& q : points) {
     const Rgb unshadowed = lightIrradianceUnshadowed(light, q.x, s.normal);
-    const Rgb e = unshadowed == Rgb(0.0) ? unshadowed : lightIrradiance(light, q.x, s.normal);
+    const Rgb e = unshadowed == Rgb(0.0) ? unshadowed : punctualIrradiance(light, vis_, q.x, s.normal);
     if (unshadowed != Rgb(0.0)) (e == Rgb(0.0) ? shadowed : lit) = true;
     mean += q.w * e;
     values.push_back(luminance(e));
@@ -506,27 +503,25 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t li = range.begin(); li != range.end(); ++li) {
       SurfaceHierarchy& h = solution_.hierarchies[links[li]];
-      if (scale < 1.0) {
+      if (scale < 1.0)
         for (Element& e : h.elements) e.gathered *= scale;
-        received[li] = gatheredFlux(h, polygons_[solution_.surfaces[links[li]].polygon].frame);
-      }
       pushPull(h, solution_.surfaces[links[li]].reflectance);
     }
   });
-  double delivered = 0.0;
-  for (double r : received) delivered += r;
-  if (shot_flux > 0.0) stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, delivered / shot_flux);
+  stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, scale * form_factor_sum);
   refined_interactions_ += interactions.load();
   clearUnshot(solution_.hierarchies[shooter]);
 }
 
-int32_t ShootingSolver::selectShooter(double& unshot_lm) const {
+int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
   int32_t best = -1;
-  unshot_lm = 0.0;
+  double best_lm = 0.0;
+  total_unshot_lm = 0.0;
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
     const double u = luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
-    if (u > unshot_lm) {
-      unshot_lm = u;
+    total_unshot_lm += u;
+    if (u > best_lm) {
+      best_lm = u;
       best = static_cast<int32_t>(s);
     }
   }
@@ -535,8 +530,7 @@ int32_t ShootingSolver::selectShooter(double& unshot_lm) const {
 
 double ShootingSolver::totalUnshot() const {
   double total = 0.0;
-  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
-    total += luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
+  selectShooter(total);
   return total;
 }
 
@@ -594,18 +588,20 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     p.residual = p.unshot_fraction;
     p.elements = elementCount(solution_);
     p.rss_bytes = currentRssBytes();
+    p.pass = stats.passes + 1;
     // Keep the series short: every shot early on, then a geometric thinning.
     if (last || stats.shots < 64 || (stats.shots & (stats.shots - 1)) == 0 || stats.convergence.empty() ||
         p.t_s - stats.convergence.back().t_s > 0.25)
       stats.convergence.push_back(p);
     if (progress) progress(p, stats.shots);
-    return p.unshot_fraction;
   };
   const auto t_shoot = Clock::now();
+  double unshot_before_shot = injected_;
   while (true) {
-    double unshot_max = 0.0;
-    const int32_t shooter = selectShooter(unshot_max);
-    const double unshot = totalUnshot();
+    double unshot = 0.0;
+    const int32_t shooter = selectShooter(unshot);
+    if (stats.shots > 0)
+      stats.max_power_created_lm = std::max(stats.max_power_created_lm, unshot - unshot_before_shot);
     const double fraction = injected_ > 0.0 ? unshot / injected_ : 0.0;
     const bool last = shooter < 0 || fraction <= options_.residual || secondsSince(t0) > options_.time_limit_s;
     record(unshot, last);
@@ -618,10 +614,9 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       stats.stopped_by_time = true;
       break;
     }
-    const double before = totalUnshot();
+    unshot_before_shot = unshot;
     shoot(static_cast<uint32_t>(shooter), eps, stats);
     ++stats.shots;
-    stats.max_power_created_lm = std::max(stats.max_power_created_lm, totalUnshot() - before);
   }
   stats.shooting_s += secondsSince(t_shoot);
 }

@@ -20,6 +20,7 @@ struct ConvergencePoint {
   double unshot_fraction = 1.0;
   size_t elements = 0;
   size_t rss_bytes = 0;
+  int pass = 1;  // each pass restarts from the emission on the mesh the last one refined
 };
 
 struct SolveStats {
@@ -69,14 +70,14 @@ class ShootingSolver {
   void directPass();
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const PunctualLight& light,
                     double eps, int depth);
-  Rgb lightIrradiance(const PunctualLight& light, const Vec3& x, const Vec3& n) const;
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;
   void shoot(uint32_t shooter, double eps, SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
               double eps, int depth, size_t& interactions, bool unoccluded);
-  int32_t selectShooter(double& unshot_lm) const;
+  // The surface with the most unshot flux (-1 when none has any); also sums all of it.
+  int32_t selectShooter(double& total_unshot_lm) const;
   double totalUnshot() const;
 
   const Scene& scene_;

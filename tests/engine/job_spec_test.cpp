@@ -39,7 +39,7 @@ TEST(JobSpec, ReadsEveryKey) {
   const fs::path path = writeSpec("every_key", R"({
     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
     "residual": 0.05, "time_limit_s": 30, "threads": 3, "texel_size": 0.02,
-    "oracle_tolerance": 1e-3, "min_element_size": 0.01, "link_rays": 512,
+    "oracle_tolerance": 1e-3, "min_element_size": 0.01, "link_rays": 512, "passes": 3,
     "points": "grid/points.csv" })");
   const JobSpec spec = readJobSpecFile(path);
   EXPECT_EQ(spec.options.basis, BasisKind::haar);
@@ -50,6 +50,7 @@ TEST(JobSpec, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(spec.options.oracle_tolerance, 1e-3);
   EXPECT_DOUBLE_EQ(spec.options.min_element_size, 0.01);
   EXPECT_EQ(spec.options.link_rays, 512);
+  EXPECT_EQ(spec.options.passes, 3);
   ASSERT_TRUE(spec.points.has_value());
   EXPECT_EQ(*spec.points, path.parent_path() / "grid/points.csv") << "relative to the spec file";
 }

@@ -191,6 +191,10 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   scene.lights.push_back(test::pointLight({1.7, 2.1, 3.2}, flux / (4.0 * std::numbers::pi)));
   BakeOptions options;
   options.residual = 1e-3;
+  // The mean is a global balance that neither the mesh nor the order effect changes, so a
+  // coarse mesh and one pass answer it (and keep the sanitizer run short).
+  options.oracle_tolerance = 2e-3;
+  options.passes = 1;
   const auto s = solve(std::move(scene), options);
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   EXPECT_NEAR(s->meanLux() / (flux / (area * (1.0 - rho))), 1.0, 0.02);

@@ -39,8 +39,12 @@ double cpuSeconds() {
 // Wall and CPU time of each phase, in the order they ran.
 class PhaseClock {
  public:
+  // `on_start` hears the name of each phase as it begins (the job runner shows it).
+  explicit PhaseClock(std::function<void(const std::string&)> on_start = {})
+      : on_start_(std::move(on_start)) {}
   void start(std::string name) {
     name_ = std::move(name);
+    if (on_start_) on_start_(name_);
     wall0_ = Clock::now();
     cpu0_ = cpuSeconds();
   }
@@ -52,6 +56,7 @@ class PhaseClock {
   const json& phases() const { return phases_; }
 
  private:
+  std::function<void(const std::string&)> on_start_;
   std::string name_;
   Clock::time_point wall0_;
   double cpu0_ = 0.0;
@@ -156,7 +161,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   std::optional<tbb::global_control> threads;
   if (options.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options.threads));
-  PhaseClock clock;
+  PhaseClock clock([&](const std::string& phase) {
+    if (progress) progress({phase, 0.0, 1.0, 0, 0});
+  });
   PreparedScene p = prepare(scene_path, &clock);
   BakeSummary summary;
   summary.warnings = p.scene.warnings;
@@ -169,7 +176,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
   clock.start("solve");
   const SolveStats stats = solver.solve([&](const ConvergencePoint& c, size_t shots) {
-    if (progress) progress({c.t_s, c.unshot_fraction, c.elements, shots});
+    if (progress) progress({"solve", c.t_s, c.unshot_fraction, c.elements, shots});
   });
   clock.stop();
   const Solution& solution = solver.solution();

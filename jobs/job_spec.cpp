@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -125,22 +126,28 @@ std::string withoutExceptionTag(const std::string& what) {
              : what;
 }
 
-json parseSpecFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open job spec");
+json parseSpecText(std::string_view text, const std::filesystem::path& path) {
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw InputError(path.string() + ": invalid JSON: " + withoutExceptionTag(e.what()));
   }
+}
+
+std::string readSpecFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open job spec");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 std::string typeName(const json& value) { return value.type_name(); }
 
 class SpecReader {
  public:
-  SpecReader(std::filesystem::path path, BakeOptions defaults)
-      : path_(std::move(path)), spec_{std::move(defaults), std::nullopt} {}
+  SpecReader(std::filesystem::path path, BakeOptions defaults, SpecPaths paths)
+      : path_(std::move(path)), paths_(paths), spec_{std::move(defaults), std::nullopt, {}} {}
 
   JobSpec read(const json& root) {
     if (!root.is_object())
@@ -159,7 +166,40 @@ class SpecReader {
     if (isChoiceOption(key)) return readChoice(key, value);
     if (isNumberOption(key)) return readNumber(key, value);
     if (key == "points") return readPoints(value);
-    fail(key, "unknown key");
+    if (key == "version") return readVersion(value);
+    if (key == "limits") return readLimits(value);
+    fail(key, "unknown key (valid: " + validKeys() + ")");
+  }
+
+  static std::string validKeys() {
+    std::string keys = "version, basis, visibility, links, solver";
+    for (const auto& rule : kNumberRules) keys += ", " + std::string(rule.key);
+    return keys + ", points, limits";
+  }
+
+  void readVersion(const json& value) {
+    if (!value.is_number_integer() || value.get<int64_t>() != kJobSpecVersion)
+      fail("version", "this program reads version " + std::to_string(kJobSpecVersion) + ", got " + value.dump());
+  }
+
+  void readLimits(const json& value) {
+    if (!value.is_object()) fail("limits", "expected an object, got " + typeName(value));
+    for (const auto& [key, limit] : value.items()) {
+      const std::string name = "limits." + key;
+      if (key != "wall_s" && key != "memory_mib") fail(name, "unknown key (valid: wall_s, memory_mib)");
+      if (!limit.is_number()) fail(name, "expected a number, got " + typeName(limit));
+      const double v = limit.get<double>();
+      if (!std::isfinite(v) || v <= 0.0 || v > 1e9) fail(name, "must be positive and at most 1e9, got " + limit.dump());
+      if (key == "wall_s") spec_.limits.wall_s = v;
+      else spec_.limits.memory_bytes = static_cast<uint64_t>(v * 1048576.0);
+    }
+  }
+
+  std::filesystem::path filePath(std::string_view key, const std::filesystem::path& name) const {
+    if (paths_ == SpecPaths::anywhere) return name.is_absolute() ? name : path_.parent_path() / name;
+    const auto inside = resolveInside(path_.parent_path(), name);
+    if (!inside) fail(key, "'" + name.string() + "' is outside the job's folder (use a file name of the upload)");
+    return *inside;
   }
 
   void readChoice(const std::string& key, const json& value) {
@@ -184,10 +224,11 @@ class SpecReader {
     if (!value.is_string()) fail("points", "expected a string (a path), got " + typeName(value));
     const std::filesystem::path points = value.get<std::string>();
     if (points.empty()) fail("points", "the path is empty");
-    spec_.points = points.is_absolute() ? points : path_.parent_path() / points;
+    spec_.points = filePath("points", points);
   }
 
   std::filesystem::path path_;
+  SpecPaths paths_;
   JobSpec spec_;
 };
 
@@ -222,8 +263,28 @@ void setNumberOption(BakeOptions& options, std::string_view key, double value) {
   rule->set(options, value);
 }
 
-JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults) {
-  return SpecReader(path, std::move(defaults)).read(parseSpecFile(path));
+JobSpec parseJobSpec(std::string_view text, const std::filesystem::path& path, BakeOptions defaults,
+                     SpecPaths paths) {
+  return SpecReader(path, std::move(defaults), paths).read(parseSpecText(text, path));
+}
+
+JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults, SpecPaths paths) {
+  return parseJobSpec(readSpecFile(path), path, std::move(defaults), paths);
+}
+
+std::optional<std::filesystem::path> resolveInside(const std::filesystem::path& folder,
+                                                   const std::filesystem::path& name) {
+  if (name.empty() || name.is_absolute() || name.has_root_name()) return std::nullopt;
+  for (const auto& part : name)
+    if (part == "..") return std::nullopt;
+  std::error_code ec;
+  const auto base = std::filesystem::weakly_canonical(folder, ec);
+  if (ec) return std::nullopt;
+  const auto resolved = std::filesystem::weakly_canonical(folder / name, ec);
+  if (ec) return std::nullopt;
+  const auto [end, _] = std::mismatch(base.begin(), base.end(), resolved.begin(), resolved.end());
+  if (end != base.end()) return std::nullopt;
+  return folder / name;
 }
 
 BakeOptions readJobSpec(const std::filesystem::path& path, BakeOptions defaults) {

@@ -1,14 +1,17 @@
 #pragma once
 // The job spec: a JSON object naming the algorithmic components and the numbers of one bake.
 //
-//   { "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
+//   { "version": 1,
+//     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
 //     "residual": 0.01, "time_limit_s": 600, "threads": 0, "texel_size": 0.05,
-//     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048,
-//     "points": "grid.csv" }
+//     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048, "passes": 4,
+//     "points": "grid.csv",
+//     "limits": { "wall_s": 3600, "memory_mib": 2048 } }
 //
-// Every key is optional. `points` is relative to the spec file's folder. The same option names
-// and checks serve the command line (service/cli.cpp), so a value the CLI refuses is refused
-// here too, with the same words.
+// Every key is optional; docs/job-spec.md is the reference. `points` is relative to the spec
+// file's folder. `limits` are enforced by the job runner (the bake is killed past them), not by
+// the engine. The same option names and checks serve the command line (service/cli.cpp), so a
+// value the CLI refuses is refused here too, with the same words.
 #include "engine/options.h"
 
 #include <filesystem>
@@ -20,16 +23,38 @@
 
 namespace rad::jobs {
 
+// The version of the spec format this program reads (the optional "version" key).
+constexpr int kJobSpecVersion = 1;
+
+struct JobSpecLimits {
+  double wall_s = 0.0;        // 0: none
+  uint64_t memory_bytes = 0;  // 0: none
+};
+
 struct JobSpec {
   BakeOptions options;
   std::optional<std::filesystem::path> points;  // absolute or relative to the working folder
+  JobSpecLimits limits;
 };
+
+// Where the files a spec names may be. `confined`: only inside the spec file's folder (no
+// absolute paths, no `..`, no symbolic link out), as for uploaded jobs.
+enum class SpecPaths { anywhere, confined };
 
 // Reads a job spec on top of `defaults`. Throws InputError "<file>: <key>: <what is wrong>",
 // or "<file>: invalid JSON: <parse position and reason>".
-JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults = {});
+JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults = {},
+                        SpecPaths paths = SpecPaths::anywhere);
+// The same from the text of a spec; `path` names it in messages and anchors relative paths.
+JobSpec parseJobSpec(std::string_view text, const std::filesystem::path& path, BakeOptions defaults = {},
+                     SpecPaths paths = SpecPaths::anywhere);
 // The options part of readJobSpecFile().
 BakeOptions readJobSpec(const std::filesystem::path& path, BakeOptions defaults = {});
+
+// `name` resolved against `folder` when it stays inside it; nothing otherwise (absolute,
+// `..` out, or a symbolic link that leads out).
+std::optional<std::filesystem::path> resolveInside(const std::filesystem::path& folder,
+                                                   const std::filesystem::path& name);
 
 // A value that an option does not accept. what() says what is wrong, without naming the option,
 // e.g. "'linear' is not available (available: haar)" or "must be positive, got -1".

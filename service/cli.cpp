@@ -6,7 +6,9 @@
 #include "engine/bake.h"
 #include "engine/core/types.h"
 #include "jobs/job_spec.h"
+#include "jobs/progress.h"
 #include "service/cli_args.h"
+#include "service/commands.h"
 
 #include <algorithm>
 #include <array>
@@ -31,8 +33,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-enum ExitCode : int { kOk = 0, kFailure = 1, kUsage = 2 };
-
 constexpr std::string_view kProgramUsage =
     "usage: radiosity <command> [options]\n"
     "\n"
@@ -41,6 +41,11 @@ constexpr std::string_view kProgramUsage =
     "commands:\n"
     "  bake SCENE --out DIR [options]        bake lightmaps, report and preview into DIR\n"
     "  illuminance DIR --points FILE.csv     illuminance (lux) at points, from a finished bake\n"
+    "  serve --data DIR [--listen A:P]       the job service: queue, workers and HTTP endpoint\n"
+    "  submit SCENE --server URL [--wait]    upload a bake to a server; prints the job id\n"
+    "  status|cancel ID --server URL         a job's state and progress; cancel it\n"
+    "  fetch ID --out DIR --server URL       download a finished job's outputs\n"
+    "  list --server URL                     the server's jobs\n"
     "\n"
     "options:\n"
     "  -h, --help     this help; 'radiosity <command> --help' for a command's options\n"
@@ -69,6 +74,9 @@ constexpr std::string_view kBakeUsage =
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
+    "  --progress-file F      keep F up to date with the progress as JSON (phase, residual,\n"
+    "                         elapsed, ETA, convergence series); the job runner reads it\n"
+    "  --confine-inputs       refuse job-spec paths outside the spec's folder (uploaded jobs)\n"
     "  -h, --help             this help\n"
     "\n"
     "Progress goes to stderr, the summary to stdout. A scene with no light is baked\n"
@@ -97,10 +105,12 @@ constexpr std::array kSharedOptions{
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
 };
 constexpr auto kBakeFlags = [] {
-  std::array<std::string_view, 3 + kSharedOptions.size()> flags{"--out", "--config", "--points"};
-  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[3 + i] = kSharedOptions[i].flag;
+  std::array<std::string_view, 4 + kSharedOptions.size()> flags{"--out", "--config", "--points",
+                                                               "--progress-file"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[4 + i] = kSharedOptions[i].flag;
   return flags;
 }();
+constexpr std::array<std::string_view, 1> kBakeSwitches{"--confine-inputs"};
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
 
 // A usage error of one subcommand: printed as "radiosity <command>: <what>".
@@ -122,6 +132,7 @@ struct BakeRequest {
   fs::path out_dir;
   BakeOptions options;
   std::optional<fs::path> points;
+  std::optional<fs::path> progress_file;
 };
 
 void requireFile(const fs::path& path, std::string_view what) {
@@ -166,10 +177,12 @@ void checkBakeUsage(const ParsedArgs& args) {
 
 BakeRequest bakeRequestFrom(const ParsedArgs& args) {
   checkBakeUsage(args);
-  BakeRequest request{args.positional[0], *args.value("--out"), BakeOptions{}, std::nullopt};
+  BakeRequest request{args.positional[0], *args.value("--out"), BakeOptions{}, std::nullopt,
+                      args.value("--progress-file")};
   if (const auto config = args.value("--config")) {
     requireFile(*config, "a job spec (.json)");
-    const jobs::JobSpec spec = jobs::readJobSpecFile(*config);
+    const auto paths = args.has("--confine-inputs") ? jobs::SpecPaths::confined : jobs::SpecPaths::anywhere;
+    const jobs::JobSpec spec = jobs::readJobSpecFile(*config, {}, paths);
     request.options = spec.options;
     request.points = spec.points;
   }
@@ -198,6 +211,10 @@ class ProgressPrinter {
  public:
   void operator()(const Progress& p) {
     const std::scoped_lock lock(mutex_);
+    if (p.phase != "solve") {
+      std::fprintf(stderr, "radiosity: phase %s\n", p.phase.c_str());
+      return;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (printed_any_ && now - last_ < std::chrono::milliseconds(500)) return;
     printed_any_ = true;
@@ -256,9 +273,14 @@ int runBake(const ParsedArgs& args) {
   const auto points = readRequestedPoints(request.points);
 
   ProgressPrinter printer;
-  const ProgressCallback progress = [&printer](const Progress& p) { printer(p); };
+  jobs::ProgressTracker tracker(request.progress_file.value_or(fs::path()), request.options.residual);
+  const ProgressCallback progress = [&](const Progress& p) {
+    printer(p);
+    tracker.update(p);
+  };
   const BakeSummary summary =
       bake(request.scene, request.out_dir, request.options, points, progress);
+  tracker.finish();
 
   printSummary(std::cout, summary, request.out_dir);
   std::cout.flush();
@@ -299,13 +321,15 @@ int runIlluminance(const ParsedArgs& args) {
 
 int runCommand(const std::string& command, std::span<const std::string> rest) {
   try {
-    if (command == "bake") return runBake(parseArgs(rest, kBakeFlags));
+    if (command == "bake") return runBake(parseArgs(rest, kBakeFlags, kBakeSwitches));
     if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
+    if (command == "serve") return runServe(rest);
+    if (isClientCommand(command)) return runClient(command, rest);
   } catch (const UsageError& e) {
     throw CommandUsageError{command, e.what()};
   }
   throw CommandUsageError{"", "unknown command '" + command +
-                                  "' (available: bake, illuminance; see 'radiosity --help')"};
+                                  "' (available: bake, illuminance, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
 }
 
 int runProgram(const std::vector<std::string>& args) {

@@ -21,8 +21,20 @@ std::optional<std::string> ParsedArgs::value(std::string_view flag) const {
   return found->second;
 }
 
+std::vector<std::string> ParsedArgs::valuesOf(std::string_view flag) const {
+  std::vector<std::string> found;
+  for (const auto& [name, text] : all)
+    if (name == flag) found.push_back(text);
+  return found;
+}
+
+bool ParsedArgs::has(std::string_view switch_flag) const {
+  return std::find(switches.begin(), switches.end(), switch_flag) != switches.end();
+}
+
 ParsedArgs parseArgs(std::span<const std::string> args,
-                     std::span<const std::string_view> value_flags) {
+                     std::span<const std::string_view> value_flags,
+                     std::span<const std::string_view> switch_flags) {
   ParsedArgs parsed;
   bool flags_ended = false;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -41,13 +53,21 @@ ParsedArgs parseArgs(std::span<const std::string> args,
     }
     const auto equals = arg.find('=');
     const std::string_view flag = arg.substr(0, equals);
-    if (!isKnown(value_flags, flag)) throw UsageError("unknown option '" + std::string(flag) + "'");
-    if (equals != std::string_view::npos) {
-      parsed.values.insert_or_assign(std::string(flag), std::string(arg.substr(equals + 1)));
+    if (isKnown(switch_flags, flag)) {
+      if (equals != std::string_view::npos) throw UsageError(std::string(flag) + ": takes no value");
+      parsed.switches.emplace_back(flag);
       continue;
     }
-    if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
-    parsed.values.insert_or_assign(std::string(flag), args[++i]);
+    if (!isKnown(value_flags, flag)) throw UsageError("unknown option '" + std::string(flag) + "'");
+    std::string value;
+    if (equals != std::string_view::npos) {
+      value = arg.substr(equals + 1);
+    } else {
+      if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
+      value = args[++i];
+    }
+    parsed.all.emplace_back(std::string(flag), value);
+    parsed.values.insert_or_assign(std::string(flag), std::move(value));
   }
   return parsed;
 }

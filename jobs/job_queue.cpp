@@ -1,0 +1,366 @@
+#include "jobs/job_queue.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <stdexcept>
+
+namespace rad::jobs {
+namespace {
+
+using nlohmann::json;
+
+// Bumped whenever the table layout changes; a database of another version is refused.
+constexpr int kSchemaVersion = 1;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS jobs (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  state TEXT NOT NULL,
+  scene TEXT NOT NULL,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  cancel_requested INTEGER NOT NULL DEFAULT 0,
+  message TEXT NOT NULL DEFAULT '',
+  created_ms INTEGER NOT NULL,
+  started_ms INTEGER NOT NULL DEFAULT 0,
+  finished_ms INTEGER NOT NULL DEFAULT 0,
+  wall_limit_s REAL NOT NULL DEFAULT 0,
+  memory_limit_bytes INTEGER NOT NULL DEFAULT 0,
+  idempotency_key TEXT UNIQUE,
+  progress TEXT NOT NULL DEFAULT '{}'
+);
+CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
+)sql";
+
+constexpr const char* kColumns =
+    "id, state, scene, attempts, cancel_requested, message, created_ms, started_ms, finished_ms, "
+    "wall_limit_s, memory_limit_bytes, progress";
+
+int64_t nowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// One prepared statement, finalised on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int index, std::string_view text) {
+    check(sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT));
+    return *this;
+  }
+  Statement& bind(int index, int64_t value) {
+    check(sqlite3_bind_int64(stmt_, index, value));
+    return *this;
+  }
+  Statement& bind(int index, double value) {
+    check(sqlite3_bind_double(stmt_, index, value));
+    return *this;
+  }
+  Statement& bindNull(int index) {
+    check(sqlite3_bind_null(stmt_, index));
+    return *this;
+  }
+  // True while there is a row to read.
+  bool step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
+  }
+  void run() {
+    while (step()) {
+    }
+  }
+  std::string text(int column) const {
+    const auto* p = sqlite3_column_text(stmt_, column);
+    return p == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(p));
+  }
+  int64_t integer(int column) const { return sqlite3_column_int64(stmt_, column); }
+  double real(int column) const { return sqlite3_column_double(stmt_, column); }
+
+ private:
+  void check(int rc) const {
+    if (rc != SQLITE_OK) throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+JobRecord readRecord(const Statement& s) {
+  JobRecord job;
+  job.id = s.text(0);
+  job.state = stateFromName(s.text(1)).value_or(JobState::failed);
+  job.scene = s.text(2);
+  job.attempts = static_cast<int>(s.integer(3));
+  job.cancel_requested = s.integer(4) != 0;
+  job.message = s.text(5);
+  job.created_ms = s.integer(6);
+  job.started_ms = s.integer(7);
+  job.finished_ms = s.integer(8);
+  job.limits.wall_s = s.real(9);
+  job.limits.memory_bytes = static_cast<uint64_t>(s.integer(10));
+  job.progress = json::parse(s.text(11), nullptr, false);
+  if (job.progress.is_discarded()) job.progress = json::object();
+  return job;
+}
+
+// BEGIN IMMEDIATE … COMMIT, rolled back when the scope is left by an exception.
+class Transaction {
+ public:
+  explicit Transaction(sqlite3* db) : db_(db) { exec("BEGIN IMMEDIATE"); }
+  ~Transaction() {
+    if (!committed_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  void commit() {
+    exec("COMMIT");
+    committed_ = true;
+  }
+
+ private:
+  void exec(const char* sql) {
+    if (sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3* db_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+std::string_view stateName(JobState state) {
+  switch (state) {
+    case JobState::queued: return "queued";
+    case JobState::running: return "running";
+    case JobState::succeeded: return "succeeded";
+    case JobState::failed: return "failed";
+    case JobState::cancelled: return "cancelled";
+  }
+  return "failed";
+}
+
+std::optional<JobState> stateFromName(std::string_view name) {
+  for (const JobState state : kAllStates)
+    if (stateName(state) == name) return state;
+  return std::nullopt;
+}
+
+bool isFinal(JobState state) {
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
+}
+
+void JobQueue::Close::operator()(sqlite3* db) const { sqlite3_close_v2(db); }
+
+JobQueue::JobQueue(const std::filesystem::path& database) : path_(database) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(database.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
+                                                           SQLITE_OPEN_FULLMUTEX, nullptr);
+  db_.reset(db);
+  if (rc != SQLITE_OK)
+    throw std::runtime_error(database.string() + ": cannot open the job database: " +
+                             (db ? sqlite3_errmsg(db) : "out of memory"));
+  sqlite3_busy_timeout(db, 5000);
+  try {
+    execute("PRAGMA journal_mode=WAL");
+    execute("PRAGMA synchronous=NORMAL");
+    Statement version(db, "PRAGMA user_version");
+    version.step();
+    const int64_t found = version.integer(0);
+    Statement tables(db, "SELECT count(*) FROM sqlite_master");
+    tables.step();
+    const bool empty = tables.integer(0) == 0;
+    if (!empty && found != kSchemaVersion)
+      throw std::runtime_error("job database version " + std::to_string(found) + ", this program reads version " +
+                               std::to_string(kSchemaVersion));
+    execute(kSchema);
+    if (empty) execute(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(database.string() + ": " + e.what());
+  }
+}
+
+JobQueue::~JobQueue() = default;
+
+void JobQueue::execute(const char* sql) const {
+  char* error = nullptr;
+  if (sqlite3_exec(db_.get(), sql, nullptr, nullptr, &error) != SQLITE_OK) {
+    const std::string what = error ? error : "unknown error";
+    sqlite3_free(error);
+    throw std::runtime_error("job database: " + what);
+  }
+}
+
+CreatedJob JobQueue::create(const NewJob& request) {
+  const std::scoped_lock lock(mutex_);
+  Transaction transaction(db_.get());
+  if (!request.idempotency_key.empty()) {
+    Statement existing(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?");
+    existing.bind(1, request.idempotency_key);
+    if (existing.step()) return {readRecord(existing), false};
+  }
+  const std::string& id = request.id;
+  if (!isJobId(id)) throw std::invalid_argument("not a job id: " + id);
+  Statement insert(db_.get(),
+                   "INSERT INTO jobs (id, state, scene, created_ms, wall_limit_s, memory_limit_bytes, "
+                   "idempotency_key) VALUES (?, 'queued', ?, ?, ?, ?, ?)");
+  insert.bind(1, id).bind(2, request.scene).bind(3, nowMs()).bind(4, request.limits.wall_s);
+  insert.bind(5, static_cast<int64_t>(request.limits.memory_bytes));
+  if (request.idempotency_key.empty())
+    insert.bindNull(6);
+  else
+    insert.bind(6, request.idempotency_key);
+  insert.run();
+  transaction.commit();
+  return {*getLocked(id), true};
+}
+
+std::optional<JobRecord> JobQueue::getLocked(std::string_view id) const {
+  Statement s(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?");
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return readRecord(s);
+}
+
+std::optional<JobRecord> JobQueue::get(std::string_view id) const {
+  const std::scoped_lock lock(mutex_);
+  return getLocked(id);
+}
+
+std::vector<JobRecord> JobQueue::list(size_t limit, std::string_view after) const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), std::string("SELECT ") + kColumns +
+                             " FROM jobs WHERE seq > coalesce((SELECT seq FROM jobs WHERE id = ?), 0) "
+                             "ORDER BY seq LIMIT ?");
+  s.bind(1, after).bind(2, static_cast<int64_t>(std::min<size_t>(limit, 1u << 30)));
+  std::vector<JobRecord> jobs;
+  while (s.step()) jobs.push_back(readRecord(s));
+  return jobs;
+}
+
+std::map<JobState, size_t> JobQueue::countByState() const {
+  const std::scoped_lock lock(mutex_);
+  std::map<JobState, size_t> counts;
+  for (const JobState state : kAllStates) counts[state] = 0;
+  Statement s(db_.get(), "SELECT state, count(*) FROM jobs GROUP BY state");
+  while (s.step())
+    if (const auto state = stateFromName(s.text(0))) counts[*state] = static_cast<size_t>(s.integer(1));
+  return counts;
+}
+
+std::vector<double> JobQueue::finishedDurations() const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(),
+              "SELECT finished_ms - started_ms FROM jobs WHERE state = 'succeeded' AND started_ms > 0");
+  std::vector<double> seconds;
+  while (s.step()) seconds.push_back(static_cast<double>(s.integer(0)) / 1000.0);
+  return seconds;
+}
+
+std::optional<JobRecord> JobQueue::claimNext() {
+  const std::scoped_lock lock(mutex_);
+  Transaction transaction(db_.get());
+  Statement next(db_.get(), "SELECT id FROM jobs WHERE state = 'queued' ORDER BY seq LIMIT 1");
+  if (!next.step()) return std::nullopt;
+  const std::string id = next.text(0);
+  Statement claim(db_.get(),
+                  "UPDATE jobs SET state = 'running', attempts = attempts + 1, started_ms = ?, "
+                  "progress = '{}' WHERE id = ?");
+  claim.bind(1, nowMs()).bind(2, id).run();
+  transaction.commit();
+  return getLocked(id);
+}
+
+void JobQueue::setProgress(std::string_view id, const json& progress) {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), "UPDATE jobs SET progress = ? WHERE id = ? AND state = 'running'");
+  s.bind(1, progress.dump()).bind(2, id).run();
+}
+
+void JobQueue::finish(std::string_view id, JobState state, std::string_view message) {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(),
+              "UPDATE jobs SET state = ?, message = ?, finished_ms = ? WHERE id = ? AND state = 'running'");
+  s.bind(1, stateName(state)).bind(2, message).bind(3, nowMs()).bind(4, id).run();
+}
+
+std::optional<JobRecord> JobQueue::cancel(std::string_view id) {
+  const std::scoped_lock lock(mutex_);
+  Transaction transaction(db_.get());
+  Statement queued(db_.get(),
+                   "UPDATE jobs SET state = 'cancelled', message = 'cancelled before it started', "
+                   "finished_ms = ? WHERE id = ? AND state = 'queued'");
+  queued.bind(1, nowMs()).bind(2, id).run();
+  Statement running(db_.get(), "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = 'running'");
+  running.bind(1, id).run();
+  transaction.commit();
+  return getLocked(id);
+}
+
+std::vector<std::string> JobQueue::requeueInterrupted(int max_attempts) {
+  const std::scoped_lock lock(mutex_);
+  Transaction transaction(db_.get());
+  std::vector<std::string> requeued;
+  Statement running(db_.get(), "SELECT id, attempts, cancel_requested FROM jobs WHERE state = 'running'");
+  std::vector<std::tuple<std::string, int64_t, bool>> interrupted;
+  while (running.step()) interrupted.emplace_back(running.text(0), running.integer(1), running.integer(2) != 0);
+  for (const auto& [id, attempts, cancel_requested] : interrupted) {
+    const bool give_up = cancel_requested || attempts >= max_attempts;
+    Statement update(db_.get(), "UPDATE jobs SET state = ?, message = ?, finished_ms = ? WHERE id = ?");
+    const std::string message =
+        cancel_requested ? "cancelled (the server stopped while the job was being cancelled)"
+        : give_up ? "interrupted " + std::to_string(attempts) + " times by a server stop; giving up"
+                  : "restarted after a server stop (attempt " + std::to_string(attempts) + " was interrupted)";
+    update.bind(1, stateName(cancel_requested ? JobState::cancelled : give_up ? JobState::failed : JobState::queued));
+    update.bind(2, message).bind(3, give_up ? nowMs() : int64_t{0}).bind(4, id).run();
+    if (!give_up) requeued.push_back(id);
+  }
+  transaction.commit();
+  return requeued;
+}
+
+std::string newJobId() {
+  std::random_device device;
+  constexpr char kHex[] = "0123456789abcdef";
+  std::string id;
+  for (int i = 0; i < 4; ++i) {
+    uint32_t word = device();
+    for (int j = 0; j < 8; ++j, word >>= 4) id += kHex[word & 15u];
+  }
+  return id;
+}
+
+bool isJobId(std::string_view id) {
+  return id.size() == 32 &&
+         std::all_of(id.begin(), id.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+json toJson(const JobRecord& job) {
+  json j = {{"id", job.id},
+            {"state", stateName(job.state)},
+            {"scene", job.scene},
+            {"attempts", job.attempts},
+            {"message", job.message},
+            {"created_ms", job.created_ms},
+            {"progress", job.progress}};
+  if (job.started_ms > 0) j["started_ms"] = job.started_ms;
+  if (job.finished_ms > 0) j["finished_ms"] = job.finished_ms;
+  if (job.cancel_requested && !isFinal(job.state)) j["cancel_requested"] = true;
+  if (job.limits.wall_s > 0) j["limits"]["wall_s"] = job.limits.wall_s;
+  if (job.limits.memory_bytes > 0) j["limits"]["memory_bytes"] = job.limits.memory_bytes;
+  return j;
+}
+
+}  // namespace rad::jobs

@@ -1,0 +1,110 @@
+#pragma once
+// The job queue: one SQLite database (WAL) in the service's data folder. Every state change is
+// one transaction, so a server killed at any moment leaves each job in exactly one state, and a
+// restart finds the jobs that were running and queues them again.
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+struct sqlite3;
+
+namespace rad::jobs {
+
+enum class JobState { queued, running, succeeded, failed, cancelled };
+
+std::string_view stateName(JobState state);
+std::optional<JobState> stateFromName(std::string_view name);
+bool isFinal(JobState state);
+inline constexpr std::array kAllStates{JobState::queued, JobState::running, JobState::succeeded,
+                                JobState::failed, JobState::cancelled};
+
+struct JobLimits {
+  double wall_s = 0.0;         // 0: none
+  uint64_t memory_bytes = 0;   // peak resident memory of the bake; 0: none
+};
+
+struct NewJob {
+  std::string id;               // from newJobId(); its folder already holds the upload
+  std::string scene;            // file name of the scene inside the job's input folder
+  std::string idempotency_key;  // empty: none
+  JobLimits limits;
+};
+
+struct JobRecord {
+  std::string id;
+  JobState state = JobState::queued;
+  std::string scene;
+  int attempts = 0;             // times a worker started it
+  bool cancel_requested = false;
+  std::string message;          // why it failed or was cancelled, or a note on a restart
+  int64_t created_ms = 0;       // Unix time in milliseconds
+  int64_t started_ms = 0;       // 0 until a worker starts it
+  int64_t finished_ms = 0;      // 0 until it ends
+  JobLimits limits;
+  nlohmann::json progress = nlohmann::json::object();
+};
+
+struct CreatedJob {
+  JobRecord job;
+  bool created = true;  // false: an earlier job with the same idempotency key
+};
+
+class JobQueue {
+ public:
+  // Opens (creating if needed) the database. Throws std::runtime_error naming the file when it
+  // is not a job database of this version.
+  explicit JobQueue(const std::filesystem::path& database);
+  ~JobQueue();
+  JobQueue(const JobQueue&) = delete;
+  JobQueue& operator=(const JobQueue&) = delete;
+
+  // Registers a queued job, or returns the job an earlier call made with the same idempotency
+  // key (and registers nothing).
+  CreatedJob create(const NewJob& job);
+  std::optional<JobRecord> get(std::string_view id) const;
+  // Jobs in creation order, `limit` of them, starting after the job `after` (empty: the first).
+  std::vector<JobRecord> list(size_t limit, std::string_view after = {}) const;
+  std::map<JobState, size_t> countByState() const;
+  // Durations (seconds) of the bakes that ended in success, for the metrics.
+  std::vector<double> finishedDurations() const;
+
+  // The oldest queued job, now running with one more attempt; nothing when the queue is empty.
+  std::optional<JobRecord> claimNext();
+  void setProgress(std::string_view id, const nlohmann::json& progress);
+  // Ends a running job. A job already final stays as it is (a cancel won the race).
+  void finish(std::string_view id, JobState state, std::string_view message);
+  // Cancels a queued job at once; a running one gets cancel_requested for its worker to act on.
+  // Returns the job after the change, nothing for an unknown id.
+  std::optional<JobRecord> cancel(std::string_view id);
+  // After a restart: running jobs go back to the queue (or fail after `max_attempts`). Returns
+  // the ids requeued.
+  std::vector<std::string> requeueInterrupted(int max_attempts);
+
+ private:
+  struct Close {
+    void operator()(sqlite3* db) const;
+  };
+  std::optional<JobRecord> getLocked(std::string_view id) const;
+  void execute(const char* sql) const;
+
+  std::filesystem::path path_;
+  std::unique_ptr<sqlite3, Close> db_;
+  mutable std::mutex mutex_;
+};
+
+// A new job id: 16 random bytes as 32 lowercase hex digits.
+std::string newJobId();
+// Whether `id` has the form newJobId() gives (so it is safe in a path).
+bool isJobId(std::string_view id);
+nlohmann::json toJson(const JobRecord& job);
+
+}  // namespace rad::jobs

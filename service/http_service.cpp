@@ -1,0 +1,372 @@
+#include "service/http_service.h"
+
+#include "engine/core/types.h"
+#include "jobs/job_spec.h"
+#include "jobs/upload_check.h"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace rad::service {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr size_t kDefaultPage = 50;
+constexpr size_t kMaxPage = 500;
+constexpr size_t kMaxParts = 10000;
+
+void sendJson(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump() + "\n", "application/json");
+}
+
+void sendError(httplib::Response& res, int status, const std::string& message) {
+  sendJson(res, status, {{"error", message}});
+}
+
+// One log line, as JSON, on stderr.
+void logEvent(const std::string& event, const json& fields = json::object()) {
+  json line = fields;
+  line["event"] = event;
+  line["time_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
+                        std::chrono::system_clock::now().time_since_epoch())
+                        .count();
+  std::cerr << line.dump() + "\n" << std::flush;
+}
+
+bool tokensEqual(std::string_view a, std::string_view b) {
+  // Constant time in the length of the expected token, so timing does not reveal a prefix.
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < b.size(); ++i) diff |= static_cast<unsigned char>((i < a.size() ? a[i] : 0) ^ b[i]);
+  return diff == 0;
+}
+
+std::string withoutPrefix(std::string text, const std::string& prefix) {
+  for (size_t at; !prefix.empty() && (at = text.find(prefix)) != std::string::npos;) text.erase(at, prefix.size());
+  return text;
+}
+
+// A multipart upload streamed to a staging folder, part by part.
+class UploadReceiver {
+ public:
+  UploadReceiver(fs::path folder, uint64_t max_bytes) : folder_(std::move(folder)), max_bytes_(max_bytes) {
+    fs::create_directories(folder_);
+  }
+  ~UploadReceiver() {
+    std::error_code ec;
+    out_.reset();
+    if (!kept_) fs::remove_all(folder_, ec);
+  }
+  UploadReceiver(const UploadReceiver&) = delete;
+  UploadReceiver& operator=(const UploadReceiver&) = delete;
+
+  bool beginPart(const httplib::MultipartFormData& part) {
+    out_.reset();
+    if (++parts_ > kMaxParts) return reject(400, "more than " + std::to_string(kMaxParts) + " parts");
+    if (part.name != "scene" && part.name != "file" && part.name != "spec")
+      return reject(400, "unknown part '" + part.name + "' (valid: scene, file, spec)");
+    std::string name;
+    if (part.name == "spec") {
+      if (has_spec_) return reject(400, "more than one 'spec' part");
+      has_spec_ = true;
+      name = ".spec.json";
+    } else {
+      const auto safe = jobs::safeUploadName(part.filename);
+      if (!safe)
+        return reject(400, "part '" + part.name + "': file name '" + part.filename +
+                               "' is not a plain relative name (letters, digits, . _ - +; no '..', no leading '.')");
+      name = *safe;
+      if (part.name == "scene") {
+        if (scene_) return reject(400, "more than one 'scene' part");
+        const std::string ext = fs::path(name).extension().string();
+        if (ext != ".gltf" && ext != ".glb")
+          return reject(400, "part 'scene': '" + name + "' is not a .gltf or .glb file");
+        scene_ = name;
+      }
+    }
+    const fs::path target = folder_ / name;
+    if (fs::exists(target)) return reject(400, "file '" + name + "' is uploaded twice");
+    fs::create_directories(target.parent_path());
+    out_ = std::make_unique<std::ofstream>(target, std::ios::binary);
+    if (!*out_) return reject(500, "cannot store the upload");
+    return true;
+  }
+
+  bool write(const char* data, size_t length) {
+    bytes_ += length;
+    if (bytes_ > max_bytes_) return reject(413, "the upload is larger than " + std::to_string(max_bytes_) + " bytes");
+    if (!out_) return reject(400, "data outside a part");
+    out_->write(data, static_cast<std::streamsize>(length));
+    if (!*out_) return reject(500, "cannot store the upload (disk full?)");
+    return true;
+  }
+
+  void close() { out_.reset(); }
+  void keep() { kept_ = true; }
+  const fs::path& folder() const { return folder_; }
+  const std::optional<std::string>& scene() const { return scene_; }
+  bool hasSpec() const { return has_spec_; }
+  std::optional<std::pair<int, std::string>> error() const { return error_; }
+
+ private:
+  bool reject(int status, std::string message) {
+    if (!error_) error_ = {status, std::move(message)};
+    return false;
+  }
+  fs::path folder_;
+  uint64_t max_bytes_;
+  uint64_t bytes_ = 0;
+  size_t parts_ = 0;
+  std::unique_ptr<std::ofstream> out_;
+  std::optional<std::string> scene_;
+  bool has_spec_ = false;
+  bool kept_ = false;
+  std::optional<std::pair<int, std::string>> error_;
+};
+
+std::string contentTypeOf(const fs::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".json") return "application/json";
+  if (ext == ".glb") return "model/gltf-binary";
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".csv") return "text/csv";
+  if (ext == ".exr") return "image/x-exr";
+  return "application/octet-stream";
+}
+
+json artifactList(const fs::path& out) {
+  json list = json::array();
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) return list;
+  std::vector<std::pair<std::string, uintmax_t>> files;
+  for (auto it = fs::recursive_directory_iterator(out, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (!it->is_regular_file() || it->is_symlink()) continue;
+    const std::string name = fs::relative(it->path(), out).generic_string();
+    if (name.ends_with(".tmp")) continue;
+    files.emplace_back(name, it->file_size());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& [name, bytes] : files) list.push_back({{"name", name}, {"bytes", bytes}});
+  return list;
+}
+
+std::string prometheusNumber(double value) {
+  std::ostringstream out;
+  out.precision(9);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Runner& runner)
+    : config_(std::move(config)), queue_(queue), runner_(runner), server_(std::make_unique<httplib::Server>()) {
+  server_->set_payload_max_length(config_.max_upload_bytes);
+  server_->set_read_timeout(30, 0);
+  server_->set_write_timeout(30, 0);
+  routes();
+}
+
+HttpService::~HttpService() { stop(); }
+
+int HttpService::bind() {
+  const int port = config_.port == 0 ? server_->bind_to_any_port(config_.host)
+                                     : (server_->bind_to_port(config_.host, config_.port) ? config_.port : -1);
+  if (port <= 0)
+    throw std::runtime_error("cannot listen on " + config_.host + ":" + std::to_string(config_.port));
+  return port;
+}
+
+void HttpService::serve() { server_->listen_after_bind(); }
+
+void HttpService::stop() {
+  if (server_) server_->stop();
+}
+
+void HttpService::routes() {
+  httplib::Server& s = *server_;
+
+  s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (!config_.token || req.path == "/healthz") return httplib::Server::HandlerResponse::Unhandled;
+    const std::string header = req.get_header_value("Authorization");
+    if (!header.starts_with("Bearer ") || !tokensEqual(header.substr(7), *config_.token)) {
+      res.set_header("WWW-Authenticate", "Bearer");
+      sendError(res, 401, "missing or wrong bearer token (Authorization: Bearer <token>)");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    const std::string what = res.status == 404 ? "no such resource: " + req.method + " " + req.path
+                             : res.status == 413 ? "the request body is larger than the server accepts (--max-upload)"
+                             : res.status == 400 ? "bad request (malformed or truncated body)"
+                                                 : "request failed";
+    sendError(res, res.status, what);
+  });
+
+  s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "internal error";
+    try {
+      std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what += std::string(": ") + e.what();
+    } catch (...) {
+    }
+    logEvent("error", {{"message", what}});
+    sendError(res, 500, what);
+  });
+
+  s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { sendJson(res, 200, {{"status", "ok"}}); });
+
+  s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+    if (!req.is_multipart_form_data())
+      return sendError(res, 415, "expected Content-Type multipart/form-data with a part 'scene' (.gltf or .glb)");
+    UploadReceiver upload(config_.data_dir / "uploads" / jobs::newJobId(), config_.max_upload_bytes);
+    const bool complete = reader([&](const httplib::MultipartFormData& part) { return upload.beginPart(part); },
+                                 [&](const char* data, size_t length) { return upload.write(data, length); });
+    upload.close();
+    if (const auto error = upload.error()) return sendError(res, error->first, error->second);
+    if (!complete) return sendError(res, 400, "the multipart body is malformed or truncated");
+    if (!upload.scene()) return sendError(res, 400, "missing part 'scene' (a .gltf or .glb file)");
+
+    const std::string staging = upload.folder().string() + "/";
+    jobs::JobLimits limits;
+    try {
+      const fs::path scene = upload.folder() / *upload.scene();
+      jobs::checkGltfUpload(scene, upload.folder());
+      if (upload.hasSpec()) {
+        const auto spec = jobs::readJobSpecFile(upload.folder() / ".spec.json", {}, jobs::SpecPaths::confined);
+        if (spec.points && !fs::is_regular_file(*spec.points))
+          return sendError(res, 400, "spec: points: '" + withoutPrefix(spec.points->string(), staging) +
+                                         "' is not among the uploaded files");
+        limits = {spec.limits.wall_s, spec.limits.memory_bytes};
+      }
+    } catch (const InputError& e) {
+      return sendError(res, 400, withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
+    }
+
+    const std::string id = jobs::newJobId();
+    const jobs::JobFolder folder = jobs::jobFolder(config_.data_dir, id);
+    fs::create_directories(folder.root);
+    fs::rename(upload.folder(), folder.input());
+    upload.keep();
+    const auto created = queue_.create({id, *upload.scene(), req.get_header_value("Idempotency-Key"), limits});
+    if (!created.created) {
+      std::error_code ec;
+      fs::remove_all(folder.root, ec);
+      return sendJson(res, 200, {{"id", created.job.id}, {"state", jobs::stateName(created.job.state)}});
+    }
+    runner_.notify();
+    logEvent("job_submitted", {{"job", id}, {"scene", *upload.scene()}});
+    res.set_header("Location", "/v1/jobs/" + id);
+    sendJson(res, 201, {{"id", id}, {"state", "queued"}});
+  });
+
+  s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+    size_t limit = kDefaultPage;
+    if (req.has_param("limit")) {
+      const std::string text = req.get_param_value("limit");
+      char* end = nullptr;
+      const long value = std::strtol(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || value < 1 || static_cast<size_t>(value) > kMaxPage)
+        return sendError(res, 400, "limit: expected a whole number from 1 to " + std::to_string(kMaxPage));
+      limit = static_cast<size_t>(value);
+    }
+    const std::string after = req.get_param_value("after");
+    if (!after.empty() && !queue_.get(after)) return sendError(res, 400, "after: no job '" + after + "'");
+    const auto page = queue_.list(limit + 1, after);
+    json jobs = json::array();
+    for (size_t i = 0; i < std::min(limit, page.size()); ++i) jobs.push_back(jobs::toJson(page[i]));
+    const json next = page.size() > limit ? json(page[limit - 1].id) : json(nullptr);
+    sendJson(res, 200, {{"jobs", jobs}, {"next", next}});
+  });
+
+  const auto findJob = [this](const std::string& id, httplib::Response& res) -> std::optional<jobs::JobRecord> {
+    auto job = jobs::isJobId(id) ? queue_.get(id) : std::nullopt;
+    if (!job) sendError(res, 404, "no job '" + id + "'");
+    return job;
+  };
+
+  s.Get(R"(/v1/jobs/([^/]+))", [findJob](const httplib::Request& req, httplib::Response& res) {
+    if (const auto job = findJob(req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
+  });
+
+  s.Delete(R"(/v1/jobs/([^/]+))", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+    const auto job = findJob(req.matches[1], res);
+    if (!job) return;
+    if (jobs::isFinal(job->state))
+      return sendError(res, 409, "job " + job->id + " has already ended (" + std::string(jobs::stateName(job->state)) + ")");
+    const auto after = queue_.cancel(job->id);
+    logEvent("job_cancel_requested", {{"job", job->id}});
+    sendJson(res, 200, jobs::toJson(*after));
+  });
+
+  s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+    const auto job = findJob(req.matches[1], res);
+    if (!job) return;
+    sendJson(res, 200, {{"id", job->id}, {"state", jobs::stateName(job->state)},
+                        {"artifacts", artifactList(jobs::jobFolder(config_.data_dir, job->id).out())}});
+  });
+
+  s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+    const auto job = findJob(req.matches[1], res);
+    if (!job) return;
+    const std::string name = req.matches[2];
+    const fs::path out = jobs::jobFolder(config_.data_dir, job->id).out();
+    const auto file = jobs::resolveInside(out, name);
+    std::error_code ec;
+    if (!file || !fs::is_regular_file(fs::symlink_status(*file, ec)))
+      return sendError(res, 404, "job " + job->id + " has no artifact '" + name + "'");
+    const uintmax_t size = fs::file_size(*file, ec);
+    auto in = std::make_shared<std::ifstream>(*file, std::ios::binary);
+    res.set_content_provider(
+        static_cast<size_t>(size), contentTypeOf(*file),
+        [in](size_t offset, size_t length, httplib::DataSink& sink) {
+          std::vector<char> chunk(std::min<size_t>(length, 1 << 16));
+          in->seekg(static_cast<std::streamoff>(offset));
+          in->read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+          const auto got = in->gcount();
+          if (got <= 0) return false;
+          return sink.write(chunk.data(), static_cast<size_t>(got));
+        },
+        [in](bool) {});
+  });
+
+  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    const auto counts = queue_.countByState();
+    std::ostringstream out;
+    out << "# HELP radiosity_jobs Jobs in the database, by state.\n# TYPE radiosity_jobs gauge\n";
+    for (const auto& [state, n] : counts) out << "radiosity_jobs{state=\"" << jobs::stateName(state) << "\"} " << n << "\n";
+    out << "# HELP radiosity_queue_depth Jobs waiting for a worker.\n# TYPE radiosity_queue_depth gauge\n"
+        << "radiosity_queue_depth " << counts.at(jobs::JobState::queued) << "\n";
+    out << "# HELP radiosity_workers_busy Workers running a bake.\n# TYPE radiosity_workers_busy gauge\n"
+        << "radiosity_workers_busy " << runner_.busyWorkers() << "\n";
+    const auto durations = queue_.finishedDurations();
+    constexpr std::array kBuckets{1.0, 5.0, 15.0, 60.0, 300.0, 900.0, 3600.0, 14400.0};
+    out << "# HELP radiosity_bake_duration_seconds Wall time of the bakes that succeeded.\n"
+        << "# TYPE radiosity_bake_duration_seconds histogram\n";
+    for (const double bound : kBuckets)
+      out << "radiosity_bake_duration_seconds_bucket{le=\"" << prometheusNumber(bound) << "\"} "
+          << std::count_if(durations.begin(), durations.end(), [bound](double d) { return d <= bound; }) << "\n";
+    double sum = 0;
+    for (const double d : durations) sum += d;
+    out << "radiosity_bake_duration_seconds_bucket{le=\"+Inf\"} " << durations.size() << "\n"
+        << "radiosity_bake_duration_seconds_sum " << prometheusNumber(sum) << "\n"
+        << "radiosity_bake_duration_seconds_count " << durations.size() << "\n";
+    res.set_content(out.str(), "text/plain; version=0.0.4");
+  });
+}
+
+}  // namespace rad::service

@@ -1,0 +1,185 @@
+// `radiosity serve`: the job database, the worker pool and the HTTP endpoint in one process.
+#include "engine/core/types.h"
+#include "jobs/job_queue.h"
+#include "jobs/runner.h"
+#include "service/commands.h"
+#include "service/http_service.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <system_error>
+#include <thread>
+
+namespace rad::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::string_view kServeUsage =
+    "usage: radiosity serve --data DIR [options]\n"
+    "\n"
+    "Runs the job service: a job database and job folders in DIR, a pool of workers that bake\n"
+    "queued jobs (each bake a child process), and the HTTP endpoint (see README.md, 'HTTP API').\n"
+    "Jobs that were running when the server stopped are queued again when it starts.\n"
+    "\n"
+    "options:\n"
+    "  --data DIR             the service's folder (created if missing)\n"
+    "  --listen ADDR:PORT     where to listen (127.0.0.1:8080); port 0 picks a free one\n"
+    "  --token-file F         require 'Authorization: Bearer <token>', the token being F's text;\n"
+    "                         without it the server only listens on a loopback address\n"
+    "  --workers N            bakes run at once (1)\n"
+    "  --max-upload SIZE      largest accepted upload, e.g. 512MiB (1GiB); larger gets 413\n"
+    "  --job-time-limit S     default wall-time limit of a job, seconds (none)\n"
+    "  --job-memory-limit SIZE  default peak resident memory of a job, e.g. 4GiB (none)\n"
+    "  -h, --help             this help\n"
+    "\n"
+    "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
+
+constexpr std::array<std::string_view, 7> kServeFlags{"--data",       "--listen",         "--token-file",
+                                                      "--workers",    "--max-upload",     "--job-time-limit",
+                                                      "--job-memory-limit"};
+
+std::pair<std::string, int> parseListen(const std::string& text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0) throw UsageError("--listen: expected ADDR:PORT, got '" + text + "'");
+  const double port = parseNumber("--listen", text.substr(colon + 1));
+  if (port < 0 || port > 65535 || std::floor(port) != port)
+    throw UsageError("--listen: port must be a whole number from 0 to 65535, got '" + text.substr(colon + 1) + "'");
+  return {text.substr(0, colon), static_cast<int>(port)};
+}
+
+bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
+
+std::string readToken(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": cannot read the token file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string token = text.str();
+  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.front()))) token.erase(0, 1);
+  if (token.size() < 16) throw InputError(file.string() + ": the token must have at least 16 characters");
+  return token;
+}
+
+fs::path ownExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the radiosity executable (/proc/self/exe)");
+  return self;
+}
+
+// Staging folders of uploads that a previous server did not finish receiving.
+void removeStaleUploads(const fs::path& data_dir) {
+  std::error_code ec;
+  fs::remove_all(data_dir / "uploads", ec);
+  fs::create_directories(data_dir / "uploads");
+  fs::create_directories(data_dir / "jobs");
+}
+
+}  // namespace
+
+int runServe(std::span<const std::string> rest) {
+  const ParsedArgs args = parseArgs(rest, kServeFlags);
+  if (args.help) {
+    std::cout << kServeUsage;
+    return kOk;
+  }
+  if (!args.positional.empty()) throw UsageError("unexpected argument '" + args.positional[0] + "'");
+  const auto data = args.value("--data");
+  if (!data || data->empty()) throw UsageError("missing --data DIR");
+  const auto [host, port] = parseListen(args.value("--listen").value_or("127.0.0.1:8080"));
+  const double workers = parseNumber("--workers", args.value("--workers").value_or("1"));
+  if (workers < 1 || workers > 256 || std::floor(workers) != workers)
+    throw UsageError("--workers: must be a whole number from 1 to 256");
+
+  service::ServiceConfig config;
+  config.host = host;
+  config.port = port;
+  config.data_dir = fs::absolute(*data);
+  if (const auto text = args.value("--max-upload")) config.max_upload_bytes = parseSize("--max-upload", *text);
+  if (const auto token_file = args.value("--token-file")) config.token = readToken(*token_file);
+  else if (!isLoopback(host))
+    throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");
+
+  jobs::RunnerConfig runner_config;
+  runner_config.data_dir = config.data_dir;
+  runner_config.bake_program = ownExecutable();
+  runner_config.workers = static_cast<int>(workers);
+  if (const auto text = args.value("--job-time-limit")) {
+    runner_config.default_limits.wall_s = parseNumber("--job-time-limit", *text);
+    if (runner_config.default_limits.wall_s <= 0) throw UsageError("--job-time-limit: must be positive");
+  }
+  if (const auto text = args.value("--job-memory-limit"))
+    runner_config.default_limits.memory_bytes = parseSize("--job-memory-limit", *text);
+
+  fs::create_directories(config.data_dir);
+  removeStaleUploads(config.data_dir);
+
+  // Signals go to one thread that stops the server; every other thread (and so every worker
+  // and connection thread) has them blocked.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  jobs::JobQueue queue(config.data_dir / "jobs.sqlite");
+  jobs::Runner runner(queue, runner_config);
+  service::HttpService http(config, queue, runner);
+  const int bound = http.bind();
+  runner.start();
+  std::cout << "listening on http://" << host << ":" << bound << std::endl;
+
+  std::thread signal_thread([&] {
+    int received = 0;
+    sigwait(&stop_signals, &received);
+    http.stop();
+  });
+  http.serve();
+  // serve() also returns when the socket fails; wake the signal thread so it can be joined.
+  kill(getpid(), SIGTERM);
+  signal_thread.join();
+  runner.stop();
+  return kOk;
+}
+
+uint64_t parseSize(std::string_view flag, std::string_view text) {
+  size_t digits = 0;
+  while (digits < text.size() && (std::isdigit(static_cast<unsigned char>(text[digits])) || text[digits] == '.')) ++digits;
+  const double number = parseNumber(flag, text.substr(0, digits));
+  const std::string_view unit = text.substr(digits);
+  constexpr std::array<std::pair<std::string_view, double>, 15> kUnits{{{"", 1.0},
+                                                                        {"B", 1.0},
+                                                                        {"K", 1024.0},
+                                                                        {"KiB", 1024.0},
+                                                                        {"KB", 1e3},
+                                                                        {"M", 1048576.0},
+                                                                        {"MiB", 1048576.0},
+                                                                        {"MB", 1e6},
+                                                                        {"G", 1073741824.0},
+                                                                        {"GiB", 1073741824.0},
+                                                                        {"GB", 1e9},
+                                                                        {"T", 1099511627776.0},
+                                                                        {"TiB", 1099511627776.0},
+                                                                        {"TB", 1e12},
+                                                                        {"k", 1024.0}}};
+  for (const auto& [name, scale] : kUnits) {
+    if (name != unit) continue;
+    const double bytes = number * scale;
+    if (!(bytes >= 1.0) || bytes > 1e18) throw UsageError(std::string(flag) + ": '" + std::string(text) + "' is out of range");
+    return static_cast<uint64_t>(bytes);
+  }
+  throw UsageError(std::string(flag) + ": '" + std::string(text) +
+                   "' is not a size (e.g. 1048576, 512MiB, 2GiB)");
+}
+
+}  // namespace rad::cli

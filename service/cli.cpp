@@ -211,10 +211,8 @@ class ProgressPrinter {
  public:
   void operator()(const Progress& p) {
     const std::scoped_lock lock(mutex_);
-    if (p.phase != "solve") {
-      std::fprintf(stderr, "radiosity: phase %s\n", p.phase.c_str());
-      return;
-    }
+    // Phase changes go to the progress file only: a failing bake prints one line, its error.
+    if (p.phase != "solve") return;
     const auto now = std::chrono::steady_clock::now();
     if (printed_any_ && now - last_ < std::chrono::milliseconds(500)) return;
     printed_any_ = true;

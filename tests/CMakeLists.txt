@@ -4,9 +4,9 @@ find_package(GTest REQUIRED)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-stringop-overflow -Wno-restrict)
 endif()
-file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cpp)
+file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*_test.cpp)
 add_executable(unit_tests ${UNIT_TESTS} test_paths.cpp)
-target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs SQLite::SQLite3 nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE
   RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -197,6 +197,18 @@ void HttpService::routes() {
   httplib::Server& s = *server_;
 
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    // Before the body is read: httplib would otherwise read (and drop) a declared 2 TB body.
+    if (req.has_header("Content-Length")) {
+      const std::string length = req.get_header_value("Content-Length");
+      char* end = nullptr;
+      const unsigned long long bytes = std::strtoull(length.c_str(), &end, 10);
+      if (end == length.c_str() || *end != '\0' || bytes > config_.max_upload_bytes) {
+        res.set_header("Connection", "close");
+        sendError(res, 413, "the request body (" + length + " bytes) is larger than the server accepts (" +
+                                std::to_string(config_.max_upload_bytes) + " bytes, --max-upload)");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    }
     if (!config_.token || req.path == "/healthz") return httplib::Server::HandlerResponse::Unhandled;
     const std::string header = req.get_header_value("Authorization");
     if (!header.starts_with("Bearer ") || !tokensEqual(header.substr(7), *config_.token)) {

@@ -172,6 +172,9 @@ std::string prometheusNumber(double value) {
 HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Runner& runner)
     : config_(std::move(config)), queue_(queue), runner_(runner), server_(std::make_unique<httplib::Server>()) {
   server_->set_payload_max_length(config_.max_upload_bytes);
+  // Small JSON answers written as header and body: without this, Nagle and delayed ACKs hold
+  // each keep-alive answer for up to 40 ms.
+  server_->set_tcp_nodelay(true);
   server_->set_read_timeout(30, 0);
   server_->set_write_timeout(30, 0);
   routes();

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz with clang and runs each for a bounded time
+# (FUZZ_SECONDS, 20 by default) from its committed seed corpus in tests/fuzz/corpus/<target>.
+# New inputs go to a scratch corpus under build-fuzz/, never into the committed one. Exits
+# non-zero when a target crashes; libFuzzer then leaves the crashing input in build-fuzz/.
+#
+#   bash scripts/fuzz.sh [TARGET...]
+set -euo pipefail
+
+readonly repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+readonly build_dir="$repo_root/build-fuzz"
+readonly seconds="${FUZZ_SECONDS:-20}"
+find_clang() { command -v clang++-14 || command -v clang++ || true; }
+if [[ -z "$(find_clang)" && "$(id -u)" -eq 0 ]]; then
+  # Only the fuzz build needs clang, so install-deps.sh leaves it out.
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends clang-14 libclang-rt-14-dev
+fi
+readonly clang="$(find_clang)"
+if [[ -z "$clang" ]]; then
+  echo "fuzz.sh: clang++ not found (as root: apt-get install clang-14 libclang-rt-14-dev)" >&2
+  exit 1
+fi
+
+cmake -S "$repo_root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_COMPILER="$clang" -DRADIOSITY_FUZZ=ON >/dev/null
+cmake --build "$build_dir" --parallel "$(nproc)"
+
+targets=("$@")
+if ((${#targets[@]} == 0)); then
+  for source in "$repo_root"/tests/fuzz/*_fuzz.cpp; do
+    targets+=("$(basename "$source" .cpp)")
+  done
+fi
+
+for target in "${targets[@]}"; do
+  seeds="$repo_root/tests/fuzz/corpus/${target%_fuzz}"
+  scratch="$build_dir/corpus/${target%_fuzz}"
+  mkdir -p "$scratch"
+  echo "fuzz.sh: $target for ${seconds} s from $seeds"
+  log="$build_dir/$target.log"
+  if ! (cd "$build_dir" && "./tests/fuzz/$target" -max_total_time="$seconds" -rss_limit_mb=2048 \
+      -timeout=10 -print_final_stats=1 "$scratch" "$seeds" >"$log" 2>&1); then
+    tail -n 60 "$log" >&2
+    echo "fuzz.sh: $target failed (the input is in $build_dir, crash-*/timeout-*/oom-*)" >&2
+    exit 1
+  fi
+  grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|Done)" "$log" || tail -n 3 "$log"
+done
+echo "fuzz.sh: all targets ran without a crash"

@@ -1,0 +1,21 @@
+# libFuzzer targets for the parsers that read untrusted input. Configured on their own with clang
+# (scripts/fuzz.sh: -DRADIOSITY_FUZZ=ON), so only the parsers are compiled, instrumented.
+# Libraries from Debian (tinygltf, nlohmann-json's headers aside) are not instrumented: their
+# crashes are still caught, but coverage guidance stops at their boundary.
+add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g -O1)
+add_link_options(-fsanitize=fuzzer,address,undefined)
+
+add_library(fuzz_parsers STATIC
+  ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
+  ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
+  ${PROJECT_SOURCE_DIR}/engine/scene/gltf_import.cpp
+  ${PROJECT_SOURCE_DIR}/engine/scene/scene.cpp)
+target_include_directories(fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fuzz_parsers PUBLIC glm::glm nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::STB)
+
+file(GLOB FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
+foreach(src ${FUZZ_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE fuzz_parsers)
+endforeach()

@@ -30,14 +30,15 @@ CREATE TABLE IF NOT EXISTS jobs (
   wall_limit_s REAL NOT NULL DEFAULT 0,
   memory_limit_bytes INTEGER NOT NULL DEFAULT 0,
   idempotency_key TEXT UNIQUE,
-  progress TEXT NOT NULL DEFAULT '{}'
+  progress TEXT NOT NULL DEFAULT '{}',
+  executor_ref TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
 )sql";
 
 constexpr const char* kColumns =
     "id, state, scene, attempts, cancel_requested, message, created_ms, started_ms, finished_ms, "
-    "wall_limit_s, memory_limit_bytes, progress";
+    "wall_limit_s, memory_limit_bytes, progress, executor_ref";
 
 int64_t nowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -113,6 +114,7 @@ JobRecord readRecord(const Statement& s) {
   job.limits.memory_bytes = static_cast<uint64_t>(s.integer(10));
   job.progress = json::parse(s.text(11), nullptr, false);
   if (job.progress.is_discarded()) job.progress = json::object();
+  job.executor_ref = s.text(12);
   return job;
 }
 
@@ -272,7 +274,7 @@ std::vector<double> JobQueue::finishedDurations() const {
 std::optional<JobRecord> JobQueue::claimNext() {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
-  Statement next(db_.get(), "SELECT id FROM jobs WHERE state = 'queued' ORDER BY seq LIMIT 1");
+  Statement next(db_.get(), "SELECT id FROM jobs WHERE state = 'queued' AND executor_ref = '' ORDER BY seq LIMIT 1");
   if (!next.step()) return std::nullopt;
   const std::string id = next.text(0);
   Statement claim(db_.get(),
@@ -283,16 +285,38 @@ std::optional<JobRecord> JobQueue::claimNext() {
   return getLocked(id);
 }
 
+void JobQueue::setExecutorRef(std::string_view id, std::string_view ref) {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), "UPDATE jobs SET executor_ref = ? WHERE id = ?");
+  s.bind(1, ref).bind(2, id).run();
+}
+
+void JobQueue::setWaiting(std::string_view id, bool waiting) {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(),
+              "UPDATE jobs SET state = ? WHERE id = ? AND executor_ref != '' AND state IN ('queued', 'running')");
+  s.bind(1, stateName(waiting ? JobState::queued : JobState::running)).bind(2, id).run();
+}
+
+std::vector<JobRecord> JobQueue::withExecutorRef() const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), std::string("SELECT ") + kColumns +
+                             " FROM jobs WHERE executor_ref != '' AND state IN ('queued', 'running') ORDER BY seq");
+  std::vector<JobRecord> jobs;
+  while (s.step()) jobs.push_back(readRecord(s));
+  return jobs;
+}
+
 void JobQueue::setProgress(std::string_view id, const json& progress) {
   const std::scoped_lock lock(mutex_);
-  Statement s(db_.get(), "UPDATE jobs SET progress = ? WHERE id = ? AND state = 'running'");
+  Statement s(db_.get(), "UPDATE jobs SET progress = ? WHERE id = ? AND state IN ('queued', 'running')");
   s.bind(1, progress.dump()).bind(2, id).run();
 }
 
 void JobQueue::finish(std::string_view id, JobState state, std::string_view message) {
   const std::scoped_lock lock(mutex_);
   Statement s(db_.get(),
-              "UPDATE jobs SET state = ?, message = ?, finished_ms = ? WHERE id = ? AND state = 'running'");
+              "UPDATE jobs SET state = ?, message = ?, finished_ms = ? WHERE id = ? AND state IN ('queued', 'running')");
   s.bind(1, stateName(state)).bind(2, message).bind(3, nowMs()).bind(4, id).run();
 }
 
@@ -301,9 +325,9 @@ std::optional<JobRecord> JobQueue::cancel(std::string_view id) {
   Transaction transaction(db_.get());
   Statement queued(db_.get(),
                    "UPDATE jobs SET state = 'cancelled', message = 'cancelled before it started', "
-                   "finished_ms = ? WHERE id = ? AND state = 'queued'");
+                   "finished_ms = ? WHERE id = ? AND state = 'queued' AND executor_ref = ''");
   queued.bind(1, nowMs()).bind(2, id).run();
-  Statement running(db_.get(), "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = 'running'");
+  Statement running(db_.get(), "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state IN ('queued', 'running')");
   running.bind(1, id).run();
   transaction.commit();
   return getLocked(id);
@@ -313,7 +337,8 @@ std::vector<std::string> JobQueue::requeueInterrupted(int max_attempts) {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
   std::vector<std::string> requeued;
-  Statement running(db_.get(), "SELECT id, attempts, cancel_requested FROM jobs WHERE state = 'running'");
+  Statement running(db_.get(),
+                    "SELECT id, attempts, cancel_requested FROM jobs WHERE state = 'running' AND executor_ref = ''");
   std::vector<std::tuple<std::string, int64_t, bool>> interrupted;
   while (running.step()) interrupted.emplace_back(running.text(0), running.integer(1), running.integer(2) != 0);
   for (const auto& [id, attempts, cancel_requested] : interrupted) {
@@ -360,6 +385,7 @@ json toJson(const JobRecord& job) {
   if (job.cancel_requested && !isFinal(job.state)) j["cancel_requested"] = true;
   if (job.limits.wall_s > 0) j["limits"]["wall_s"] = job.limits.wall_s;
   if (job.limits.memory_bytes > 0) j["limits"]["memory_bytes"] = job.limits.memory_bytes;
+  if (!job.executor_ref.empty()) j["executor_ref"] = job.executor_ref;
   return j;
 }
 

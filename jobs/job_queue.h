@@ -51,6 +51,9 @@ struct JobRecord {
   int64_t finished_ms = 0;      // 0 until it ends
   JobLimits limits;
   nlohmann::json progress = nlohmann::json::object();
+  // The job's id in an external scheduler (a Slurm job id) once it was handed over; empty for
+  // the local executor. A job with one stays alive across server restarts.
+  std::string executor_ref;
 };
 
 struct CreatedJob {
@@ -77,16 +80,25 @@ class JobQueue {
   // Durations (seconds) of the bakes that ended in success, for the metrics.
   std::vector<double> finishedDurations() const;
 
-  // The oldest queued job, now running with one more attempt; nothing when the queue is empty.
+  // The oldest queued job not yet handed to a scheduler, now running with one more attempt;
+  // nothing when the queue is empty.
   std::optional<JobRecord> claimNext();
+  // For an external scheduler: records its id for the job, and whether the job waits there
+  // (state queued) or runs (running).
+  void setExecutorRef(std::string_view id, std::string_view ref);
+  void setWaiting(std::string_view id, bool waiting);
+  // Jobs handed to an external scheduler that have not ended.
+  std::vector<JobRecord> withExecutorRef() const;
   void setProgress(std::string_view id, const nlohmann::json& progress);
   // Ends a running job. A job already final stays as it is (a cancel won the race).
   void finish(std::string_view id, JobState state, std::string_view message);
-  // Cancels a queued job at once; a running one gets cancel_requested for its worker to act on.
+  // Cancels a queued job at once; a running one (or one waiting in an external scheduler) gets
+  // cancel_requested for its executor to act on.
   // Returns the job after the change, nothing for an unknown id.
   std::optional<JobRecord> cancel(std::string_view id);
-  // After a restart: running jobs go back to the queue (or fail after `max_attempts`). Returns
-  // the ids requeued.
+  // After a restart: running jobs of the local executor go back to the queue (or fail after
+  // `max_attempts`); jobs with an executor_ref are left to their scheduler. Returns the ids
+  // requeued.
   std::vector<std::string> requeueInterrupted(int max_attempts);
 
  private:

@@ -11,6 +11,8 @@ readonly packages=(
   libembree-dev libopenvdb-dev libboost-iostreams-dev libopenexr-dev libtinygltf-dev
   libsqlite3-dev libglm-dev libcpp-httplib-dev nlohmann-json3-dev libtbb-dev
   libgtest-dev libbenchmark-dev libstb-dev
+  # for the tests of deploy/: a single-node Slurm cluster, systemd-analyze, buildah
+  slurm-wlm munge systemd buildah python3 curl
 )
 # Node.js from another source (e.g. NodeSource's nodejs, which bundles npm and conflicts with
 # Debian's npm package) is fine: the Debian packages are installed only when node or npm is missing.

@@ -169,8 +169,8 @@ std::string prometheusNumber(double value) {
 
 }  // namespace
 
-HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Runner& runner)
-    : config_(std::move(config)), queue_(queue), runner_(runner), server_(std::make_unique<httplib::Server>()) {
+HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Executor& executor)
+    : config_(std::move(config)), queue_(queue), executor_(executor), server_(std::make_unique<httplib::Server>()) {
   server_->set_payload_max_length(config_.max_upload_bytes);
   // Small JSON answers written as header and body: without this, Nagle and delayed ACKs hold
   // each keep-alive answer for up to 40 ms.
@@ -283,7 +283,7 @@ void HttpService::routes() {
       fs::remove_all(folder.root, ec);
       return sendJson(res, 200, {{"id", created.job.id}, {"state", jobs::stateName(created.job.state)}});
     }
-    runner_.notify();
+    executor_.notify();
     logEvent("job_submitted", {{"job", id}, {"scene", *upload.scene()}});
     res.set_header("Location", "/v1/jobs/" + id);
     sendJson(res, 201, {{"id", id}, {"state", "queued"}});
@@ -366,8 +366,12 @@ void HttpService::routes() {
     for (const auto& [state, n] : counts) out << "radiosity_jobs{state=\"" << jobs::stateName(state) << "\"} " << n << "\n";
     out << "# HELP radiosity_queue_depth Jobs waiting for a worker.\n# TYPE radiosity_queue_depth gauge\n"
         << "radiosity_queue_depth " << counts.at(jobs::JobState::queued) << "\n";
-    out << "# HELP radiosity_workers_busy Workers running a bake.\n# TYPE radiosity_workers_busy gauge\n"
-        << "radiosity_workers_busy " << runner_.busyWorkers() << "\n";
+    const jobs::ExecutorStatus executor = executor_.status();
+    out << "# HELP radiosity_executor_running Bakes running now.\n# TYPE radiosity_executor_running gauge\n"
+        << "radiosity_executor_running{executor=\"" << executor.name << "\"} " << executor.running << "\n"
+        << "# HELP radiosity_executor_queue_depth Jobs handed to the executor's scheduler, waiting there.\n"
+        << "# TYPE radiosity_executor_queue_depth gauge\n"
+        << "radiosity_executor_queue_depth{executor=\"" << executor.name << "\"} " << executor.waiting << "\n";
     const auto durations = queue_.finishedDurations();
     constexpr std::array kBuckets{1.0, 5.0, 15.0, 60.0, 300.0, 900.0, 3600.0, 14400.0};
     out << "# HELP radiosity_bake_duration_seconds Wall time of the bakes that succeeded.\n"

@@ -10,7 +10,7 @@
 //   GET    /metrics                       Prometheus text
 // Every other answer of 400 and above carries {"error": "..."}.
 #include "jobs/job_queue.h"
-#include "jobs/runner.h"
+#include "jobs/executor.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -34,7 +34,7 @@ struct ServiceConfig {
 
 class HttpService {
  public:
-  HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Runner& runner);
+  HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Executor& executor);
   ~HttpService();
   HttpService(const HttpService&) = delete;
   HttpService& operator=(const HttpService&) = delete;
@@ -49,7 +49,7 @@ class HttpService {
   void routes();
   ServiceConfig config_;
   jobs::JobQueue& queue_;
-  jobs::Runner& runner_;
+  jobs::Executor& executor_;
   std::unique_ptr<httplib::Server> server_;
 };
 

@@ -1,7 +1,8 @@
 // `radiosity serve`: the job database, the worker pool and the HTTP endpoint in one process.
 #include "engine/core/types.h"
 #include "jobs/job_queue.h"
-#include "jobs/runner.h"
+#include "jobs/local_executor.h"
+#include "jobs/slurm_executor.h"
 #include "service/commands.h"
 #include "service/http_service.h"
 
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <memory>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -34,7 +36,11 @@ constexpr std::string_view kServeUsage =
     "  --listen ADDR:PORT     where to listen (127.0.0.1:8080); port 0 picks a free one\n"
     "  --token-file F         require 'Authorization: Bearer <token>', the token being F's text;\n"
     "                         without it the server only listens on a loopback address\n"
-    "  --workers N            bakes run at once (1)\n"
+    "  --executor NAME        local (a pool of worker processes, default) or slurm (each job\n"
+    "                         an sbatch job; DIR must be on a filesystem the nodes share)\n"
+    "  --workers N            local: bakes run at once (1)\n"
+    "  --slurm-partition P    slurm: the partition (the cluster's default)\n"
+    "  --slurm-option OPT     slurm: one more sbatch option, e.g. --slurm-option=--qos=bake\n"
     "  --max-upload SIZE      largest accepted upload, e.g. 512MiB (1GiB); larger gets 413\n"
     "  --job-time-limit S     default wall-time limit of a job, seconds (none)\n"
     "  --job-memory-limit SIZE  default peak resident memory of a job, e.g. 4GiB (none)\n"
@@ -42,9 +48,9 @@ constexpr std::string_view kServeUsage =
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 7> kServeFlags{"--data",       "--listen",         "--token-file",
-                                                      "--workers",    "--max-upload",     "--job-time-limit",
-                                                      "--job-memory-limit"};
+constexpr std::array<std::string_view, 10> kServeFlags{
+    "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
+    "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -109,7 +115,7 @@ int runServe(std::span<const std::string> rest) {
   else if (!isLoopback(host))
     throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");
 
-  jobs::RunnerConfig runner_config;
+  jobs::ExecutorConfig runner_config;
   runner_config.data_dir = config.data_dir;
   runner_config.bake_program = ownExecutable();
   runner_config.workers = static_cast<int>(workers);
@@ -133,7 +139,19 @@ int runServe(std::span<const std::string> rest) {
   signal(SIGPIPE, SIG_IGN);
 
   jobs::JobQueue queue(config.data_dir / "jobs.sqlite");
-  jobs::Runner runner(queue, runner_config);
+  const std::string executor_name = args.value("--executor").value_or("local");
+  std::unique_ptr<jobs::Executor> executor;
+  if (executor_name == "local") {
+    executor = std::make_unique<jobs::LocalExecutor>(queue, runner_config);
+  } else if (executor_name == "slurm") {
+    jobs::SlurmConfig slurm;
+    slurm.partition = args.value("--slurm-partition").value_or("");
+    slurm.extra_sbatch = args.valuesOf("--slurm-option");
+    executor = std::make_unique<jobs::SlurmExecutor>(queue, runner_config, slurm);
+  } else {
+    throw UsageError("--executor: '" + executor_name + "' is not available (available: local, slurm)");
+  }
+  jobs::Executor& runner = *executor;
   service::HttpService http(config, queue, runner);
   const int bound = http.bind();
   runner.start();

@@ -31,3 +31,9 @@ endif()
 if(RADIOSITY_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# A real single-node Slurm cluster on this machine (skipped, exit 77, where it cannot run).
+add_test(NAME slurm_executor
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_executor_test.sh $<TARGET_FILE:radiosity>
+          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
+set_tests_properties(slurm_executor PROPERTIES LABELS integration SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 300)

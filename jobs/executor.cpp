@@ -1,0 +1,56 @@
+#include "jobs/executor.h"
+
+#include <fstream>
+#include <stdexcept>
+
+namespace rad::jobs {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+JobFolder jobFolder(const fs::path& data_dir, std::string_view id) {
+  if (!isJobId(id)) throw std::invalid_argument("not a job id: " + std::string(id));
+  return {data_dir / "jobs" / std::string(id)};
+}
+
+std::vector<std::string> bakeCommand(const ExecutorConfig& config, const JobRecord& job) {
+  const JobFolder folder = jobFolder(config.data_dir, job.id);
+  std::vector<std::string> argv{fs::absolute(config.bake_program).string(), "bake",
+                                (folder.input() / job.scene).string(),     "--out",
+                                folder.out().string(),                     "--progress-file",
+                                folder.progress().string(),                "--confine-inputs"};
+  if (fs::exists(folder.spec())) {
+    argv.push_back("--config");
+    argv.push_back(folder.spec().string());
+  }
+  return argv;
+}
+
+JobLimits effectiveLimits(const ExecutorConfig& config, const JobRecord& job) {
+  return {job.limits.wall_s > 0 ? job.limits.wall_s : config.default_limits.wall_s,
+          job.limits.memory_bytes > 0 ? job.limits.memory_bytes : config.default_limits.memory_bytes};
+}
+
+std::optional<json> readProgressFile(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;
+  return j;
+}
+
+std::string failureMessageFromLog(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    // Progress lines ("radiosity: bake 1.0 s ...", "radiosity: phase solve") are not reasons.
+    if (line.starts_with("radiosity: warning: ") || line.starts_with("radiosity: bake ") ||
+        line.starts_with("radiosity: phase "))
+      continue;
+    if (line.starts_with("radiosity: ")) last = line.substr(11);
+    else if (line.starts_with("radiosity bake: ")) last = line.substr(16);
+  }
+  return last;
+}
+
+}  // namespace rad::jobs

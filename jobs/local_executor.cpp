@@ -1,0 +1,144 @@
+#include "jobs/local_executor.h"
+
+#include "jobs/process.h"
+#include "jobs/progress.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <system_error>
+
+namespace rad::jobs {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string mib(uint64_t bytes) {
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << static_cast<double>(bytes) / 1048576.0 << " MiB";
+  return out.str();
+}
+
+struct Outcome {
+  JobState state;
+  std::string message;
+};
+
+Outcome outcomeOfExit(int status, const fs::path& log) {
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {JobState::succeeded, ""};
+  std::string reason = failureMessageFromLog(log);
+  if (WIFSIGNALED(status)) {
+    const std::string signal = "the bake was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+                               strsignal(WTERMSIG(status)) + ")";
+    return {JobState::failed, reason.empty() ? signal : signal + ": " + reason};
+  }
+  if (reason.empty()) reason = "the bake exited with status " + std::to_string(WEXITSTATUS(status));
+  return {JobState::failed, reason};
+}
+
+}  // namespace
+
+LocalExecutor::LocalExecutor(JobQueue& queue, ExecutorConfig config) : queue_(queue), config_(std::move(config)) {}
+
+LocalExecutor::~LocalExecutor() { stop(); }
+
+void LocalExecutor::start() {
+  queue_.requeueInterrupted(config_.max_attempts);
+  stopping_ = false;
+  for (int i = 0; i < std::max(1, config_.workers); ++i) workers_.emplace_back([this] { work(); });
+}
+
+void LocalExecutor::notify() { wake_.notify_one(); }
+
+void LocalExecutor::stop() {
+  stopping_ = true;
+  wake_.notify_all();
+  for (auto& worker : workers_)
+    if (worker.joinable()) worker.join();
+  workers_.clear();
+}
+
+void LocalExecutor::work() {
+  while (!stopping_) {
+    std::optional<JobRecord> job;
+    try {
+      job = queue_.claimNext();
+    } catch (const std::exception&) {
+      job.reset();  // a busy database: try again after the wait
+    }
+    if (!job) {
+      std::unique_lock lock(wake_mutex_);
+      wake_.wait_for(lock, std::chrono::milliseconds(500));
+      continue;
+    }
+    ++busy_;
+    try {
+      runJob(*job);
+    } catch (const std::exception& e) {
+      queue_.finish(job->id, JobState::failed, std::string("the runner could not run the job: ") + e.what());
+    }
+    --busy_;
+  }
+}
+
+void LocalExecutor::runJob(const JobRecord& job) {
+  const JobFolder folder = jobFolder(config_.data_dir, job.id);
+  std::error_code ec;
+  fs::remove_all(folder.out(), ec);  // a restarted attempt starts from a clean output folder
+  fs::remove(folder.progress(), ec);
+  fs::create_directories(folder.out());
+  const JobLimits limits = effectiveLimits(config_, job);
+
+  // Bakes take every core they are given; below the server's priority, the endpoint stays
+  // responsive while they run.
+  constexpr int kBakeNiceness = 10;
+  ChildProcess child(bakeCommand(config_, job), folder.root, folder.log(), kBakeNiceness);
+  const auto started = std::chrono::steady_clock::now();
+  uint64_t peak_rss = 0;
+  std::optional<Outcome> forced;  // why the worker ended the bake itself
+  std::optional<std::chrono::steady_clock::time_point> terminated_at;
+
+  while (true) {
+    if (const auto status = child.wait()) {
+      Outcome outcome = forced ? *forced : outcomeOfExit(*status, folder.log());
+      json progress = readProgressFile(folder.progress()).value_or(json::object());
+      progress["peak_rss_bytes"] = peak_rss;
+      progress["attempt"] = job.attempts;
+      queue_.setProgress(job.id, progress);
+      queue_.finish(job.id, outcome.state, outcome.message);
+      return;
+    }
+    if (stopping_) return;  // ~ChildProcess kills it; the next start() queues the job again
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    peak_rss = std::max(peak_rss, residentBytes(child.pid()));
+    if (!forced) {
+      if (limits.memory_bytes > 0 && peak_rss > limits.memory_bytes) {
+        forced = Outcome{JobState::failed, "exceeded its memory limit of " + mib(limits.memory_bytes) +
+                                               " (resident " + mib(peak_rss) + ")"};
+        child.kill(SIGKILL);
+      } else if (limits.wall_s > 0 && elapsed > limits.wall_s) {
+        forced = Outcome{JobState::failed, "exceeded its time limit of " + std::to_string(limits.wall_s) + " s"};
+        child.kill(SIGKILL);
+      } else if (const auto now = queue_.get(job.id); now && now->cancel_requested) {
+        forced = Outcome{JobState::cancelled, "cancelled while running"};
+        child.kill(SIGTERM);
+        terminated_at = std::chrono::steady_clock::now();
+      } else if (auto progress = readProgressFile(folder.progress())) {
+        (*progress)["peak_rss_bytes"] = peak_rss;
+        (*progress)["attempt"] = job.attempts;
+        queue_.setProgress(job.id, *progress);
+      }
+    } else if (terminated_at && std::chrono::steady_clock::now() - *terminated_at > std::chrono::seconds(2)) {
+      child.kill(SIGKILL);
+    }
+    std::this_thread::sleep_for(config_.poll);
+  }
+}
+
+}  // namespace rad::jobs

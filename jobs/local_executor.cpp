@@ -1,5 +1,6 @@
 #include "jobs/local_executor.h"
 
+#include "jobs/log.h"
 #include "jobs/process.h"
 #include "jobs/progress.h"
 
@@ -49,7 +50,8 @@ LocalExecutor::LocalExecutor(JobQueue& queue, ExecutorConfig config) : queue_(qu
 LocalExecutor::~LocalExecutor() { stop(); }
 
 void LocalExecutor::start() {
-  queue_.requeueInterrupted(config_.max_attempts);
+  for (const auto& id : queue_.requeueInterrupted(config_.max_attempts))
+    logEvent("job_requeued", {{"job", id}, {"reason", "interrupted by a server stop"}}, LogLevel::warning);
   stopping_ = false;
   for (int i = 0; i < std::max(1, config_.workers); ++i) workers_.emplace_back([this] { work(); });
 }
@@ -82,6 +84,7 @@ void LocalExecutor::work() {
       runJob(*job);
     } catch (const std::exception& e) {
       queue_.finish(job->id, JobState::failed, std::string("the runner could not run the job: ") + e.what());
+      logEvent("job_finished", {{"job", job->id}, {"state", "failed"}, {"message", e.what()}}, LogLevel::error);
     }
     --busy_;
   }
@@ -100,6 +103,7 @@ void LocalExecutor::runJob(const JobRecord& job) {
   constexpr int kBakeNiceness = 10;
   ChildProcess child(bakeCommand(config_, job), folder.root, folder.log(), kBakeNiceness);
   const auto started = std::chrono::steady_clock::now();
+  logEvent("job_started", {{"job", job.id}, {"executor", "local"}, {"pid", child.pid()}, {"attempt", job.attempts}});
   uint64_t peak_rss = 0;
   std::optional<Outcome> forced;  // why the worker ended the bake itself
   std::optional<std::chrono::steady_clock::time_point> terminated_at;
@@ -112,9 +116,16 @@ void LocalExecutor::runJob(const JobRecord& job) {
       progress["attempt"] = job.attempts;
       queue_.setProgress(job.id, progress);
       queue_.finish(job.id, outcome.state, outcome.message);
+      logEvent("job_finished", {{"job", job.id}, {"executor", "local"}, {"state", stateName(outcome.state)},
+                                {"message", outcome.message}, {"peak_rss_bytes", peak_rss},
+                                {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}},
+               outcome.state == JobState::failed ? LogLevel::warning : LogLevel::info);
       return;
     }
-    if (stopping_) return;  // ~ChildProcess kills it; the next start() queues the job again
+    if (stopping_) {  // ~ChildProcess kills it; the next start() queues the job again
+      logEvent("job_interrupted", {{"job", job.id}, {"executor", "local"}, {"reason", "server stopping"}}, LogLevel::warning);
+      return;
+    }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     peak_rss = std::max(peak_rss, residentBytes(child.pid()));
     if (!forced) {

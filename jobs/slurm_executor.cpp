@@ -1,12 +1,12 @@
 #include "jobs/slurm_executor.h"
 
+#include "jobs/log.h"
 #include "jobs/process.h"
 
 #include <sys/stat.h>
 
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <sstream>
 
 namespace rad::jobs {
@@ -120,7 +120,7 @@ void SlurmExecutor::loop() {
       running_ = running;
       waiting_ = waiting;
     } catch (const std::exception& e) {
-      std::cerr << json{{"event", "executor_error"}, {"executor", "slurm"}, {"message", e.what()}}.dump() + "\n";
+      logEvent("executor_error", {{"executor", "slurm"}, {"message", e.what()}}, LogLevel::error);
     }
     std::unique_lock lock(wake_mutex_);
     wake_.wait_for(lock, slurm_.poll);
@@ -138,11 +138,12 @@ void SlurmExecutor::submitQueued() {
     const std::string id = firstLine(r.output).substr(0, firstLine(r.output).find(';'));
     if (r.exit_code != 0 || id.empty() || id.find_first_not_of("0123456789_") != std::string::npos) {
       queue_.finish(job->id, JobState::failed, "sbatch refused the job: " + firstLine(r.output));
+      logEvent("job_finished", {{"job", job->id}, {"state", "failed"}, {"message", "sbatch refused the job"}}, LogLevel::warning);
       continue;
     }
     queue_.setExecutorRef(job->id, id);
     queue_.setWaiting(job->id, true);
-    std::cerr << json{{"event", "job_submitted_to_slurm"}, {"job", job->id}, {"slurm_job", id}}.dump() + "\n";
+    logEvent("job_started", {{"job", job->id}, {"executor", "slurm"}, {"slurm_job", id}, {"attempt", job->attempts}});
   }
 }
 
@@ -179,6 +180,13 @@ std::string SlurmExecutor::failureMessage(const JobRecord& job, const SlurmState
   return message;
 }
 
+void SlurmExecutor::finish(const JobRecord& job, JobState state, const std::string& message) {
+  queue_.finish(job.id, state, message);
+  logEvent("job_finished", {{"job", job.id}, {"executor", "slurm"}, {"slurm_job", job.executor_ref},
+                            {"state", stateName(state)}, {"message", message}},
+           state == JobState::failed ? LogLevel::warning : LogLevel::info);
+}
+
 void SlurmExecutor::track(const JobRecord& job) {
   const JobFolder folder = jobFolder(config_.data_dir, job.id);
   if (job.cancel_requested) runCommand({"scancel", job.executor_ref}, std::chrono::seconds(30));
@@ -191,14 +199,14 @@ void SlurmExecutor::track(const JobRecord& job) {
   switch (slurmPhase(state.name)) {
     case SlurmPhase::waiting: return queue_.setWaiting(job.id, true);
     case SlurmPhase::running: return queue_.setWaiting(job.id, false);
-    case SlurmPhase::succeeded: return queue_.finish(job.id, JobState::succeeded, "");
+    case SlurmPhase::succeeded: return finish(job, JobState::succeeded, "");
     case SlurmPhase::cancelled:
-      return job.cancel_requested ? queue_.finish(job.id, JobState::cancelled, "cancelled (scancel)")
-                                  : queue_.finish(job.id, JobState::failed, failureMessage(job, state));
-    case SlurmPhase::failed: return queue_.finish(job.id, JobState::failed, failureMessage(job, state));
+      return job.cancel_requested ? finish(job, JobState::cancelled, "cancelled (scancel)")
+                                  : finish(job, JobState::failed, failureMessage(job, state));
+    case SlurmPhase::failed: return finish(job, JobState::failed, failureMessage(job, state));
     case SlurmPhase::unknown:
       if (state.name.empty())
-        return queue_.finish(job.id, JobState::failed, "Slurm job " + job.executor_ref + " is unknown to Slurm");
+        return finish(job, JobState::failed, "Slurm job " + job.executor_ref + " is unknown to Slurm");
       return;  // a state this program does not know yet: look again next time
   }
 }

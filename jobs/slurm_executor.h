@@ -54,6 +54,7 @@ class SlurmExecutor final : public Executor {
   void loop();
   void submitQueued();
   void track(const JobRecord& job);
+  void finish(const JobRecord& job, JobState state, const std::string& message);
   SlurmState stateOf(const std::string& slurm_id) const;
   std::string failureMessage(const JobRecord& job, const SlurmState& state) const;
 

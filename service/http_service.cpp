@@ -2,6 +2,7 @@
 
 #include "engine/core/types.h"
 #include "jobs/job_spec.h"
+#include "jobs/log.h"
 #include "jobs/upload_check.h"
 
 #include <httplib.h>
@@ -31,16 +32,6 @@ void sendJson(httplib::Response& res, int status, const json& body) {
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
   sendJson(res, status, {{"error", message}});
-}
-
-// One log line, as JSON, on stderr.
-void logEvent(const std::string& event, const json& fields = json::object()) {
-  json line = fields;
-  line["event"] = event;
-  line["time_ms"] = std::chrono::duration_cast<std::chrono::milliseconds>(
-                        std::chrono::system_clock::now().time_since_epoch())
-                        .count();
-  std::cerr << line.dump() + "\n" << std::flush;
 }
 
 bool tokensEqual(std::string_view a, std::string_view b) {
@@ -239,8 +230,15 @@ void HttpService::routes() {
       what += std::string(": ") + e.what();
     } catch (...) {
     }
-    logEvent("error", {{"message", what}});
+    jobs::logEvent("http_error", {{"message", what}}, jobs::LogLevel::error);
     sendError(res, 500, what);
+  });
+
+  s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    nlohmann::json fields = {{"method", req.method}, {"path", req.path}, {"status", res.status},
+                             {"remote", req.remote_addr}};
+    if (req.path.starts_with("/v1/jobs/") && req.path.size() >= 41) fields["job"] = req.path.substr(9, 32);
+    if (req.path != "/healthz" && req.path != "/metrics") jobs::logEvent("http_request", fields);
   });
 
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { sendJson(res, 200, {{"status", "ok"}}); });
@@ -284,7 +282,7 @@ void HttpService::routes() {
       return sendJson(res, 200, {{"id", created.job.id}, {"state", jobs::stateName(created.job.state)}});
     }
     executor_.notify();
-    logEvent("job_submitted", {{"job", id}, {"scene", *upload.scene()}});
+    jobs::logEvent("job_submitted", {{"job", id}, {"scene", *upload.scene()}});
     res.set_header("Location", "/v1/jobs/" + id);
     sendJson(res, 201, {{"id", id}, {"state", "queued"}});
   });
@@ -324,7 +322,7 @@ void HttpService::routes() {
     if (jobs::isFinal(job->state))
       return sendError(res, 409, "job " + job->id + " has already ended (" + std::string(jobs::stateName(job->state)) + ")");
     const auto after = queue_.cancel(job->id);
-    logEvent("job_cancel_requested", {{"job", job->id}});
+    jobs::logEvent("job_cancel_requested", {{"job", job->id}});
     sendJson(res, 200, jobs::toJson(*after));
   });
 

@@ -2,6 +2,7 @@
 #include "engine/core/types.h"
 #include "jobs/job_queue.h"
 #include "jobs/local_executor.h"
+#include "jobs/log.h"
 #include "jobs/slurm_executor.h"
 #include "service/commands.h"
 #include "service/http_service.h"
@@ -156,6 +157,8 @@ int runServe(std::span<const std::string> rest) {
   const int bound = http.bind();
   runner.start();
   std::cout << "listening on http://" << host << ":" << bound << std::endl;
+  jobs::logEvent("server_started", {{"listen", host + ":" + std::to_string(bound)}, {"data", config.data_dir.string()},
+                                    {"executor", runner.status().name}, {"authentication", config.token.has_value()}});
 
   std::thread signal_thread([&] {
     int received = 0;
@@ -167,6 +170,7 @@ int runServe(std::span<const std::string> rest) {
   kill(getpid(), SIGTERM);
   signal_thread.join();
   runner.stop();
+  jobs::logEvent("server_stopped");
   return kOk;
 }
 

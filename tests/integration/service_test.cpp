@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -233,6 +234,18 @@ TEST(Service, SubmitWaitFetchGivesTheLocalBake) {
   const auto metrics = server.client().Get("/metrics");
   EXPECT_NE(metrics->body.find("radiosity_jobs{state=\"succeeded\"} 1"), std::string::npos) << metrics->body;
   EXPECT_NE(metrics->body.find("radiosity_bake_duration_seconds_count 1"), std::string::npos);
+  EXPECT_NE(metrics->body.find("radiosity_executor_queue_depth{executor=\"local\"} 0"), std::string::npos);
+
+  // Structured logs: every line is a JSON object; the job's events carry its id.
+  std::istringstream server_log(readText(dir / "server.log"));
+  std::set<std::string> events_of_job;
+  for (std::string line; std::getline(server_log, line);) {
+    const json entry = json::parse(line, nullptr, false);
+    ASSERT_TRUE(entry.is_object() && entry.contains("time") && entry.contains("event")) << line;
+    if (entry.value("job", "") == id) events_of_job.insert(entry["event"].get<std::string>());
+  }
+  for (const auto* event : {"job_submitted", "job_started", "job_finished", "http_request"})
+    EXPECT_TRUE(events_of_job.count(event)) << "no " << event << " line with the job id";
 }
 
 TEST(Service, HostileUploadsGetAClearErrorAndTheServerKeepsServing) {

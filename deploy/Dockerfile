@@ -1,18 +1,25 @@
-# The radiosity command in a Debian 12 image.
+# The radiosity command in a Debian 12 image, run as a non-root user (uid 10001).
+#   buildah bud --isolation chroot --storage-driver vfs -f deploy/Dockerfile -t radiosity .
 #   docker build -f deploy/Dockerfile -t radiosity .
 #   docker run --rm -v "$PWD:/data" radiosity bake /data/scene.gltf --out /data/out
-# Not built in CI: no Docker engine runs there (see deploy/README.md).
+#   docker run --rm -p 8080:8080 -v radiosity-data:/var/lib/radiosity -v "$PWD/token:/etc/radiosity/token:ro" \
+#     radiosity serve --data /var/lib/radiosity --listen 0.0.0.0:8080 --token-file /etc/radiosity/token
+# The same packages as README.md (scripts/install-deps.sh --build-only: no test tools).
 FROM debian:12
 
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 COPY . /src
 RUN rm -rf /src/build /src/build-* /src/out /src/tests/tools/node_modules \
- && bash scripts/install-deps.sh \
+ && bash scripts/install-deps.sh --build-only \
  && bash scripts/build.sh -DRADIOSITY_BENCHMARKS=OFF -DRADIOSITY_TESTS=OFF \
  && cmake --install build --prefix /usr/local \
- && rm -rf /var/lib/apt/lists/*
+ && cd / && rm -rf /src /var/lib/apt/lists/* \
+ && groupadd --system --gid 10001 radiosity \
+ && useradd --system --uid 10001 --gid radiosity --home-dir /var/lib/radiosity --create-home radiosity
 
-WORKDIR /data
+USER radiosity
+WORKDIR /var/lib/radiosity
+EXPOSE 8080
 ENTRYPOINT ["radiosity"]
 CMD ["--help"]

@@ -6,14 +6,23 @@
 set -euo pipefail
 
 readonly repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-readonly packages=(
+# --build-only: what building the `radiosity` command needs, nothing for the tests (the
+# container image, deploy/Dockerfile).
+build_only=false
+[[ "${1:-}" == "--build-only" ]] && build_only=true
+readonly build_packages=(
   g++ cmake ninja-build pkg-config
   libembree-dev libopenvdb-dev libboost-iostreams-dev libopenexr-dev libtinygltf-dev
-  libsqlite3-dev libglm-dev libcpp-httplib-dev nlohmann-json3-dev libtbb-dev
-  libgtest-dev libbenchmark-dev libstb-dev
-  # for the tests of deploy/: a single-node Slurm cluster, systemd-analyze, buildah
-  slurm-wlm munge systemd buildah python3 curl
+  libsqlite3-dev libglm-dev libcpp-httplib-dev nlohmann-json3-dev libtbb-dev libstb-dev
 )
+readonly test_packages=(
+  libgtest-dev libbenchmark-dev
+  # for the tests of jobs/ and deploy/: a single-node Slurm cluster, systemd-analyze, buildah,
+  # and Python for the Kubernetes manifest check
+  slurm-wlm munge systemd buildah debootstrap python3 python3-venv curl
+)
+packages=("${build_packages[@]}")
+$build_only || packages+=("${test_packages[@]}")
 # Node.js from another source (e.g. NodeSource's nodejs, which bundles npm and conflicts with
 # Debian's npm package) is fine: the Debian packages are installed only when node or npm is missing.
 readonly node_packages=(nodejs npm)
@@ -37,7 +46,7 @@ missing=()
 for package in "${packages[@]}"; do
   is_installed "$package" || missing+=("$package")
 done
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+if ! $build_only && { ! command -v node >/dev/null || ! command -v npm >/dev/null; }; then
   missing+=("${node_packages[@]}")
 fi
 
@@ -50,7 +59,7 @@ else
 fi
 
 readonly tools_dir="$repo_root/tests/tools"
-if [[ -f "$tools_dir/package.json" ]]; then
+if ! $build_only && [[ -f "$tools_dir/package.json" ]]; then
   if [[ -d "$tools_dir/node_modules" ]]; then
     echo "install-deps.sh: $tools_dir/node_modules present"
   else

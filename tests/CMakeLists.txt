@@ -37,3 +37,14 @@ add_test(NAME slurm_executor
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_executor_test.sh $<TARGET_FILE:radiosity>
           ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
 set_tests_properties(slurm_executor PROPERTIES LABELS integration SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 300)
+
+# deploy/: the systemd units, the Kubernetes manifests, the container image (each skipped,
+# exit 77 with the reason, where this machine lacks what it needs).
+add_test(NAME systemd_units
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd_units_test.sh $<TARGET_FILE:radiosity> ${PROJECT_SOURCE_DIR})
+add_test(NAME kubernetes_manifests
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/kubernetes_manifests_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME container_image
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_image_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(systemd_units kubernetes_manifests PROPERTIES LABELS deploy SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(container_image PROPERTIES LABELS "deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1800)

@@ -1,7 +1,7 @@
 # One bake as one Kubernetes Job, for clusters that schedule bakes themselves (the Kubernetes
 # counterpart of `radiosity serve --executor slurm`). Copy it per bake and set the name, the
 # scene and the output folder; the scene lives on a shared volume (here the claim radiosity-scenes).
-#   sed 's/BAKE_NAME/office-2/; s#SCENE_PATH#office/office.glb#; s#OUT_PATH#bakes/office-2#' \
+#   sed 's/radiosity-bake-example/radiosity-bake-office-2/; s#SCENE_PATH#office/office.glb#; s#OUT_PATH#bakes/office-2#' \
 #     deploy/kubernetes/bake-job.yaml | kubectl apply -f -
 # backoffLimit: retries after a failed pod (a node lost, an eviction); activeDeadlineSeconds: the
 # bake's wall-time limit; ttlSecondsAfterFinished: the Job is removed a day after it ends (its
@@ -9,7 +9,7 @@
 apiVersion: batch/v1
 kind: Job
 metadata:
-  name: radiosity-bake-BAKE_NAME
+  name: radiosity-bake-example
   labels:
     app.kubernetes.io/name: radiosity
     app.kubernetes.io/component: bake

@@ -106,6 +106,30 @@ TEST(JobQueue, ARestartRequeuesRunningJobsUntilTheirAttemptsRunOut) {
   EXPECT_EQ(queue.get(id)->state, JobState::failed) << "a job that kills its server every time must stop";
 }
 
+TEST(JobQueue, JobsHandedToASchedulerStayWithItAcrossRestarts) {
+  const fs::path dir = test::freshTempDir("job_queue_scheduler");
+  std::string id;
+  {
+    JobQueue queue(dir / "jobs.sqlite");
+    id = queue.create(newJob()).job.id;
+    queue.claimNext();
+    queue.setExecutorRef(id, "4711");
+    queue.setWaiting(id, true);  // PENDING in Slurm
+    EXPECT_EQ(queue.get(id)->state, JobState::queued);
+    EXPECT_FALSE(queue.claimNext()) << "a job waiting in the scheduler must not be submitted twice";
+  }
+  JobQueue queue(dir / "jobs.sqlite");
+  EXPECT_TRUE(queue.requeueInterrupted(1).empty());
+  ASSERT_EQ(queue.withExecutorRef().size(), 1u);
+  EXPECT_EQ(queue.withExecutorRef()[0].executor_ref, "4711");
+  const auto cancelled = queue.cancel(id);
+  EXPECT_EQ(cancelled->state, JobState::queued) << "the scheduler's job must be cancelled first";
+  EXPECT_TRUE(cancelled->cancel_requested);
+  queue.finish(id, JobState::cancelled, "scancel");
+  EXPECT_EQ(queue.get(id)->state, JobState::cancelled);
+  EXPECT_TRUE(queue.withExecutorRef().empty());
+}
+
 TEST(JobQueue, RefusesADatabaseOfAnotherVersion) {
   const fs::path dir = test::freshTempDir("job_queue_version");
   const fs::path file = dir / "jobs.sqlite";

@@ -60,16 +60,6 @@ std::string fromEnvironment(const char* name) {
   return value ? value : "";
 }
 
-std::string readTokenFile(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot read the token file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string token = text.str();
-  const auto end = token.find_last_not_of(" \t\r\n");
-  return end == std::string::npos ? "" : token.substr(token.find_first_not_of(" \t\r\n"), end + 1);
-}
-
 Connection connect(const ParsedArgs& args) {
   std::string server = args.value("--server").value_or(fromEnvironment("RADIOSITY_SERVER"));
   if (server.empty()) throw UsageError("missing --server URL (or set RADIOSITY_SERVER)");
@@ -255,6 +245,17 @@ int fetch(const ParsedArgs& args) {
 }
 
 }  // namespace
+
+std::string readTokenFile(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": cannot read the token file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string token = text.str();
+  const auto first = token.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) throw InputError(file.string() + ": the token file is empty");
+  return token.substr(first, token.find_last_not_of(" \t\r\n") - first + 1);
+}
 
 bool isClientCommand(std::string_view command) {
   return command == "submit" || command == "status" || command == "fetch" || command == "cancel" || command == "list";

@@ -4,6 +4,7 @@
 #include "service/cli_args.h"
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -18,5 +19,9 @@ bool isClientCommand(std::string_view command);
 // A size such as 1048576, 512MiB, 2GiB or 1.5G (K, M, G, T are binary multiples, KB, MB, GB,
 // TB decimal ones). Throws UsageError "<flag>: ...".
 uint64_t parseSize(std::string_view flag, std::string_view text);
+
+// The bearer token in `file`, without surrounding white space. Throws InputError naming the
+// file when it cannot be read or holds nothing.
+std::string readTokenFile(const std::filesystem::path& file);
 
 }  // namespace rad::cli

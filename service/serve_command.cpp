@@ -64,14 +64,8 @@ std::pair<std::string, int> parseListen(const std::string& text) {
 
 bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
 
-std::string readToken(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot read the token file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string token = text.str();
-  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
-  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.front()))) token.erase(0, 1);
+std::string readServerToken(const fs::path& file) {
+  std::string token = readTokenFile(file);
   if (token.size() < 16) throw InputError(file.string() + ": the token must have at least 16 characters");
   return token;
 }
@@ -112,7 +106,7 @@ int runServe(std::span<const std::string> rest) {
   config.port = port;
   config.data_dir = fs::absolute(*data);
   if (const auto text = args.value("--max-upload")) config.max_upload_bytes = parseSize("--max-upload", *text);
-  if (const auto token_file = args.value("--token-file")) config.token = readToken(*token_file);
+  if (const auto token_file = args.value("--token-file")) config.token = readServerToken(*token_file);
   else if (!isLoopback(host))
     throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");
 

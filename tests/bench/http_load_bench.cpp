@@ -3,6 +3,8 @@
 // Prints the latency percentiles; the target is p99 under 50 ms.
 //
 //   build/tests/bench/http_load_bench [--rate 200] [--seconds 30]
+#include "tests/server_process.h"
+
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
@@ -27,42 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string readText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-struct ServerProcess {
-  pid_t pid = -1;
-  std::string url;
-};
-
-ServerProcess startServer(const fs::path& dir) {
-  int out[2];
-  if (pipe(out) != 0) throw std::runtime_error("pipe");
-  std::vector<std::string> args{RADIOSITY_CLI, "serve", "--data", (dir / "data").string(), "--listen", "127.0.0.1:0"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  ServerProcess server;
-  server.pid = fork();
-  if (server.pid == 0) {
-    dup2(out[1], STDOUT_FILENO);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  close(out[1]);
-  std::string line;
-  char c = 0;
-  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-  close(out[0]);
-  if (!line.starts_with("listening on ")) throw std::runtime_error("server did not start: " + line);
-  server.url = line.substr(13);
-  return server;
-}
-
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -79,12 +45,13 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = fs::temp_directory_path() / ("radiosity-http-load-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  ServerProcess server = startServer(dir);
+  const rad::test::ServerProcess server =
+      rad::test::startServer(RADIOSITY_CLI, {"--data", (dir / "data").string()}, dir / "server.log");
 
   httplib::Client submitter(server.url);
   const fs::path scene = fs::path(RADIOSITY_SHARED_DATA) / "scenes" / "classroom.glb";
   const auto created = submitter.Post("/v1/jobs", httplib::MultipartFormDataItems{
-                                                      {"scene", readText(scene), "classroom.glb", ""},
+                                                      {"scene", rad::test::readText(scene), "classroom.glb", ""},
                                                       {"spec", R"({"residual": 0.002})", "spec.json", ""}});
   if (!created || created->status != 201) {
     std::fprintf(stderr, "http_load_bench: submit failed\n");

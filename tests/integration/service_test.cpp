@@ -1,5 +1,6 @@
 // The job service end to end: the real `radiosity serve` on loopback, driven over HTTP and by the
 // `radiosity` client, with real scenes from ../shared/data and the bundled example.
+#include "tests/server_process.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -28,12 +29,7 @@ using namespace std::chrono_literals;
 
 constexpr const char* kToken = "test-token-0123456789abcdef";
 
-std::string readText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using test::readText;
 
 // `radiosity serve` as a child process on a free loopback port.
 class Server {
@@ -45,33 +41,16 @@ class Server {
   ~Server() { kill(SIGKILL); }
 
   void start() {
-    int out[2];
-    EXPECT_EQ(pipe(out), 0);
-    const std::string program = test::cliPath().string();
-    std::vector<std::string> args{program, "serve", "--data", data_.string(), "--listen", "127.0.0.1:0",
-                                  "--token-file", (data_.parent_path() / "token").string(),
-                                  "--workers", std::to_string(workers_)};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const fs::path log = data_.parent_path() / "server.log";
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      dup2(err, STDERR_FILENO);
-      close(out[0]);
-      execv(program.c_str(), argv.data());
-      _exit(127);
+    try {
+      const test::ServerProcess started = test::startServer(
+          test::cliPath().string(),
+          {"--data", data_.string(), "--token-file", tokenFile().string(), "--workers", std::to_string(workers_)},
+          data_.parent_path() / "server.log");
+      pid_ = started.pid;
+      url_ = started.url;
+    } catch (const std::runtime_error& e) {
+      FAIL() << e.what();
     }
-    close(out[1]);
-    std::string line;
-    char c = 0;
-    while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-    close(out[0]);
-    const std::string prefix = "listening on ";
-    ASSERT_TRUE(line.starts_with(prefix)) << "server said: " << line << "\n" << readText(log);
-    url_ = line.substr(prefix.size());
   }
 
   void kill(int signal) {

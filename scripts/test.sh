@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs, builds (Release, -Werror) and runs every test in build/.
+# Installs, builds (Release, -Werror) and runs every test in build/ but the container image
+# build (label "container", about 10 minutes on 2 cores: `ctest --test-dir build -L container`).
 set -euo pipefail
 
 readonly repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -7,4 +8,4 @@ cd "$repo_root"
 
 bash scripts/install-deps.sh
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure -j2
+ctest --test-dir build --output-on-failure -j2 -LE container

@@ -9,6 +9,8 @@
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/polygon.h"
 #include "engine/solver/shooting_solver.h"
+#include "engine/spectral/channel_solve.h"
+#include "engine/spectral/spectral_plan.h"
 #include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "storage/snapshot.h"
@@ -85,7 +87,33 @@ bool hasEmitters(const Scene& scene) {
   return false;
 }
 
-json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution) {
+json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::ChannelSolveStats* channels) {
+  json inputs = json::array();
+  for (const auto& in : plan.inputs)
+    inputs.push_back({{"spectrum", in.assignment.key()},
+                      {"file", in.assignment.file.string()},
+                      {"column", in.assignment.column},
+                      {"four_sample_luminance_error", in.four_sample.luminance},
+                      {"four_sample_xyz_error", in.four_sample.xyz},
+                      {"bands_luminance_error", in.bands.luminance},
+                      {"bands_xyz_error", in.bands.xyz}});
+  json out = {{"representation", plan.basis.name()},
+              {"basis", plan.basis.describe()},
+              {"channels", plan.basis.channels()},
+              {"reason", plan.reason},
+              {"four_sample_threshold", spectral::kFourSampleThreshold},
+              {"inputs", inputs}};
+  if (channels)
+    out["solves"] = {{"luminance_solve", "RGB projection of the scene: refines the mesh and finds the links"},
+                     {"channel_group_solves", channels->group_solves},
+                     {"channel_groups_without_light", channels->groups_skipped},
+                     {"how", "three channels per solve on the frozen mesh of the luminance solve; "
+                             "lightmaps are the Rec.709 sum over the channels"}};
+  return out;
+}
+
+json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
+                   const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
       {"input_geometry", "complex planar polygons merged from coplanar triangles"},
       {"basis", "haar (M1)"},
@@ -95,7 +123,7 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
       {"visibility", "embree (shadow rays per quadrature pair)"},
       {"solver", "progressive shooting (Southwell)"},
       {"links", "top-level links only; refined interactions recomputed and discarded"},
-      {"spectral", "rgb (linear Rec.709)"},
+      {"spectral", spectralPlanJson(spectra, channels)},
       {"element_store", "in-memory"},
   };
   json left_out = json::array();
@@ -108,7 +136,8 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
   if (single_sided > 0)
     left_out.push_back({{"what", "back sides of " + std::to_string(single_sided) + " single-sided polygons"},
                         {"reason", "their material is not doubleSided: the back blocks light and receives none"}});
-  left_out.push_back({{"what", "many-band spectra"}, {"reason", "no input spectrum given: RGB carries the scene's colours"}});
+  if (spectra.basis.representation() != spectral::Representation::bands)
+    left_out.push_back({{"what", "many-band spectra"}, {"reason", spectra.reason}});
   return {{"chosen", chosen}, {"left_out", left_out}};
 }
 
@@ -147,6 +176,26 @@ void writeIlluminanceFile(const std::filesystem::path& path, const std::vector<I
   if (!out) throw std::runtime_error(path.string() + ": cannot write");
 }
 
+// The luminance solve's statistics with the channel solves' added: one series, one count.
+void addChannelStats(SolveStats& stats, const SolveStats& channels) {
+  stats.shots += channels.shots;
+  stats.passes += channels.passes;
+  stats.top_level_links = std::max(stats.top_level_links, channels.top_level_links);
+  stats.refined_interactions += channels.refined_interactions;
+  stats.direct_s += channels.direct_s;
+  stats.shooting_s += channels.shooting_s;
+  stats.converged = stats.converged && channels.converged;
+  stats.stopped_by_time = stats.stopped_by_time || channels.stopped_by_time;
+  stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, channels.max_form_factor_sum);
+  stats.max_raw_form_factor_sum = std::max(stats.max_raw_form_factor_sum, channels.max_raw_form_factor_sum);
+  stats.max_power_created_lm = std::max(stats.max_power_created_lm, channels.max_power_created_lm);
+  const int pass_offset = stats.convergence.empty() ? 0 : stats.convergence.back().pass;
+  for (ConvergencePoint c : channels.convergence) {
+    c.pass += pass_offset;
+    stats.convergence.push_back(c);
+  }
+}
+
 }  // namespace
 
 BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem::path& out_dir,
@@ -164,14 +213,30 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
     summary.warnings.push_back("no light in " + scene_path.filename().string() +
                                ": no punctual light and no emissive material; the lightmaps are black");
 
+  // Spectra are read and checked before anything is solved, so bad input fails early.
+  const spectral::SpectralPlan spectra = spectral::planSpectra(p.scene, options);
+  spectral::applyRgbProjections(p.scene, spectra);
+  const bool spectral_solve = spectra.basis.representation() != spectral::Representation::rgb;
+  std::optional<spectral::SpectralScene> spectral_scene;
+  if (spectral_solve) spectral_scene = spectral::spectralScene(p.scene, spectra);
+
   std::filesystem::create_directories(out_dir / "lightmaps");
   storage::MemoryStore store;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
-  clock.start("solve");
-  const SolveStats stats = solver.solve([&](const ConvergencePoint& c, size_t shots) {
+  const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
     if (progress) progress({c.t_s, c.unshot_fraction, c.elements, shots});
-  });
+  };
+  clock.start("solve");
+  SolveStats stats = solver.solve(report_progress);
   clock.stop();
+  std::optional<spectral::ChannelSolveStats> channels;
+  if (spectral_solve) {
+    clock.start("spectral_solve");
+    channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, options, *spectral_scene,
+                                       solver.solution(), stats.convergence.back().t_s, report_progress);
+    clock.stop();
+    addChannelStats(stats, channels->total);
+  }
   const Solution& solution = solver.solution();
   if (!stats.converged)
     summary.warnings.push_back("stopped by the time limit at unshot fraction " +
@@ -230,7 +295,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"materials", p.scene.materials.size()},
                  {"lights", p.scene.lights.size()},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", componentPlan(p, options, solution)},
+      {"plan", componentPlan(p, options, solution, spectra, channels ? &*channels : nullptr)},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},

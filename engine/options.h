@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace rad {
 
@@ -11,6 +12,19 @@ enum class BasisKind { haar };
 enum class VisibilityKind { embree };
 enum class LinkPolicy { top };
 enum class SolverKind { shooting };
+enum class SpectralChoice { automatic, rgb, four_sample, bands };
+
+// `--spectrum material:NAME=FILE[#COLUMN]` or `light:NAME=...`: NAME is a glTF material's name, or
+// a light's name (KHR_lights_punctual) or an emissive material's name. COLUMN picks one value
+// column of a file that has several.
+struct SpectrumAssignment {
+  enum class Target { material, light };
+  Target target = Target::material;
+  std::string name;
+  std::filesystem::path file;
+  std::string column;
+  std::string key() const { return (target == Target::material ? "material:" : "light:") + name; }
+};
 
 struct BakeOptions {
   BasisKind basis = BasisKind::haar;
@@ -34,6 +48,16 @@ struct BakeOptions {
   int passes = 4;
   int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
+
+  // false: elements are never split, the mesh stays as constructed or loaded (the spectral
+  // channel solves run on the mesh the luminance solve refined).
+  bool refine_mesh = true;
+
+  // Spectra (engine/spectral): input spectra for materials and lights, and the representation
+  // light is carried in (automatic: rgb without spectra, else chosen by projection error).
+  std::vector<SpectrumAssignment> spectra;
+  SpectralChoice spectral = SpectralChoice::automatic;
+  int bands = 81;  // band count of the `bands` representation, over 380–780 nm
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
   size_t target_texels = 1u << 19;

@@ -97,7 +97,9 @@ void choose(SpectralPlan& plan, const SpectralBasis& bands) {
 // Scales emission coefficients to a luminous value; the spectrum sets only the colour.
 Coefficients withLuminance(const SpectralBasis& basis, Coefficients c, double target, const std::string& what) {
   if (target <= 0.0) return scaled(c, 0.0);
-  const double y = basis.toXyz(c).y;
+  // Lux and candela are read from Rec.709 by luminance() everywhere downstream (its BT.709
+  // weights are rounded to 4 digits, 4e-5 off the exact Y row), so normalise with it.
+  const double y = luminance(basis.toRec709(c));
   if (!(y > 0.0))
     throw InputError(what + ": the spectrum has no luminance in the " + basis.name() +
                      " representation (it is dark at every sample); use \"spectral\": \"bands\"");

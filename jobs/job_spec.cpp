@@ -26,6 +26,10 @@ constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
 constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
 constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
 constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
+constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic},
+                               Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
+                               Named<SpectralChoice>{"four_sample", SpectralChoice::four_sample},
+                               Named<SpectralChoice>{"bands", SpectralChoice::bands}};
 
 template <class Enum, size_t N>
 std::vector<std::string_view> namesOf(const std::array<Named<Enum>, N>& table) {
@@ -53,7 +57,7 @@ Enum lookUp(const std::array<Named<Enum>, N>& table, std::string_view value) {
 
 // ---- numeric options ------------------------------------------------------------------------
 
-enum class Range { positive, non_negative, unit_interval };
+enum class Range { positive, non_negative, unit_interval, at_least_two };
 
 struct NumberRule {
   std::string_view key;
@@ -82,6 +86,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
     NumberRule{"passes", Range::positive, true, 16.0,
                [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
+    NumberRule{"bands", Range::at_least_two, true, 1000.0,
+               [](BakeOptions& o, double v) { o.bands = static_cast<int>(v); }},
 };
 
 const NumberRule* findNumberRule(std::string_view key) {
@@ -108,6 +114,9 @@ void checkNumber(const NumberRule& rule, double value) {
       break;
     case Range::unit_interval:
       if (value <= 0.0 || value > 1.0) throw OptionValueError("must be in (0, 1]" + got);
+      break;
+    case Range::at_least_two:
+      if (value < 2.0) throw OptionValueError("must be at least 2" + got);
       break;
   }
   if (value > rule.max) throw OptionValueError("must be at most " + shortNumber(rule.max) + got);
@@ -159,6 +168,7 @@ class SpecReader {
     if (isChoiceOption(key)) return readChoice(key, value);
     if (isNumberOption(key)) return readNumber(key, value);
     if (key == "points") return readPoints(value);
+    if (key == "spectra") return readSpectra(value);
     fail(key, "unknown key");
   }
 
@@ -187,6 +197,21 @@ class SpecReader {
     spec_.points = points.is_absolute() ? points : path_.parent_path() / points;
   }
 
+  void readSpectra(const json& value) {
+    if (!value.is_object())
+      fail("spectra", "expected an object {\"material:NAME\": \"FILE.csv\", ...}, got " + typeName(value));
+    for (const auto& [target, file] : value.items()) {
+      if (!file.is_string()) fail("spectra", target + ": expected a string (a path), got " + typeName(file));
+      try {
+        SpectrumAssignment a = parseSpectrumAssignment(target, file.get<std::string>());
+        if (a.file.is_relative()) a.file = path_.parent_path() / a.file;
+        setSpectrum(spec_.options, std::move(a));
+      } catch (const OptionValueError& e) {
+        fail("spectra", e.what());
+      }
+    }
+  }
+
   std::filesystem::path path_;
   JobSpec spec_;
 };
@@ -194,7 +219,7 @@ class SpecReader {
 }  // namespace
 
 bool isChoiceOption(std::string_view key) {
-  return key == "basis" || key == "visibility" || key == "links" || key == "solver";
+  return key == "basis" || key == "visibility" || key == "links" || key == "solver" || key == "spectral";
 }
 
 std::vector<std::string_view> availableChoices(std::string_view key) {
@@ -202,6 +227,7 @@ std::vector<std::string_view> availableChoices(std::string_view key) {
   if (key == "visibility") return namesOf(kVisibilities);
   if (key == "links") return namesOf(kLinkPolicies);
   if (key == "solver") return namesOf(kSolvers);
+  if (key == "spectral") return namesOf(kSpectral);
   throw std::invalid_argument("not a choice option: " + std::string(key));
 }
 
@@ -210,6 +236,7 @@ void setChoiceOption(BakeOptions& options, std::string_view key, std::string_vie
   else if (key == "visibility") options.visibility = lookUp(kVisibilities, value);
   else if (key == "links") options.links = lookUp(kLinkPolicies, value);
   else if (key == "solver") options.solver = lookUp(kSolvers, value);
+  else if (key == "spectral") options.spectral = lookUp(kSpectral, value);
   else throw std::invalid_argument("not a choice option: " + std::string(key));
 }
 
@@ -220,6 +247,31 @@ void setNumberOption(BakeOptions& options, std::string_view key, double value) {
   if (rule == nullptr) throw std::invalid_argument("not a numeric option: " + std::string(key));
   checkNumber(*rule, value);
   rule->set(options, value);
+}
+
+SpectrumAssignment parseSpectrumAssignment(std::string_view target, std::string_view file) {
+  SpectrumAssignment a;
+  const auto colon = target.find(':');
+  const std::string_view kind = target.substr(0, colon);
+  if (colon == std::string_view::npos || (kind != "material" && kind != "light"))
+    throw OptionValueError("'" + std::string(target) + "': expected material:NAME or light:NAME");
+  a.target = kind == "material" ? SpectrumAssignment::Target::material : SpectrumAssignment::Target::light;
+  a.name = std::string(target.substr(colon + 1));
+  if (a.name.empty()) throw OptionValueError("'" + std::string(target) + "': the name is empty");
+  // FILE.csv#COLUMN picks one value column. The last '#' starts the column, so a path that has
+  // a '#' of its own must name a column too.
+  const auto hash = file.rfind('#');
+  a.file = std::string(file.substr(0, hash));
+  if (hash != std::string_view::npos) a.column = std::string(file.substr(hash + 1));
+  if (a.file.empty()) throw OptionValueError(a.key() + ": the file is empty");
+  if (hash != std::string_view::npos && a.column.empty())
+    throw OptionValueError(a.key() + ": '" + std::string(file) + "' names no column after '#'");
+  return a;
+}
+
+void setSpectrum(BakeOptions& options, SpectrumAssignment assignment) {
+  std::erase_if(options.spectra, [&](const SpectrumAssignment& a) { return a.key() == assignment.key(); });
+  options.spectra.push_back(std::move(assignment));
 }
 
 JobSpec readJobSpecFile(const std::filesystem::path& path, BakeOptions defaults) {

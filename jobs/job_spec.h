@@ -4,9 +4,11 @@
 //   { "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
 //     "residual": 0.01, "time_limit_s": 600, "threads": 0, "texel_size": 0.05,
 //     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048,
-//     "points": "grid.csv" }
+//     "points": "grid.csv",
+//     "spectra": { "material:wall": "paint.csv", "light:Lamp": "lamp_sodium.csv" },
+//     "spectral": "auto", "bands": 81 }
 //
-// Every key is optional. `points` is relative to the spec file's folder. The same option names
+// Every key is optional. `points` and the spectrum files are relative to the spec file's folder. The same option names
 // and checks serve the command line (service/cli.cpp), so a value the CLI refuses is refused
 // here too, with the same words.
 #include "engine/options.h"
@@ -38,7 +40,7 @@ class OptionValueError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// Options chosen by name: basis, visibility, links, solver.
+// Options chosen by name: basis, visibility, links, solver, spectral.
 bool isChoiceOption(std::string_view key);
 // The names `key` accepts today, e.g. {"haar"} for basis.
 std::vector<std::string_view> availableChoices(std::string_view key);
@@ -47,10 +49,16 @@ std::vector<std::string_view> availableChoices(std::string_view key);
 void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value);
 
 // Numeric options: residual, time_limit_s, threads, texel_size, oracle_tolerance,
-// min_element_size, link_rays.
+// min_element_size, link_rays, passes, bands.
 bool isNumberOption(std::string_view key);
 // Sets a numeric option after checking it is finite, in range, and whole where it counts
 // something. Throws OptionValueError, or std::invalid_argument for an unknown key.
 void setNumberOption(BakeOptions& options, std::string_view key, double value);
+
+// A spectrum for a material or a light: `target` is "material:NAME" or "light:NAME", `file`
+// is "FILE.csv" or "FILE.csv#COLUMN" (a column of a file with several). Throws OptionValueError.
+SpectrumAssignment parseSpectrumAssignment(std::string_view target, std::string_view file);
+// Adds a spectrum; one given before for the same target is replaced.
+void setSpectrum(BakeOptions& options, SpectrumAssignment assignment);
 
 }  // namespace rad::jobs

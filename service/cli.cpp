@@ -59,7 +59,8 @@ constexpr std::string_view kBakeUsage =
     "  --out DIR              output folder (created if missing)\n"
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, points)\n"
+    "                         min_element_size, link_rays, passes, points, spectra,\n"
+    "                         spectral, bands)\n"
     "  --basis NAME           element basis (available: haar)\n"
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
@@ -69,6 +70,12 @@ constexpr std::string_view kBakeUsage =
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
+    "  --spectrum material:NAME=FILE.csv | light:NAME=FILE.csv\n"
+    "                         reflectance of a material, or relative spectral power of a light\n"
+    "                         or emissive material (its candela, lux or cd/m2 stay as given);\n"
+    "                         FILE.csv#COLUMN picks a column; repeatable\n"
+    "  --spectral NAME        light's representation (available: auto, rgb, four_sample, bands)\n"
+    "  --bands N              bands over 380-780 nm for 'bands' (81)\n"
     "  -h, --help             this help\n"
     "\n"
     "Progress goes to stderr, the summary to stdout. A scene with no light is baked\n"
@@ -95,10 +102,11 @@ constexpr std::array kSharedOptions{
     SharedOption{"--links", "links"},         SharedOption{"--solver", "solver"},
     SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
+    SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
 };
 constexpr auto kBakeFlags = [] {
-  std::array<std::string_view, 3 + kSharedOptions.size()> flags{"--out", "--config", "--points"};
-  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[3 + i] = kSharedOptions[i].flag;
+  std::array<std::string_view, 4 + kSharedOptions.size()> flags{"--out", "--config", "--points", "--spectrum"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[4 + i] = kSharedOptions[i].flag;
   return flags;
 }();
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
@@ -151,6 +159,19 @@ void applySharedOption(BakeOptions& options, const SharedOption& option, const s
   }
 }
 
+// --spectrum material:NAME=FILE.csv: the target is up to the first '='.
+SpectrumAssignment spectrumFlag(const std::string& text) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos)
+    throw UsageError("--spectrum: expected material:NAME=FILE.csv or light:NAME=FILE.csv, got '" + text + "'");
+  try {
+    return jobs::parseSpectrumAssignment(std::string_view(text).substr(0, equals),
+                                         std::string_view(text).substr(equals + 1));
+  } catch (const jobs::OptionValueError& e) {
+    throw UsageError(std::string("--spectrum: ") + e.what());
+  }
+}
+
 // Checks what can be checked without reading files; throws UsageError.
 void checkBakeUsage(const ParsedArgs& args) {
   if (args.positional.empty()) throw UsageError("missing SCENE (a .gltf or .glb file)");
@@ -162,6 +183,7 @@ void checkBakeUsage(const ParsedArgs& args) {
   BakeOptions scratch;
   for (const auto& option : kSharedOptions)
     if (const auto text = args.value(option.flag)) applySharedOption(scratch, option, *text);
+  for (const auto& text : args.allValues("--spectrum")) spectrumFlag(text);
 }
 
 BakeRequest bakeRequestFrom(const ParsedArgs& args) {
@@ -177,6 +199,7 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
     if (const auto text = args.value(option.flag))
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
+  for (const auto& text : args.allValues("--spectrum")) jobs::setSpectrum(request.options, spectrumFlag(text));
   return request;
 }
 

@@ -21,6 +21,13 @@ std::optional<std::string> ParsedArgs::value(std::string_view flag) const {
   return found->second;
 }
 
+std::vector<std::string> ParsedArgs::allValues(std::string_view flag) const {
+  std::vector<std::string> out;
+  for (const auto& [f, v] : given)
+    if (f == flag) out.push_back(v);
+  return out;
+}
+
 ParsedArgs parseArgs(std::span<const std::string> args,
                      std::span<const std::string_view> value_flags) {
   ParsedArgs parsed;
@@ -44,10 +51,12 @@ ParsedArgs parseArgs(std::span<const std::string> args,
     if (!isKnown(value_flags, flag)) throw UsageError("unknown option '" + std::string(flag) + "'");
     if (equals != std::string_view::npos) {
       parsed.values.insert_or_assign(std::string(flag), std::string(arg.substr(equals + 1)));
+      parsed.given.emplace_back(std::string(flag), std::string(arg.substr(equals + 1)));
       continue;
     }
     if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
     parsed.values.insert_or_assign(std::string(flag), args[++i]);
+    parsed.given.emplace_back(std::string(flag), args[i]);
   }
   return parsed;
 }

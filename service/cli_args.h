@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace rad::cli {
@@ -20,9 +21,12 @@ class UsageError : public std::runtime_error {
 struct ParsedArgs {
   std::vector<std::string> positional;
   std::map<std::string, std::string, std::less<>> values;  // flag ("--out") → last value given
+  std::vector<std::pair<std::string, std::string>> given;  // every flag and value, in order
   bool help = false;                                       // -h or --help was given
 
   std::optional<std::string> value(std::string_view flag) const;
+  // Every value of a flag that may be repeated, in the order given.
+  std::vector<std::string> allValues(std::string_view flag) const;
 };
 
 // Reads `args` (the arguments after the subcommand). Every flag in `value_flags` takes a value,

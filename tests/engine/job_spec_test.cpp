@@ -116,6 +116,57 @@ TEST(JobSpec, MissingFileIsAnInputError) {
   EXPECT_THROW(readJobSpecFile(test::freshTempDir("job_spec_missing") / "none.json"), InputError);
 }
 
+TEST(JobSpec, SpectraRelativeToTheSpecFile) {
+  const fs::path path = writeSpec("spectra", R"({
+    "spectra": {"material:wall": "paint.csv", "light:Lamp": "/abs/sodium.csv",
+                "material:floor": "cc.csv#dark skin"},
+    "spectral": "bands", "bands": 41 })");
+  const JobSpec spec = readJobSpecFile(path);
+  EXPECT_EQ(spec.options.spectral, SpectralChoice::bands);
+  EXPECT_EQ(spec.options.bands, 41);
+  ASSERT_EQ(spec.options.spectra.size(), 3u);
+  const auto find = [&](const std::string& key) {
+    for (const auto& a : spec.options.spectra)
+      if (a.key() == key) return a;
+    ADD_FAILURE() << "no " << key;
+    return SpectrumAssignment{};
+  };
+  EXPECT_EQ(find("material:wall").file, path.parent_path() / "paint.csv");
+  EXPECT_EQ(find("material:wall").target, SpectrumAssignment::Target::material);
+  EXPECT_EQ(find("light:Lamp").file, fs::path("/abs/sodium.csv"));
+  EXPECT_EQ(find("light:Lamp").target, SpectrumAssignment::Target::light);
+  EXPECT_EQ(find("material:floor").column, "dark skin");
+  EXPECT_EQ(find("material:floor").file, path.parent_path() / "cc.csv");
+}
+
+TEST(JobSpec, BadSpectraAreNamed) {
+  EXPECT_NE(errorOf("spectra_type", R"({"spectra": ["a.csv"]})").find(": spectra: expected an object"), std::string::npos);
+  EXPECT_NE(errorOf("spectra_target", R"({"spectra": {"wall": "a.csv"}})")
+                .find(": spectra: 'wall': expected material:NAME or light:NAME"),
+            std::string::npos);
+  EXPECT_NE(errorOf("spectra_value", R"({"spectra": {"light:L": 3}})").find(": spectra: light:L: expected a string"),
+            std::string::npos);
+  EXPECT_NE(errorOf("spectra_empty_name", R"({"spectra": {"material:": "a.csv"}})").find("the name is empty"),
+            std::string::npos);
+  EXPECT_NE(errorOf("spectral_choice", R"({"spectral": "many"})")
+                .find("spectral: 'many' is not available (available: auto, rgb, four_sample, bands)"),
+            std::string::npos);
+  EXPECT_NE(errorOf("one_band", R"({"bands": 1})").find("bands: must be at least 2, got 1"), std::string::npos);
+  EXPECT_NE(errorOf("half_band", R"({"bands": 40.5})").find("bands: must be a whole number"), std::string::npos);
+}
+
+TEST(OptionChecks, ALaterSpectrumForTheSameTargetReplacesTheEarlier) {
+  BakeOptions options;
+  setSpectrum(options, parseSpectrumAssignment("light:L", "a.csv"));
+  setSpectrum(options, parseSpectrumAssignment("material:L", "b.csv"));
+  setSpectrum(options, parseSpectrumAssignment("light:L", "c.csv#x"));
+  ASSERT_EQ(options.spectra.size(), 2u);
+  EXPECT_EQ(options.spectra.back().file, fs::path("c.csv"));
+  EXPECT_EQ(options.spectra.back().column, "x");
+  EXPECT_THROW(parseSpectrumAssignment("light:L", "c.csv#"), OptionValueError);
+  EXPECT_THROW(parseSpectrumAssignment("sky:L", "c.csv"), OptionValueError);
+}
+
 TEST(OptionChecks, SetNumberOptionRefusesNonFiniteValues) {
   BakeOptions options;
   EXPECT_THROW(setNumberOption(options, "texel_size", std::nan("")), OptionValueError);

@@ -326,6 +326,71 @@ TEST(Cli, BakesTheCornellBoxAndAnswersIlluminance) {
   EXPECT_GT(lux, 0.0) << lines[1];
 }
 
+// ---- spectra --------------------------------------------------------------------------------
+
+TEST(Cli, MalformedSpectrumFlagIsBadUsage) {
+  const fs::path dir = test::freshTempDir("cli_spectrum_usage");
+  const CliResult result = runCli({"bake", "scene.gltf", "--out", "o", "--spectrum", "paint.csv"}, dir);
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_TRUE(contains(result.err, "radiosity bake: --spectrum: expected material:NAME=FILE.csv or light:NAME=FILE.csv"))
+      << result.err;
+  for (const char* bad : {"sky:sun=a.csv", "wall=a.csv"}) {
+    const CliResult target = runCli({"bake", "scene.gltf", "--out", "o", "--spectrum", bad}, dir);
+    EXPECT_EQ(target.exit_code, 2);
+    EXPECT_TRUE(contains(target.err, "expected material:NAME or light:NAME")) << target.err;
+  }
+  EXPECT_EQ(runCli({"bake", "scene.gltf", "--out", "o", "--spectral", "many"}, dir).exit_code, 2);
+}
+
+TEST(Cli, SpectrumForAnUnknownMaterialFailsListingTheMaterials) {
+  const fs::path dir = test::freshTempDir("cli_spectrum_unknown");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const fs::path lamp = test::sharedData() / "spectra" / "lamp_incandescent.csv";
+  const CliResult result = runCli(
+      {"bake", scene.string(), "--out", (dir / "out").string(), "--spectrum", "material:floor=" + lamp.string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, "material:floor");
+  EXPECT_TRUE(contains(result.err, "(there are: green, light, red, white)")) << result.err;
+}
+
+TEST(Cli, BadSpectrumFileFailsNamingTheLine) {
+  const fs::path dir = test::freshTempDir("cli_spectrum_bad_file");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const fs::path csv = writeFile(dir / "paint.csv", "# paint\nwavelength_nm,value\n400,0.5\n450,nan\n");
+  const CliResult result = runCli(
+      {"bake", scene.string(), "--out", (dir / "out").string(), "--spectrum", "material:red=" + csv.string()}, dir);
+  EXPECT_EQ(result.exit_code, 1);
+  expectOneLineNaming(result, csv.string() + ":4: 'value': 'nan' is not finite");
+}
+
+// A sodium lamp in the Cornell box: the plan must run bands and say why, and the bake answers
+// illuminance queries (the physics is the enclosure test's, tests/engine/spectral_enclosure_test.cpp).
+TEST(Cli, SodiumLampBakesInBandsAndTheReportSaysWhy) {
+  const fs::path dir = test::freshTempDir("cli_spectrum_sodium");
+  const fs::path out = dir / "out";
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const fs::path lamp = test::sharedData() / "spectra" / "lamp_low_pressure_sodium.csv";
+  const fs::path spec = writeFile(dir / "job.json", R"({"spectra": {"light:light": ")" + lamp.string() + R"("}, "residual": 0.1})");
+  const CliResult baked =
+      runCli({"bake", scene.string(), "--out", out.string(), "--config", spec.string(), "--texel-size", "0.05"}, dir);
+  ASSERT_EQ(baked.exit_code, 0) << baked.err;
+  const auto report = nlohmann::json::parse(readText(out / "report.json"));
+  const auto& spectral = report["plan"]["chosen"]["spectral"];
+  EXPECT_EQ(spectral["representation"], "bands");
+  EXPECT_EQ(spectral["channels"], 81);
+  EXPECT_TRUE(contains(spectral["reason"].get<std::string>(), "lamp_low_pressure_sodium.csv (light:light) loses 100% of its luminance in four_sample"))
+      << spectral["reason"];
+  EXPECT_GE(spectral["solves"]["channel_group_solves"].get<int>(), 1);
+  EXPECT_LE(spectral["solves"]["channel_group_solves"].get<int>(), 3) << "only the bands around 589 nm carry light";
+  const fs::path points = writeFile(dir / "floor_centre.csv", "x,y,z,nx,ny,nz\n0.278,0.001,0.28,0,1,0\n");
+  const CliResult lit = runCli({"illuminance", out.string(), "--points", points.string()}, dir);
+  ASSERT_EQ(lit.exit_code, 0) << lit.err;
+  const auto lines = linesOf(lit.out);
+  ASSERT_EQ(lines.size(), 2u) << lit.out;
+  const double lux = std::stod(lines[1].substr(lines[1].rfind(',') + 1));
+  EXPECT_TRUE(std::isfinite(lux) && lux > 0.0) << lines[1];
+}
+
 TEST(Cli, IlluminanceOfAMissingBakeFails) {
   const fs::path dir = test::freshTempDir("cli_illuminance_missing");
   const fs::path points = writeFile(dir / "p.csv", "x,y,z,nx,ny,nz\n0,0,0,0,1,0\n");

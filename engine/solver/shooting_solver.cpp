@@ -277,8 +277,10 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const double area = rectArea(f, rect);
   double error = area * std::sqrt(variance);
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
-  const bool can_split = options_.refine_mesh && h.elements[element].coverage > 0.0 &&
-                         rectMaxEdge(f, rect) > min_size_ && depth < kMaxDepth;
+  // A frozen mesh (refine_mesh false) still descends into the children it has.
+  const bool can_split = (options_.refine_mesh || !h.elements[element].isLeaf()) &&
+                         h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
+                         depth < kMaxDepth;
   if ((error > eps && can_split) ||
       (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
@@ -419,7 +421,8 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
 
-  const bool receiver_splittable = options_.refine_mesh && rh.elements[element].coverage > 0.0 &&
+  const bool receiver_splittable = (options_.refine_mesh || !rh.elements[element].isLeaf()) &&
+                                   rh.elements[element].coverage > 0.0 &&
                                    rectMaxEdge(rf, rect) > min_size_ && depth < kMaxDepth;
   const bool shooter_splittable = rectMaxEdge(sf, shooter.rect) > min_size_ && depth < kMaxDepth;
   const bool shooter_larger = rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);

@@ -283,6 +283,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summary.rays_cast = p.visibility->raysCast();
   summary.unshot_fraction = stats.convergence.back().unshot_fraction;
   summary.converged = stats.converged;
+  summary.spectral = spectra.reason;
   summary.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   summary.peak_rss_bytes = peakRssBytes();
 

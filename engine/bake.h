@@ -43,6 +43,7 @@ struct BakeSummary {
   double wall_s = 0.0;
   size_t peak_rss_bytes = 0;
   bool converged = false;  // reached the residual (not stopped by the time limit)
+  std::string spectral;    // the representation light was carried in, and why
   std::vector<std::string> warnings;
 };
 

@@ -252,6 +252,7 @@ void printSummary(std::ostream& out, const BakeSummary& s, const fs::path& out_d
       << "  unshot fraction    " << s.unshot_fraction
       << (s.converged ? " (reached the residual)" : " (stopped by the time limit)") << "\n"
       << "  residual estimate  " << s.residual_estimate << "\n"
+      << "  spectral           " << s.spectral << "\n"
       << "  wall time          " << s.wall_s << " s\n"
       << "  peak RSS           " << mebibytes(s.peak_rss_bytes) << "\n";
 }

@@ -1,7 +1,5 @@
 #include "engine/spectral/cie_cmf.h"
 
-#include <glm/gtc/matrix_transform.hpp>
-
 namespace rad::spectral {
 namespace {
 

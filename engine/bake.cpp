@@ -95,6 +95,8 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
                       {"column", in.assignment.column},
                       {"four_sample_luminance_error", in.four_sample.luminance},
                       {"four_sample_xyz_error", in.four_sample.xyz},
+                      {"four_sample_reflected_luminance_error", in.four_sample_reflected},
+                      {"four_sample_reflected_light", in.reflected_light},
                       {"bands_luminance_error", in.bands.luminance},
                       {"bands_xyz_error", in.bands.xyz}});
   json out = {{"representation", plan.basis.name()},

@@ -235,3 +235,30 @@ ProjectionError projectionError(const SpectralBasis& basis, const SampledSpectru
 }
 
 }  // namespace rad::spectral
+
+namespace rad::spectral {
+
+double reflectionError(const SpectralBasis& basis, const SampledSpectrum& reflectance, const SampledSpectrum& light) {
+  // ρ·S is not piecewise linear: integrate it on the observer's own grid.
+  double truth = 0.0, total = 0.0;
+  const auto cmf = cie1931Cmf();
+  for (size_t i = 0; i + 1 < cmf.size(); ++i) {
+    const double h = cmf[i + 1].nm - cmf[i].nm;
+    const double a = light(cmf[i].nm) * cmf[i].y, b = light(cmf[i + 1].nm) * cmf[i + 1].y;
+    truth += 0.5 * h * (reflectance(cmf[i].nm) * a + reflectance(cmf[i + 1].nm) * b);
+    total += 0.5 * h * (a + b);
+  }
+  if (!(total > 0.0)) return 0.0;
+  const Coefficients light_c = basis.project(light, Quantity::emission);
+  const double light_y = basis.toXyz(light_c).y;
+  if (!(light_y > 0.0)) return -1.0;  // the basis sees none of the light
+  // A bake scales each light to its photometric amount, so the light's own luminance error
+  // drops out: what is left is the error of the product. For rgb the product of a
+  // white-balanced reflectance and a light's colour is the reflected colour; for the spectral
+  // bases it is the reflected spectrum's channels.
+  const Coefficients reflected = multiply(basis.project(reflectance, Quantity::reflectance), light_c);
+  const double carried = basis.toXyz(reflected).y * total / light_y;
+  return (carried - truth) / total;
+}
+
+}  // namespace rad::spectral

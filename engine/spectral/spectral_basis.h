@@ -86,4 +86,9 @@ struct ProjectionError {
 };
 ProjectionError projectionError(const SpectralBasis& basis, const SampledSpectrum& s, Quantity q);
 
+// How well `basis` carries light of spectrum `light` reflected once by `reflectance`: the
+// luminance of the channel products against ∫ ρ S ȳ dλ (trapezoid on the observer's 1 nm
+// grid), over ∫ S ȳ dλ. Signed: negative when the basis loses luminance.
+double reflectionError(const SpectralBasis& basis, const SampledSpectrum& reflectance, const SampledSpectrum& light);
+
 }  // namespace rad::spectral

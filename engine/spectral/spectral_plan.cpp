@@ -75,23 +75,49 @@ std::string describeInput(const InputSpectrum& in) {
          " (" + in.assignment.key() + ")";
 }
 
+// Each material's reflection of each light spectrum given, in four samples. A light four
+// samples cannot carry is blamed on its own, not on what it lights.
+void measureReflections(SpectralPlan& plan) {
+  const SpectralBasis four = SpectralBasis::fourSample();
+  for (InputSpectrum& m : plan.inputs) {
+    if (m.quantity != Quantity::reflectance) continue;
+    for (const InputSpectrum& l : plan.inputs) {
+      if (l.quantity != Quantity::emission || std::abs(l.four_sample.luminance) > kFourSampleThreshold) continue;
+      const double e = reflectionError(four, m.spectrum, l.spectrum);
+      if (std::abs(e) > std::abs(m.four_sample_reflected)) {
+        m.four_sample_reflected = e;
+        m.reflected_light = describeInput(l);
+      }
+    }
+  }
+}
+
+// The larger of an input's own error and its reflections' error, in four samples.
+double fourSampleScore(const InputSpectrum& in) {
+  return std::max(std::abs(in.four_sample.luminance), std::abs(in.four_sample_reflected));
+}
+
+std::string fourSampleWhy(const InputSpectrum& in) {
+  const bool reflection = std::abs(in.four_sample_reflected) > std::abs(in.four_sample.luminance);
+  const double e = reflection ? in.four_sample_reflected : in.four_sample.luminance;
+  return describeInput(in) + (reflection ? " reflecting " + in.reflected_light : "") + (e < 0.0 ? " loses " : " gains ") +
+         percent(std::abs(e)) + " of its luminance in four_sample";
+}
+
 // The automatic choice and its reason.
 void choose(SpectralPlan& plan, const SpectralBasis& bands) {
-  const auto worst = std::max_element(plan.inputs.begin(), plan.inputs.end(), [](const auto& a, const auto& b) {
-    return std::abs(a.four_sample.luminance) < std::abs(b.four_sample.luminance);
-  });
-  const double error = std::abs(worst->four_sample.luminance);
-  const std::string sign = worst->four_sample.luminance < 0.0 ? "loses " : "gains ";
-  if (error > kFourSampleThreshold) {
+  measureReflections(plan);
+  const auto worst = std::max_element(plan.inputs.begin(), plan.inputs.end(),
+                                      [](const auto& a, const auto& b) { return fourSampleScore(a) < fourSampleScore(b); });
+  if (fourSampleScore(*worst) > kFourSampleThreshold) {
     plan.basis = bands;
-    plan.reason = "bands: " + describeInput(*worst) + " " + sign + percent(error) +
-                  " of its luminance in four_sample (threshold " + percent(kFourSampleThreshold) + "); in " +
-                  bands.describe() + " it is off by " + percent(std::abs(worst->bands.luminance));
+    plan.reason = "bands: " + fourSampleWhy(*worst) + " (threshold " + percent(kFourSampleThreshold) + "); in " +
+                  bands.describe() + " its own luminance is off by " + percent(std::abs(worst->bands.luminance));
     return;
   }
   plan.basis = SpectralBasis::fourSample();
-  plan.reason = "four_sample: every input spectrum keeps its luminance within " + percent(kFourSampleThreshold) +
-                " in four_sample (worst: " + describeInput(*worst) + ", " + percent(error) + ")";
+  plan.reason = "four_sample: every input spectrum, and every reflection of a light spectrum, keeps its luminance within " +
+                percent(kFourSampleThreshold) + " in four_sample (worst: " + fourSampleWhy(*worst) + ")";
 }
 
 // Scales emission coefficients to a luminous value; the spectrum sets only the colour.

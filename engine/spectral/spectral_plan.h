@@ -24,6 +24,10 @@ struct InputSpectrum {
   Quantity quantity = Quantity::reflectance;  // material: reflectance; light: relative power
   ProjectionError four_sample;
   ProjectionError bands;
+  // A material's: the worst luminance error of its reflection of each input light spectrum in
+  // four_sample (signed), and the light it was worst under; 0 and none without light spectra.
+  double four_sample_reflected = 0.0;
+  std::string reflected_light;
 };
 
 struct SpectralPlan {

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 
@@ -198,6 +199,17 @@ TEST(SpectralBasis, ArithmeticAndConversion) {
   EXPECT_NEAR(again.b, 0.1, 1e-3);
 }
 
+TEST(SpectralBasis, ReflectionError) {
+  const SampledSpectrum grey = SampledSpectrum::constant(0.5);
+  const auto lamp = [](const char* f) { return readSpectrumCsv(spectrumFile(f)).spectrum("", Outside::zero); };
+  const SampledSpectrum orange = readSpectrumCsv(spectrumFile("colorchecker_reflectance.csv")).spectrum("orange", Outside::hold);
+  for (const auto& basis : allBases())
+    EXPECT_NEAR(reflectionError(basis, grey, lamp("lamp_incandescent.csv")), 0.0, 1e-9) << basis.name();
+  EXPECT_EQ(reflectionError(SpectralBasis::fourSample(), orange, lamp("lamp_low_pressure_sodium.csv")), -1.0);
+  EXPECT_LT(std::abs(reflectionError(SpectralBasis::bands(81), orange, lamp("lamp_low_pressure_sodium.csv"))), 0.01);
+  EXPECT_LT(std::abs(reflectionError(SpectralBasis::bands(81), orange, lamp("lamp_incandescent.csv"))), 0.005);
+}
+
 // ---- the plan -------------------------------------------------------------------------------
 
 Scene roomWithLamp() {
@@ -229,6 +241,40 @@ TEST(SpectralPlan, SodiumNeedsBandsAndSaysWhy) {
   EXPECT_EQ(plan.basis.channels(), 81u);
   EXPECT_EQ(plan.reason.rfind("bands: lamp_low_pressure_sodium.csv (light:lamp) loses 100% of its luminance in four_sample (threshold 2%)", 0), 0u)
       << plan.reason;
+}
+
+TEST(SpectralPlan, ASaturatedReflectanceUnderASmoothLampNeedsBands) {
+  // ColorChecker red under CIE A: the reflectance rises steeply between the 557.7 and 631.4 nm
+  // samples, where A is strong. The four-sample reflection, worked out here from Meyer's nodes
+  // and hat weights ∫ hat_k ȳ, against the trapezoid integral of ρ·A·ȳ:
+  const double nodes[] = {456.4, 490.9, 557.7, 631.4};
+  const auto hat = [&](int k, double nm) {
+    if (nm <= nodes[k]) return k == 0 ? 1.0 : std::max(0.0, (nm - nodes[k - 1]) / (nodes[k] - nodes[k - 1]));
+    return k == 3 ? 1.0 : std::max(0.0, (nodes[k + 1] - nm) / (nodes[k + 1] - nodes[k]));
+  };
+  const ReferenceTable a = readReferenceTable(spectrumFile("cie_illuminant_A.csv"));
+  const ReferenceTable cc = readReferenceTable(spectrumFile("colorchecker_reflectance.csv"));
+  const size_t red_column = cc.column("red");
+  double carried = 0.0, light = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const double w = test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return hat(k, nm); }).y;
+    carried += cc.at(nodes[k], red_column, true) * a.at(nodes[k], 1, false) * w;
+    light += a.at(nodes[k], 1, false) * w;
+  }
+  const double truth = test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return cc.at(nm, red_column, true) * a.at(nm, 1, false); }).y /
+                       test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return a.at(nm, 1, false); }).y;
+  const double expected_error = carried / light - truth;
+  ASSERT_GT(std::abs(expected_error), kFourSampleThreshold);
+
+  BakeOptions o;
+  o.spectra = {assign(SpectrumAssignment::Target::light, "lamp", "cie_illuminant_A.csv"),
+               assign(SpectrumAssignment::Target::material, "wall", "colorchecker_reflectance.csv", "red")};
+  const SpectralPlan plan = planSpectra(roomWithLamp(), o);
+  const InputSpectrum& red = plan.inputs[1];
+  EXPECT_NEAR(red.four_sample_reflected, expected_error, 1e-3);
+  EXPECT_EQ(red.reflected_light, "cie_illuminant_A.csv (light:lamp)");
+  EXPECT_EQ(plan.basis.representation(), Representation::bands) << plan.reason;
+  EXPECT_NE(plan.reason.find("reflecting cie_illuminant_A.csv (light:lamp)"), std::string::npos) << plan.reason;
 }
 
 TEST(SpectralPlan, SmoothSpectraRunFourSamples) {

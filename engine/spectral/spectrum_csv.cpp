@@ -152,6 +152,8 @@ SpectrumTable parseSpectrumCsv(std::string_view text, const std::string& source)
 }
 
 SpectrumTable readSpectrumCsv(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a folder, expected a spectrum file (.csv)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open spectrum file");
   std::ostringstream text;

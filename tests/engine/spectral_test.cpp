@@ -82,6 +82,12 @@ TEST(SpectrumCsv, ASeveralColumnFileNeedsAColumn) {
 
 TEST(SpectrumCsv, MissingFileIsAnInputError) {
   EXPECT_THROW(readSpectrumCsv("/nonexistent/lamp.csv"), InputError);
+  try {
+    readSpectrumCsv(rad::test::sharedData() / "spectra");
+    FAIL() << "a folder read as a spectrum";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(": is a folder, expected a spectrum file (.csv)"), std::string::npos) << e.what();
+  }
 }
 
 // Random bytes and mutated real files: parsing either succeeds or throws InputError, never

@@ -45,11 +45,11 @@ void checkName(const Scene& scene, const SpectrumAssignment& a) {
                      " named '" + a.name + "' (there are: " + nameList(valid) + ")");
 }
 
-void checkReflectance(const SampledSpectrum& s, const SpectrumAssignment& a) {
+void checkReflectance(const SampledSpectrum& s, const std::vector<size_t>& lines, const SpectrumAssignment& a) {
   for (size_t i = 0; i < s.values().size(); ++i)
     if (s.values()[i] > 1.0) {
       std::ostringstream out;
-      out << a.file.string() << ": reflectance " << s.values()[i] << " at " << s.wavelengths()[i]
+      out << a.file.string() << ":" << lines[i] << ": reflectance " << s.values()[i] << " at " << s.wavelengths()[i]
           << " nm is above 1 (spectrum " << a.key() << ")";
       throw InputError(out.str());
     }
@@ -61,8 +61,9 @@ InputSpectrum readInput(const Scene& scene, const SpectrumAssignment& a, const S
   in.assignment = a;
   const bool material = a.target == SpectrumAssignment::Target::material;
   in.quantity = material ? Quantity::reflectance : Quantity::emission;
-  in.spectrum = readSpectrumCsv(a.file).spectrum(a.column, material ? Outside::hold : Outside::zero);
-  if (material) checkReflectance(in.spectrum, a);
+  const SpectrumTable table = readSpectrumCsv(a.file);
+  in.spectrum = table.spectrum(a.column, material ? Outside::hold : Outside::zero);
+  if (material) checkReflectance(in.spectrum, table.lines, a);
   if (!material && !(spectrumToXyz(in.spectrum).y > 0.0))
     throw InputError(a.file.string() + ": the spectrum has no luminous power (it is dark where the eye sees)");
   in.four_sample = projectionError(SpectralBasis::fourSample(), in.spectrum, in.quantity);

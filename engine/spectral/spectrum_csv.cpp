@@ -114,6 +114,7 @@ class Parser {
                " nm): wavelengths must strictly increase");
     }
     table_.wavelengths_nm.push_back(nm);
+    table_.lines.push_back(line_);
     for (size_t c = 0; c < table_.columns.size(); ++c) {
       const std::string what = "'" + table_.columns[c] + "'";
       const double v = number(fields[c + 1], what);

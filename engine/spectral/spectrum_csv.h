@@ -16,6 +16,7 @@ struct SpectrumTable {
   std::vector<std::string> columns;        // the value columns' names ("value" without a header)
   std::vector<double> wavelengths_nm;
   std::vector<std::vector<double>> values;  // values[column][row]
+  std::vector<size_t> lines;                // each row's line in the file, for later messages
 
   // The column called `column`, or the only one when `column` is empty. Throws InputError
   // "<source>: ..." naming the columns there are when it is not found or is ambiguous.

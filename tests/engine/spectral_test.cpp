@@ -331,7 +331,12 @@ TEST(SpectralPlan, ReflectanceAboveOneAndDarkLightsAreRefused) {
   std::ofstream(dir / "uv.csv") << "300,1\n350,1\n";
   BakeOptions o;
   o.spectra = {{SpectrumAssignment::Target::material, "wall", dir / "bright.csv", ""}};
-  EXPECT_THROW(planSpectra(roomWithLamp(), o), InputError);
+  try {
+    planSpectra(roomWithLamp(), o);
+    FAIL() << "reflectance above 1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "bright.csv").string() + ":2: reflectance 1.5 at 500 nm is above 1 (spectrum material:wall)");
+  }
   o.spectra = {{SpectrumAssignment::Target::light, "lamp", dir / "uv.csv", ""}};
   EXPECT_THROW(planSpectra(roomWithLamp(), o), InputError);
   // Four samples cannot carry a sodium lamp at all: asking for them is an input error.

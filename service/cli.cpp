@@ -64,7 +64,8 @@ constexpr std::string_view kBakeUsage =
     "  --out DIR              output folder (created if missing)\n"
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, points)\n"
+    "                         min_element_size, link_rays, passes, points, spectra,\n"
+    "                         spectral, bands)\n"
     "  --basis NAME           element basis (available: haar)\n"
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
@@ -74,6 +75,12 @@ constexpr std::string_view kBakeUsage =
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
+    "  --spectrum material:NAME=FILE.csv | light:NAME=FILE.csv\n"
+    "                         reflectance of a material, or relative spectral power of a light\n"
+    "                         or emissive material (its candela, lux or cd/m2 stay as given);\n"
+    "                         FILE.csv#COLUMN picks a column; repeatable\n"
+    "  --spectral NAME        light's representation (available: auto, rgb, four_sample, bands)\n"
+    "  --bands N              bands over 380-780 nm for 'bands' (81)\n"
     "  --progress-file F      keep F up to date with the progress as JSON (phase, residual,\n"
     "                         elapsed, ETA, convergence series); the job runner reads it\n"
     "  --confine-inputs       refuse job-spec paths outside the spec's folder (uploaded jobs)\n"
@@ -103,11 +110,12 @@ constexpr std::array kSharedOptions{
     SharedOption{"--links", "links"},         SharedOption{"--solver", "solver"},
     SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
+    SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
 };
 constexpr auto kBakeFlags = [] {
-  std::array<std::string_view, 4 + kSharedOptions.size()> flags{"--out", "--config", "--points",
-                                                               "--progress-file"};
-  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[4 + i] = kSharedOptions[i].flag;
+  std::array<std::string_view, 5 + kSharedOptions.size()> flags{"--out", "--config", "--points",
+                                                               "--progress-file", "--spectrum"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[5 + i] = kSharedOptions[i].flag;
   return flags;
 }();
 constexpr std::array<std::string_view, 1> kBakeSwitches{"--confine-inputs"};
@@ -162,6 +170,19 @@ void applySharedOption(BakeOptions& options, const SharedOption& option, const s
   }
 }
 
+// --spectrum material:NAME=FILE.csv: the target is up to the first '='.
+SpectrumAssignment spectrumFlag(const std::string& text) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos)
+    throw UsageError("--spectrum: expected material:NAME=FILE.csv or light:NAME=FILE.csv, got '" + text + "'");
+  try {
+    return jobs::parseSpectrumAssignment(std::string_view(text).substr(0, equals),
+                                         std::string_view(text).substr(equals + 1));
+  } catch (const jobs::OptionValueError& e) {
+    throw UsageError(std::string("--spectrum: ") + e.what());
+  }
+}
+
 // Checks what can be checked without reading files; throws UsageError.
 void checkBakeUsage(const ParsedArgs& args) {
   if (args.positional.empty()) throw UsageError("missing SCENE (a .gltf or .glb file)");
@@ -173,6 +194,7 @@ void checkBakeUsage(const ParsedArgs& args) {
   BakeOptions scratch;
   for (const auto& option : kSharedOptions)
     if (const auto text = args.value(option.flag)) applySharedOption(scratch, option, *text);
+  for (const auto& text : args.valuesOf("--spectrum")) spectrumFlag(text);
 }
 
 BakeRequest bakeRequestFrom(const ParsedArgs& args) {
@@ -190,6 +212,7 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
     if (const auto text = args.value(option.flag))
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
+  for (const auto& text : args.valuesOf("--spectrum")) jobs::setSpectrum(request.options, spectrumFlag(text));
   return request;
 }
 
@@ -244,6 +267,7 @@ void printSummary(std::ostream& out, const BakeSummary& s, const fs::path& out_d
       << "  unshot fraction    " << s.unshot_fraction
       << (s.converged ? " (reached the residual)" : " (stopped by the time limit)") << "\n"
       << "  residual estimate  " << s.residual_estimate << "\n"
+      << "  spectral           " << s.spectral << "\n"
       << "  wall time          " << s.wall_s << " s\n"
       << "  peak RSS           " << mebibytes(s.peak_rss_bytes) << "\n";
 }

@@ -4,6 +4,8 @@
 // end in an InputError, never in undefined behaviour.
 #include "engine/scene/gltf_import.h"
 
+#include "engine/core/safe_path.h"
+
 #include <tiny_gltf.h>
 #include <stb_image.h>
 
@@ -56,15 +58,6 @@ struct SceneFolder {
   fs::path root;  // canonical
   std::string refused;  // an existing file that a symlink leads outside, for the message
 };
-
-// True when `p`, with symlinks resolved, lies inside `root`.
-bool isInsideFolder(const fs::path& root, const fs::path& p) {
-  std::error_code ec;
-  const fs::path resolved = fs::weakly_canonical(p, ec);
-  if (ec) return false;
-  const fs::path rel = resolved.lexically_relative(root);
-  return !rel.empty() && rel.is_relative() && *rel.begin() != "..";
-}
 
 bool folderFileExists(const std::string& path, void* user) {
   auto* folder = static_cast<SceneFolder*>(user);
@@ -125,38 +118,6 @@ bool keepImageBytes(tinygltf::Image* image, const int, std::string*, std::string
   return true;
 }
 
-std::string percentDecode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
-// Why a relative reference would leave the scene folder, or nullopt when it stays inside.
-std::optional<std::string> uriEscape(const std::string& raw) {
-  const std::string uri = percentDecode(raw);
-  if (uri.find("://") != std::string::npos) return "is a URL, only files beside the scene are read";
-  if (!uri.empty() && (uri[0] == '/' || uri[0] == '\\')) return "is an absolute path";
-  if (uri.size() > 1 && uri[1] == ':') return "is an absolute path";
-  std::string part;
-  for (const char c : uri + "/") {
-    if (c == '/' || c == '\\') {
-      if (part == "..") return "leads outside the scene folder";
-      part.clear();
-    } else {
-      part += c;
-    }
-  }
-  return std::nullopt;
-}
-
 // The JSON text of a .gltf, or the JSON chunk of a .glb (empty when the header is broken:
 // tinygltf then reports the problem).
 std::string jsonText(const std::vector<unsigned char>& bytes, bool binary) {
@@ -181,7 +142,7 @@ void checkExternalUris(const std::string& file, const std::string& json) {
       if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
       const std::string uri = item["uri"].get<std::string>();
       if (uri.rfind("data:", 0) == 0) continue;
-      if (const auto why = uriEscape(uri))
+      if (const auto why = referenceEscape(uri))
         throw InputError(file + ": " + indexed(array, i) + ": uri \"" + uri + "\" " + *why);
     }
   }

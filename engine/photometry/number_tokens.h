@@ -1,0 +1,44 @@
+#pragma once
+// The numbers of a photometric file as tokens with their line, for both parsers: LM-63 allows
+// numbers wrapped across lines any way and separated by blanks or commas.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace rad::photometry {
+
+// The text of a photometric file must fit in memory many times over: refuse anything larger.
+constexpr size_t kMaxPhotometryBytes = size_t{64} << 20;
+// More angles than any goniophotometer measures (0.01° steps over 360° are 36,000).
+constexpr long kMaxAngles = 100000;
+
+std::optional<double> parseNumber(std::string_view text);
+
+class NumberTokens {
+ public:
+  // Splits `text` at blanks and commas; `first_line` is the line number of its first line.
+  NumberTokens(std::string_view text, size_t first_line, std::string file);
+
+  size_t remaining() const { return tokens_.size() - next_; }
+  size_t line() const;  // line of the next token (or of the last one at the end)
+  // The next number, finite. Throws InputError "<file>:<line>: <what>: ..." naming the field.
+  double number(const std::string& what);
+  // The next number, which must be a whole number in [lo, hi].
+  long whole(const std::string& what, long lo, long hi);
+  // Throws unless at least `count` numbers remain (checked before anything is allocated).
+  void require(size_t count, const std::string& what) const;
+
+ private:
+  struct Token {
+    std::string_view text;
+    size_t line;
+  };
+  [[noreturn]] void fail(size_t line, const std::string& what) const;
+  std::vector<Token> tokens_;
+  size_t next_ = 0;
+  std::string file_;
+};
+
+}  // namespace rad::photometry

@@ -5,8 +5,10 @@
 
 #include "engine/bake.h"
 #include "engine/core/types.h"
+#include "engine/photometry/photometry_file.h"
 #include "jobs/job_spec.h"
 #include "service/cli_args.h"
+#include "service/photometry_report.h"
 
 #include <algorithm>
 #include <array>
@@ -41,6 +43,7 @@ constexpr std::string_view kProgramUsage =
     "commands:\n"
     "  bake SCENE --out DIR [options]        bake lightmaps, report and preview into DIR\n"
     "  illuminance DIR --points FILE.csv     illuminance (lux) at points, from a finished bake\n"
+    "  photometry FILE.(ies|ldt) [--json]    header, symmetry, integrated lumens, beam angle\n"
     "\n"
     "options:\n"
     "  -h, --help     this help; 'radiosity <command> --help' for a command's options\n"
@@ -85,6 +88,18 @@ constexpr std::string_view kIlluminanceUsage =
     "  --points FILE.csv      the points (required)\n"
     "  -h, --help             this help\n";
 
+constexpr std::string_view kPhotometryUsage =
+    "usage: radiosity photometry FILE.(ies|ldt) [--json]\n"
+    "\n"
+    "Reads an IES LM-63 (1986-2019) or EULUMDAT file and prints its header, format,\n"
+    "photometric type and symmetry, the header's lumens (x multiplier), the lumens the\n"
+    "distribution integrates to, its maximum intensity (cd) and its beam angle (where the\n"
+    "intensity falls to half the maximum), in the planes C0-C180 and C90-C270.\n"
+    "\n"
+    "options:\n"
+    "  --json                 the same as one JSON object\n"
+    "  -h, --help             this help\n";
+
 // Command-line flag → job-spec key, for the options the spec and the command line share.
 struct SharedOption {
   std::string_view flag;
@@ -102,6 +117,7 @@ constexpr auto kBakeFlags = [] {
   return flags;
 }();
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
+constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
 // A usage error of one subcommand: printed as "radiosity <command>: <what>".
 struct CommandUsageError {
@@ -295,17 +311,40 @@ int runIlluminance(const ParsedArgs& args) {
   return kOk;
 }
 
+// ---- photometry -----------------------------------------------------------------------------
+
+int runPhotometry(const ParsedArgs& args) {
+  if (args.help) {
+    std::cout << kPhotometryUsage;
+    return kOk;
+  }
+  if (args.positional.empty()) throw UsageError("missing FILE (an .ies or .ldt file)");
+  if (args.positional.size() > 1)
+    throw UsageError("unexpected argument '" + args.positional[1] + "' (one FILE only)");
+  const fs::path file = args.positional[0];
+  requireFile(file, "an .ies or .ldt file");
+  const photometry::PhotometricDistribution d = photometry::loadPhotometry(file);
+  if (args.has("--json"))
+    std::cout << photometryJson(d, file).dump(2) << "\n";
+  else
+    printPhotometry(std::cout, d, file);
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("cannot write to standard output");
+  return kOk;
+}
+
 // ---- dispatch -------------------------------------------------------------------------------
 
 int runCommand(const std::string& command, std::span<const std::string> rest) {
   try {
     if (command == "bake") return runBake(parseArgs(rest, kBakeFlags));
     if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
+    if (command == "photometry") return runPhotometry(parseArgs(rest, {}, kPhotometrySwitches));
   } catch (const UsageError& e) {
     throw CommandUsageError{command, e.what()};
   }
   throw CommandUsageError{"", "unknown command '" + command +
-                                  "' (available: bake, illuminance; see 'radiosity --help')"};
+                                  "' (available: bake, illuminance, photometry; see 'radiosity --help')"};
 }
 
 int runProgram(const std::vector<std::string>& args) {

@@ -15,6 +15,17 @@ bool looksLikeFlag(std::string_view arg) { return arg.size() > 1 && arg.starts_w
 
 }  // namespace
 
+std::vector<std::string> ParsedArgs::allValues(std::string_view flag) const {
+  std::vector<std::string> out;
+  for (const auto& [f, v] : given)
+    if (f == flag) out.push_back(v);
+  return out;
+}
+
+bool ParsedArgs::has(std::string_view switch_flag) const {
+  return std::find(switches.begin(), switches.end(), switch_flag) != switches.end();
+}
+
 std::optional<std::string> ParsedArgs::value(std::string_view flag) const {
   const auto found = values.find(flag);
   if (found == values.end()) return std::nullopt;
@@ -22,7 +33,8 @@ std::optional<std::string> ParsedArgs::value(std::string_view flag) const {
 }
 
 ParsedArgs parseArgs(std::span<const std::string> args,
-                     std::span<const std::string_view> value_flags) {
+                     std::span<const std::string_view> value_flags,
+                     std::span<const std::string_view> switch_flags) {
   ParsedArgs parsed;
   bool flags_ended = false;
   for (size_t i = 0; i < args.size(); ++i) {
@@ -39,15 +51,21 @@ ParsedArgs parseArgs(std::span<const std::string> args,
       parsed.help = true;
       continue;
     }
+    if (isKnown(switch_flags, arg)) {
+      parsed.switches.emplace_back(arg);
+      continue;
+    }
     const auto equals = arg.find('=');
     const std::string_view flag = arg.substr(0, equals);
     if (!isKnown(value_flags, flag)) throw UsageError("unknown option '" + std::string(flag) + "'");
     if (equals != std::string_view::npos) {
       parsed.values.insert_or_assign(std::string(flag), std::string(arg.substr(equals + 1)));
+      parsed.given.emplace_back(std::string(flag), std::string(arg.substr(equals + 1)));
       continue;
     }
     if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
     parsed.values.insert_or_assign(std::string(flag), args[++i]);
+    parsed.given.emplace_back(std::string(flag), args[i]);
   }
   return parsed;
 }

@@ -40,8 +40,8 @@ class LdtParser {
     const double dg = number("Dg (distance between intensities)");
     header("type indicator", std::to_string(ityp));
     header("symmetry indicator", std::to_string(isym));
-    header("C-planes", std::to_string(mc) + " every " + std::to_string(dc) + " deg");
-    header("gamma angles", std::to_string(ng) + " every " + std::to_string(dg) + " deg");
+    header("C-planes", std::to_string(mc) + " every " + shortNumber(dc) + " deg");
+    header("gamma angles", std::to_string(ng) + " every " + shortNumber(dg) + " deg");
     for (const char* field : {"measurement report", "luminaire name", "luminaire number", "file name", "date/user"})
       header(field, text());
     const char* sizes[] = {"luminaire length/diameter mm", "luminaire width mm", "luminaire height mm",

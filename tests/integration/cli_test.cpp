@@ -152,13 +152,70 @@ fs::path writeFile(const fs::path& path, const std::string& text) {
 TEST(Cli, HelpExitsZeroOnProgramAndSubcommands) {
   const fs::path dir = test::freshTempDir("cli_help");
   for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--help"}, {"bake", "--help"}, {"illuminance", "--help"}}) {
+           {"--help"}, {"bake", "--help"}, {"illuminance", "--help"}, {"photometry", "--help"}}) {
     const CliResult result = runCli(args, dir);
     EXPECT_EQ(result.exit_code, 0) << args[0];
     EXPECT_TRUE(contains(result.out, "usage: radiosity")) << result.out;
     EXPECT_TRUE(result.err.empty()) << result.err;
   }
   EXPECT_TRUE(contains(runCli({"bake", "--help"}, dir).out, "--texel-size"));
+}
+
+// ---- photometry -----------------------------------------------------------------------------
+
+// The rotational table of the LM-63 test file, integrated here: 2π ∫ I(γ) sin γ dγ with I
+// linear between the file's 37 values every 2.5° (midpoint rule, 0.01° steps).
+double referenceLumensOfTheLm63TestTable(double multiplier) {
+  const double cd[] = {2200.0, 2000.2, 1950.0, 1700.1, 1328.4, 1115.1, 900.5, 700.4, 600.3, 501.2, 400.1, 398.3, 380.9,
+                       400.2,  390.5,  320.0,  185.0,  100.6,  40.1,   20.0,   15.2,  15.0,  14.0,  11.0,  10.8,  10.8,
+                       10.0,   7.0,    4.0,    1.2,    0.0,    0.0,    0.0,    0.0,   0.0,   1.0,   0.0};
+  double sum = 0.0;
+  const double step = 0.01;
+  for (double g = 0.5 * step; g < 90.0; g += step) {
+    const int k = static_cast<int>(g / 2.5);
+    const double t = g / 2.5 - k;
+    sum += (cd[k] + t * (cd[k + 1] - cd[k])) * std::sin(g * M_PI / 180.0) * step * M_PI / 180.0;
+  }
+  return 2.0 * M_PI * sum * multiplier;
+}
+
+TEST(Cli, PhotometryPrintsHeaderLumensAndTheIntegral) {
+  const fs::path dir = test::freshTempDir("cli_photometry");
+  const fs::path file = test::sharedData() / "photometry/ies/lm63-1995_relative_photometry_with_multiplier.ies";
+  const CliResult text = runCli({"photometry", file.string()}, dir);
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_TRUE(contains(text.out, "IES LM-63-1995")) << text.out;
+  EXPECT_TRUE(contains(text.out, "header lumens      750.0")) << text.out;  // 1 lamp × 500 lm × 1.5
+  EXPECT_TRUE(contains(text.out, "LAMPCAT: LED Module")) << text.out;
+
+  const CliResult json = runCli({"photometry", file.string(), "--json"}, dir);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_EQ(j["photometric_type"], "C");
+  EXPECT_EQ(j["symmetry"], "rotational (one plane for every C)");
+  EXPECT_DOUBLE_EQ(j["header_lumens"].get<double>(), 750.0);
+  EXPECT_DOUBLE_EQ(j["max_intensity_cd"].get<double>(), 2200.0 * 1.5);
+  EXPECT_NEAR(j["integrated_lumens"].get<double>() / referenceLumensOfTheLm63TestTable(1.5), 1.0, 1e-3);
+  // Half of 2200 cd lies between 12.5° (1115.1) and 15° (900.5): γ = 12.5 + 2.5 · 15.1/214.6.
+  EXPECT_NEAR(j["beam_angle_deg"]["plane_0_180"].get<double>(), 2.0 * (12.5 + 2.5 * 15.1 / 214.6), 0.02);
+
+  const CliResult ldt = runCli({"photometry", (test::sharedData() / "photometry/ldt/multiple_lamp_sets.ldt").string(), "--json"}, dir);
+  ASSERT_EQ(ldt.exit_code, 0) << ldt.err;
+  EXPECT_EQ(nlohmann::json::parse(ldt.out)["format"], "EULUMDAT");
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(ldt.out)["lamp_lumens"].get<double>(), 2200.0);
+}
+
+TEST(Cli, PhotometryRejectsBadUsageAndBadFiles) {
+  const fs::path dir = test::freshTempDir("cli_photometry_bad");
+  EXPECT_EQ(runCli({"photometry"}, dir).exit_code, 2);
+  EXPECT_EQ(runCli({"photometry", "a.ies", "--colour"}, dir).exit_code, 2);
+  const CliResult missing = runCli({"photometry", (dir / "missing.ies").string()}, dir);
+  EXPECT_EQ(missing.exit_code, 1);
+  expectOneLineNaming(missing, "missing.ies");
+  const fs::path bad = writeFile(dir / "bad.ies", "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 5 1 1 2 0 0 0 1 1 0\n0 1\n");
+  const CliResult broken = runCli({"photometry", bad.string()}, dir);
+  EXPECT_EQ(broken.exit_code, 1);
+  expectOneLineNaming(broken, "bad.ies");
 }
 
 TEST(Cli, VersionExitsZero) {

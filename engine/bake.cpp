@@ -7,6 +7,7 @@
 #include "engine/output/convergence_svg.h"
 #include "engine/output/preview.h"
 #include "engine/scene/gltf_import.h"
+#include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/visibility/embree_scene.h"
@@ -65,10 +66,12 @@ struct PreparedScene {
   std::unique_ptr<EmbreeScene> visibility;
 };
 
-PreparedScene prepare(const std::filesystem::path& path, PhaseClock* clock) {
+PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& options, PhaseClock* clock) {
   PreparedScene p;
   if (clock) clock->start("import");
   p.scene = loadGltf(path);
+  attachLightFiles(p.scene, options.light_files);
+  if (options.sky_horizontal_illuminance_lux > 0.0) p.scene.sky = overcastSky(options.sky_horizontal_illuminance_lux);
   if (clock) clock->stop();
   if (clock) clock->start("merge");
   p.polygons = mergeCoplanarTriangles(p.scene);
@@ -98,7 +101,20 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
       {"spectral", "rgb (linear Rec.709)"},
       {"element_store", "in-memory"},
   };
+  size_t photometric = 0;
+  for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
+  chosen["direct"] = "per receiver quadrature point with shadow rays, projected with the oracle; " +
+                     std::to_string(p.scene.lights.size()) + " lights (" + std::to_string(photometric) +
+                     " photometric: IES/EULUMDAT distributions, bilinear in both angles), culled per surface by facing, range and lit cone";
   json left_out = json::array();
+  if (p.scene.sky) {
+    const int n = p.scene.sky->samples_per_axis;
+    chosen["sky"] = "CIE standard overcast sky, E_h " + std::to_string(p.scene.sky->horizontalIlluminance()) +
+                    " lx (L_z " + std::to_string(p.scene.sky->zenith_luminance) + " cd/m2), " + std::to_string(n * n) +
+                    " stratified cosine-weighted occlusion rays per receiver point";
+  } else {
+    left_out.push_back({{"what", "sky"}, {"reason", "no sky in the job spec"}});
+  }
   if (p.scene.lights.empty())
     left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
   if (!hasEmitters(p.scene))
@@ -157,12 +173,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (options.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options.threads));
   PhaseClock clock;
-  PreparedScene p = prepare(scene_path, &clock);
+  PreparedScene p = prepare(scene_path, options, &clock);
   BakeSummary summary;
   summary.warnings = p.scene.warnings;
-  if (p.scene.lights.empty() && !hasEmitters(p.scene))
+  if (p.scene.lights.empty() && !p.scene.sky && !hasEmitters(p.scene))
     summary.warnings.push_back("no light in " + scene_path.filename().string() +
-                               ": no punctual light and no emissive material; the lightmaps are black");
+                               ": no punctual light, no sky and no emissive material; the lightmaps are black");
 
   std::filesystem::create_directories(out_dir / "lightmaps");
   storage::MemoryStore store;
@@ -205,7 +221,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   }
 
   storage::saveSnapshot(store, out_dir / "store.bin");
+  json light_files = json::array();
+  for (const auto& f : options.light_files)
+    light_files.push_back({{"node", f.node}, {"file", std::filesystem::absolute(f.file).string()}});
   writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
+                                    {"light_files", light_files},
+                                    {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
                                     {"receiver_quadrature", options.receiver_quadrature}});
@@ -229,6 +250,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"surfaces", solution.surfaces.size()},
                  {"materials", p.scene.materials.size()},
                  {"lights", p.scene.lights.size()},
+                 {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
+                 {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
       {"plan", componentPlan(p, options, solution)},
       {"options", {{"residual", options.residual},
@@ -282,7 +305,16 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
     throw InputError(bake_file.string() + ": " + e.what());
   }
   const std::filesystem::path source = meta.value("source", std::string());
-  PreparedScene p = prepare(source, nullptr);
+  // The lights and the sky the bake was given come back with it.
+  BakeOptions lighting;
+  try {
+    for (const auto& f : meta.value("light_files", json::array()))
+      lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
+    lighting.sky_horizontal_illuminance_lux = meta.value("sky_horizontal_illuminance_lux", 0.0);
+  } catch (const json::exception& e) {
+    throw InputError(bake_file.string() + ": light_files: " + e.what());
+  }
+  PreparedScene p = prepare(source, lighting, nullptr);
   if (p.polygons.size() != meta.value("polygons", size_t{0}))
     throw InputError(source.string() + ": the scene has changed since it was baked into " + bake_dir.string());
   storage::MemoryStore store;

@@ -4,8 +4,16 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace rad {
+
+// A photometric file for the glTF nodes of that name (`--light NODE=FILE`, the job spec's
+// "lights"), for scenes exported without EXT_lights_ies.
+struct LightFile {
+  std::string node;
+  std::filesystem::path file;  // .ies or .ldt
+};
 
 enum class BasisKind { haar };
 enum class VisibilityKind { embree };
@@ -34,6 +42,11 @@ struct BakeOptions {
   int passes = 4;
   int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
+
+  std::vector<LightFile> light_files;
+  // The CIE standard overcast sky, given by the illuminance it gives an unobstructed
+  // horizontal plane (lux); 0: no sky.
+  double sky_horizontal_illuminance_lux = 0.0;
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
   size_t target_texels = 1u << 19;

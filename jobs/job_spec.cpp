@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -159,7 +160,42 @@ class SpecReader {
     if (isChoiceOption(key)) return readChoice(key, value);
     if (isNumberOption(key)) return readNumber(key, value);
     if (key == "points") return readPoints(value);
+    if (key == "lights") return readLights(value);
+    if (key == "sky") return readSky(value);
     fail(key, "unknown key");
+  }
+
+  // {"NODE": "file.ies", ...}: paths relative to the spec file's folder.
+  void readLights(const json& value) {
+    if (!value.is_object()) fail("lights", "expected an object {\"NODE\": \"file.ies\"}, got " + typeName(value));
+    for (const auto& [node, file] : value.items()) {
+      const std::string key = "lights." + node;
+      if (node.empty()) fail("lights", "a node name is empty");
+      if (!file.is_string()) fail(key, "expected a string (a .ies or .ldt path), got " + typeName(file));
+      const std::filesystem::path path = file.get<std::string>();
+      if (path.empty()) fail(key, "the path is empty");
+      try {
+        checkLightFileName(path.string());
+      } catch (const OptionValueError& e) {
+        fail(key, e.what());
+      }
+      spec_.options.light_files.push_back({node, path.is_absolute() ? path : path_.parent_path() / path});
+    }
+  }
+
+  // {"type": "cie_overcast", "horizontal_illuminance_lux": E}
+  void readSky(const json& value) {
+    if (!value.is_object()) fail("sky", "expected an object, got " + typeName(value));
+    for (const auto& [key, v] : value.items())
+      if (key != "type" && key != "horizontal_illuminance_lux") fail("sky." + key, "unknown key");
+    if (!value.contains("type") || !value["type"].is_string() || value["type"].get<std::string>() != "cie_overcast")
+      fail("sky.type", "must be \"cie_overcast\" (the one sky available)");
+    if (!value.contains("horizontal_illuminance_lux") || !value["horizontal_illuminance_lux"].is_number())
+      fail("sky.horizontal_illuminance_lux", "expected a number (lux)");
+    const double lux = value["horizontal_illuminance_lux"].get<double>();
+    if (!std::isfinite(lux) || lux <= 0.0)
+      fail("sky.horizontal_illuminance_lux", "must be a positive finite number, got " + shortNumber(lux));
+    spec_.options.sky_horizontal_illuminance_lux = lux;
   }
 
   void readChoice(const std::string& key, const json& value) {
@@ -192,6 +228,21 @@ class SpecReader {
 };
 
 }  // namespace
+
+void checkLightFileName(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".ies" && ext != ".ldt") throw OptionValueError("'" + file + "' is not an .ies or .ldt file");
+}
+
+LightFile parseLightAssignment(std::string_view text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0 || eq + 1 == text.size())
+    throw OptionValueError("expected NODE=FILE.ies|.ldt, got '" + std::string(text) + "'");
+  const std::string file(text.substr(eq + 1));
+  checkLightFileName(file);
+  return {std::string(text.substr(0, eq)), file};
+}
 
 bool isChoiceOption(std::string_view key) {
   return key == "basis" || key == "visibility" || key == "links" || key == "solver";

@@ -6,7 +6,12 @@
 //     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048,
 //     "points": "grid.csv" }
 //
-// Every key is optional. `points` is relative to the spec file's folder. The same option names
+//     "lights": {"NODE": "luminaire.ies"},
+//     "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 10000}
+//
+// Every key is optional. `points` and the `lights` files are relative to the spec file's folder.
+// `lights` gives the glTF nodes of each name a photometric file (.ies or .ldt); `sky` adds the
+// CIE standard overcast sky of that unobstructed horizontal illuminance. The same option names
 // and checks serve the command line (service/cli.cpp), so a value the CLI refuses is refused
 // here too, with the same words.
 #include "engine/options.h"
@@ -37,6 +42,11 @@ class OptionValueError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+// Throws OptionValueError unless `file` ends in .ies or .ldt (any case).
+void checkLightFileName(const std::string& file);
+// `NODE=FILE` of `--light`. Throws OptionValueError naming what is wrong.
+LightFile parseLightAssignment(std::string_view text);
 
 // Options chosen by name: basis, visibility, links, solver.
 bool isChoiceOption(std::string_view key);

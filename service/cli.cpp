@@ -62,7 +62,9 @@ constexpr std::string_view kBakeUsage =
     "  --out DIR              output folder (created if missing)\n"
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, points)\n"
+    "                         min_element_size, link_rays, passes, points, lights, sky)\n"
+    "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
+    "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
     "  --basis NAME           element basis (available: haar)\n"
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
@@ -112,8 +114,8 @@ constexpr std::array kSharedOptions{
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
 };
 constexpr auto kBakeFlags = [] {
-  std::array<std::string_view, 3 + kSharedOptions.size()> flags{"--out", "--config", "--points"};
-  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[3 + i] = kSharedOptions[i].flag;
+  std::array<std::string_view, 4 + kSharedOptions.size()> flags{"--out", "--config", "--points", "--light"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[4 + i] = kSharedOptions[i].flag;
   return flags;
 }();
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
@@ -167,6 +169,8 @@ void applySharedOption(BakeOptions& options, const SharedOption& option, const s
   }
 }
 
+std::vector<LightFile> lightAssignments(const ParsedArgs& args);
+
 // Checks what can be checked without reading files; throws UsageError.
 void checkBakeUsage(const ParsedArgs& args) {
   if (args.positional.empty()) throw UsageError("missing SCENE (a .gltf or .glb file)");
@@ -178,6 +182,20 @@ void checkBakeUsage(const ParsedArgs& args) {
   BakeOptions scratch;
   for (const auto& option : kSharedOptions)
     if (const auto text = args.value(option.flag)) applySharedOption(scratch, option, *text);
+  lightAssignments(args);
+}
+
+// `--light NODE=FILE`, in the order given; a node named again takes the later file.
+std::vector<LightFile> lightAssignments(const ParsedArgs& args) {
+  std::vector<LightFile> out;
+  for (const auto& text : args.allValues("--light")) {
+    try {
+      out.push_back(jobs::parseLightAssignment(text));
+    } catch (const jobs::OptionValueError& e) {
+      throw UsageError(std::string("--light: ") + e.what());
+    }
+  }
+  return out;
 }
 
 BakeRequest bakeRequestFrom(const ParsedArgs& args) {
@@ -193,6 +211,9 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
     if (const auto text = args.value(option.flag))
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
+  // The command line's lights come after the spec's, so a node both name takes its file from
+  // the command line (attachLightFiles applies them in order).
+  for (auto& light : lightAssignments(args)) request.options.light_files.push_back(std::move(light));
   return request;
 }
 

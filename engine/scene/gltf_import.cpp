@@ -5,6 +5,9 @@
 #include "engine/scene/gltf_import.h"
 
 #include "engine/core/safe_path.h"
+#include "engine/photometry/ies.h"
+#include "engine/photometry/photometry_file.h"
+#include "engine/scene/luminaire.h"
 
 #include <tiny_gltf.h>
 #include <stb_image.h>
@@ -574,6 +577,7 @@ class Importer {
   // overflow the stack); a node met twice is a cycle or a shared child, both invalid.
   void importNodeTree() {
     std::vector<bool> visited(model_.nodes.size(), false);
+    scene_.nodes.assign(model_.nodes.size(), SceneNode{});
     std::vector<std::pair<int, Mat4>> stack;
     const std::vector<int> roots = rootNodes();
     for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, Mat4(1.0));
@@ -587,6 +591,7 @@ class Importer {
       visited[static_cast<size_t>(index)] = true;
       const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
       const Mat4 world = parent * localTransform(node, element);
+      scene_.nodes[static_cast<size_t>(index)] = {node.name, world};
       importNodeContent(index, node, world, element);
       for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
     }
@@ -601,6 +606,87 @@ class Importer {
     if (node.camera >= 0) importCamera(node.camera, world, element);
     const auto light = node.extensions.find("KHR_lights_punctual");
     if (light != node.extensions.end()) importLight(index, light->second, world, element);
+    const auto ies = node.extensions.find("EXT_lights_ies");
+    if (ies != node.extensions.end()) importIesLight(index, ies->second, world, element);
+  }
+
+  // ---- EXT_lights_ies: root `extensions.EXT_lights_ies.lights[]` (uri, or bufferView +
+  // mimeType), node `extensions.EXT_lights_ies` {light, multiplier, color}.
+
+  void importIesLight(int nodeIndex, const tinygltf::Value& ext, const Mat4& world, const std::string& element) {
+    const std::string where = element + ".EXT_lights_ies";
+    if (!ext.IsObject() || !ext.Has("light") || !ext.Get("light").IsInt()) fail(where, "light must be an index");
+    const int index = ext.Get("light").GetNumberAsInt();
+    double multiplier = 1.0;
+    if (ext.Has("multiplier")) {
+      if (!ext.Get("multiplier").IsNumber()) fail(where, "multiplier is not a number");
+      multiplier = finite(ext.Get("multiplier").GetNumberAsDouble(), where, "multiplier");
+      if (multiplier < 0.0) fail(where, "multiplier is negative");
+    }
+    Rgb colour(1.0);
+    if (ext.Has("color")) {
+      const tinygltf::Value& c = ext.Get("color");
+      if (!c.IsArray() || c.ArrayLen() != 3) fail(where, "color must have 3 numbers");
+      for (int k = 0; k < 3; ++k) {
+        if (!c.Get(k).IsNumber()) fail(where, "color must have 3 numbers");
+        colour[k] = finite(c.Get(k).GetNumberAsDouble(), where, "color");
+      }
+      if (glm::any(glm::lessThan(colour, Rgb(0.0)))) fail(where, "color is negative");
+    }
+    const auto& [distribution, source] = iesProfile(index, where);
+    // A node may carry a KHR_lights_punctual light as well, for viewers without this
+    // extension: the profile replaces it.
+    const auto replaced = std::find_if(scene_.lights.begin(), scene_.lights.end(),
+                                       [&](const PunctualLight& l) { return l.node == nodeIndex; });
+    if (replaced != scene_.lights.end()) {
+      warn(where, "the node also has a KHR_lights_punctual light; the IES profile replaces it");
+      scene_.lights.erase(replaced);
+    }
+    const std::string name = model_.nodes[static_cast<size_t>(nodeIndex)].name;
+    scene_.lights.push_back(photometricLight(name.empty() ? element : name, nodeIndex, world, distribution, colour,
+                                             multiplier, source, file_ + ": " + where));
+  }
+
+  using Profile = std::pair<std::shared_ptr<const photometry::PhotometricDistribution>, std::string>;
+
+  // Each profile is parsed once, when a node first uses it.
+  const Profile& iesProfile(int index, const std::string& user) {
+    const auto root = model_.extensions.find("EXT_lights_ies");
+    if (root == model_.extensions.end() || !root->second.IsObject() || !root->second.Has("lights") ||
+        !root->second.Get("lights").IsArray())
+      fail(user, "light " + std::to_string(index) + " does not exist (no extensions.EXT_lights_ies.lights)");
+    const tinygltf::Value& lights = root->second.Get("lights");
+    if (index < 0 || static_cast<size_t>(index) >= lights.ArrayLen())
+      fail(user, "light " + std::to_string(index) + " does not exist");
+    if (profiles_.empty()) profiles_.resize(lights.ArrayLen());
+    Profile& profile = profiles_[static_cast<size_t>(index)];
+    if (!profile.first) profile = loadIesProfile(lights.Get(index), "EXT_lights_ies.lights[" + std::to_string(index) + "]");
+    return profile;
+  }
+
+  Profile loadIesProfile(const tinygltf::Value& light, const std::string& element) const {
+    if (!light.IsObject()) fail(element, "must be an object");
+    if (light.Has("uri")) {
+      if (!light.Get("uri").IsString()) fail(element, "uri must be a string");
+      const std::string uri = light.Get("uri").Get<std::string>();
+      if (const auto why = referenceEscape(uri)) fail(element, "uri \"" + uri + "\" " + *why);
+      const fs::path folder = fs::weakly_canonical(fs::absolute(fs::path(file_))).parent_path();
+      const fs::path path = folder / percentDecode(uri);
+      std::error_code ec;
+      if (fs::exists(path, ec) && !isInsideFolder(folder, path))
+        fail(element, "uri \"" + uri + "\" resolves outside the scene folder (symlink); refused");
+      return {std::make_shared<const photometry::PhotometricDistribution>(photometry::loadPhotometry(path)), path.string()};
+    }
+    if (!light.Has("bufferView") || !light.Get("bufferView").IsInt()) fail(element, "needs a uri or a bufferView");
+    if (!light.Has("mimeType") || !light.Get("mimeType").IsString() ||
+        light.Get("mimeType").Get<std::string>() != "application/x-ies-lm-63")
+      fail(element, "a bufferView profile needs mimeType \"application/x-ies-lm-63\"");
+    const auto [bytes, size] = bufferViewBytes(light.Get("bufferView").GetNumberAsInt(), element);
+    // Named after the glTF file, so that messages point into it and a TILT file is looked
+    // for beside it.
+    const fs::path name = file_ + "#" + element;
+    const std::string_view text(reinterpret_cast<const char*>(bytes), size);
+    return {std::make_shared<const photometry::PhotometricDistribution>(photometry::parseIes(text, name)), name.string()};
   }
 
   // ---- geometry
@@ -784,6 +870,7 @@ class Importer {
   const std::string file_;
   Scene& scene_;
   std::optional<uint32_t> default_material_;
+  std::vector<Profile> profiles_;  // EXT_lights_ies profiles, by index, parsed on first use
 };
 
 }  // namespace

@@ -16,3 +16,11 @@ double Scene::diagonal() const {
 }
 
 }  // namespace rad
+
+namespace rad {
+
+// ∫ L cos(zenith) dω over the upper hemisphere with L = L_z (1 + 2 sin θ)/3:
+// 2π L_z/3 ∫ (1 + 2 s) s ds over s = sin θ ∈ [0, 1] = 2π L_z/3 · (1/2 + 2/3) = (7/9) π L_z.
+double OvercastSky::horizontalIlluminance() const { return 7.0 / 9.0 * 3.14159265358979323846 * zenith_luminance; }
+
+}  // namespace rad

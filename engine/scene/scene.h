@@ -2,10 +2,13 @@
 // The imported scene: world-space triangles with their materials, lights and cameras.
 // Immutable after import; every later stage reads it.
 #include "engine/core/types.h"
+#include "engine/photometry/distribution.h"
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,18 +46,45 @@ struct Triangle {
   double area() const { return 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0])); }
 };
 
-enum class LightType { point, spot, directional };
+// photometric: a point luminaire whose intensity comes from a goniophotometric file (IES,
+// EULUMDAT), oriented by its node: nadir along the node's −Z, plane C0 along its +X (see
+// engine/photometry/distribution.h).
+enum class LightType { point, spot, directional, photometric };
 
 struct PunctualLight {
   std::string name;
   LightType type = LightType::point;
   Vec3 position{0.0};
   Vec3 direction{0.0, 0.0, -1.0};  // unit, the direction the light travels (node −Z)
-  Rgb intensity{0.0};  // candela for point and spot, lux for directional (colour × intensity)
+  // candela for point and spot, lux for directional (colour × intensity); for photometric
+  // lights a factor (colour × multiplier × tilt factor) on the distribution's candela.
+  Rgb intensity{0.0};
   double range = 0.0;  // 0: unlimited
   double inner_cone = 0.0;
   double outer_cone = 0.7853981633974483;
   int node = -1;
+  // Photometric lights: the distribution and the node's +X and +Y in world space (unit,
+  // orthogonal to `direction`), which carry the luminaire frame.
+  std::shared_ptr<const photometry::PhotometricDistribution> distribution;
+  Vec3 frame_x{1.0, 0.0, 0.0};
+  Vec3 frame_y{0.0, 1.0, 0.0};
+  std::string source;  // the photometric file, for reports
+};
+
+// The CIE standard overcast sky: L(θ) = L_z (1 + 2 sin θ) / 3 above the horizon (θ the
+// elevation, up is glTF +Y), none below. An unobstructed horizontal plane receives
+// E_h = (7/9) π L_z.
+struct OvercastSky {
+  double zenith_luminance = 0.0;  // cd/m²
+  Vec3 up{0.0, 1.0, 0.0};
+  int samples_per_axis = 16;  // stratified directions per receiver point: this squared
+  double horizontalIlluminance() const;
+};
+
+// A glTF node, for what refers to nodes by name (`--light NODE=FILE`).
+struct SceneNode {
+  std::string name;
+  Mat4 world{1.0};
 };
 
 struct Camera {
@@ -72,6 +102,8 @@ struct Scene {
   std::vector<SourcePrimitive> primitives;
   std::vector<Triangle> triangles;
   std::vector<PunctualLight> lights;
+  std::optional<OvercastSky> sky;
+  std::vector<SceneNode> nodes;  // every node of the imported scene, by glTF index
   std::vector<Camera> cameras;
   std::vector<std::string> warnings;
   uint64_t input_triangles = 0;  // before degenerate triangles were dropped

@@ -5,6 +5,7 @@
 #include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/shooting_solver.h"
+#include "engine/solver/sky_light.h"
 
 #include <algorithm>
 #include <cmath>
@@ -85,8 +86,10 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
     const GatherContext c{vis, p.frame, s.normal, x, n, x + vis.epsilon() * n};
     total += gatherFrom(c, h, 0, polygonPieces(p));
   }
-  if (include_lights)
+  if (include_lights) {
     for (const auto& light : scene.lights) total += punctualIrradiance(light, vis, x, n);
+    if (scene.sky) total += skyIrradiance(*scene.sky, vis, x, n).irradiance;
+  }
   return total;
 }
 

@@ -3,8 +3,10 @@
 #include "engine/core/memory.h"
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
+#include "engine/scene/luminaire.h"
 #include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
+#include "engine/solver/sky_light.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -81,16 +83,6 @@ void orthonormalBasis(const Vec3& n, Vec3& a, Vec3& b) {
   b = glm::cross(n, a);
 }
 
-double spotAttenuation(const PunctualLight& light, const Vec3& to_receiver) {
-  if (light.type != LightType::spot) return 1.0;
-  const double cd = glm::dot(light.direction, to_receiver);
-  const double cos_outer = std::cos(light.outer_cone);
-  const double cos_inner = std::cos(light.inner_cone);
-  const double scale = 1.0 / std::max(0.001, cos_inner - cos_outer);
-  const double a = std::clamp((cd - cos_outer) * scale, 0.0, 1.0);
-  return a * a;
-}
-
 double rangeWindow(const PunctualLight& light, double distance) {
   if (light.range <= 0.0) return 1.0;
   const double r = distance / light.range;
@@ -116,7 +108,7 @@ Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const V
   const Vec3 dir = d / dist;
   const double cos_r = -glm::dot(n, dir);
   if (cos_r <= 0.0) return Rgb(0.0);
-  return light.intensity * (spotAttenuation(light, dir) * rangeWindow(light, dist) * cos_r / d2);
+  return lightIntensityToward(light, dir) * (rangeWindow(light, dist) * cos_r / d2);
 }
 
 Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
@@ -128,6 +120,34 @@ Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const
                                                        : light.position;
   return vis.occluded(from, to) ? Rgb(0.0) : e;
 }
+
+// One source of the direct pass: a punctual light or the sky.
+struct DirectSource {
+  const PunctualLight* light = nullptr;
+  const OvercastSky* sky = nullptr;
+};
+
+namespace {
+
+struct DirectSample {
+  Rgb e{0.0};
+  bool lit = false;       // the source reaches the point unblocked (all of the sky)
+  bool shadowed = false;  // the source would reach it but is blocked (all of the sky)
+};
+
+DirectSample sampleDirect(const DirectSource& source, const EmbreeScene& vis, const Vec3& x, const Vec3& n) {
+  if (source.sky) {
+    const SkySample s = skyIrradiance(*source.sky, vis, x, n);
+    return {s.irradiance, s.any_above_horizon && s.visible_fraction >= 1.0,
+            s.any_above_horizon && s.visible_fraction <= 0.0};
+  }
+  const Rgb unshadowed = lightIrradianceUnshadowed(*source.light, x, n);
+  if (unshadowed == Rgb(0.0)) return {};
+  const Rgb e = punctualIrradiance(*source.light, vis, x, n);
+  return {e, e != Rgb(0.0), e == Rgb(0.0)};
+}
+
+}  // namespace
 
 struct ShooterNode {
   FrameRect rect;
@@ -246,16 +266,11 @@ bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface)
   const double radius = 0.5 * glm::length(f.u + f.v) + 0.5 * glm::length(f.u - f.v);
   const double distance = glm::length(centre - light.position);
   if (light.range > 0.0 && distance - radius > light.range) return false;
-  if (light.type == LightType::spot && distance > radius) {
-    const double angle = std::acos(std::clamp(glm::dot(light.direction, (centre - light.position) / distance), -1.0, 1.0));
-    const double half_width = std::asin(std::min(1.0, radius / distance));
-    if (angle - half_width > light.outer_cone) return false;
-  }
-  return true;
+  return lightConeReaches(light, centre, radius);
 }
 
 void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Pieces& pieces,
-                                  const PunctualLight& light, double eps, int depth) {
+                                  const DirectSource& source, double eps, int depth) {
   const Surface& s = solution_.surfaces[surface];
   const Frame& f = polygons_[s.polygon].frame;
   SurfaceHierarchy& h = solution_.hierarchies[surface];
@@ -266,11 +281,11 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   values.reserve(points.size());
   bool lit = false, shadowed = false;
   for (const auto& q : points) {
-    const Rgb unshadowed = lightIrradianceUnshadowed(light, q.x, s.normal);
-    const Rgb e = unshadowed == Rgb(0.0) ? unshadowed : punctualIrradiance(light, vis_, q.x, s.normal);
-    if (unshadowed != Rgb(0.0)) (e == Rgb(0.0) ? shadowed : lit) = true;
-    mean += q.w * e;
-    values.push_back(luminance(e));
+    const DirectSample d = sampleDirect(source, vis_, q.x, s.normal);
+    lit = lit || d.lit;
+    shadowed = shadowed || d.shadowed;
+    mean += q.w * d.e;
+    values.push_back(luminance(d.e));
   }
   double variance = 0.0;
   for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
@@ -286,7 +301,7 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
                                              : childPieces(h, element, pieces);
     const int32_t first = h.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
-      directRefine(surface, first + static_cast<int32_t>(c), children[c], light, eps, depth + 1);
+      directRefine(surface, first + static_cast<int32_t>(c), children[c], source, eps, depth + 1);
     return;
   }
   h.elements[element].gathered += mean;
@@ -298,6 +313,7 @@ double lightFlux(const PunctualLight& light, double scene_area) {
     case LightType::point: return 4.0 * std::numbers::pi * i;
     case LightType::spot: return 2.0 * std::numbers::pi * (1.0 - std::cos(light.outer_cone)) * i;
     case LightType::directional: return 0.5 * i * scene_area;
+    case LightType::photometric: return light.distribution ? i * light.distribution->integratedLumens() : 0.0;
   }
   return 0.0;
 }
@@ -314,7 +330,13 @@ void ShootingSolver::directPass() {
         // Direct light is most of what a lightmap shows and needs no links: it gets a
         // tenth of the shooting tolerance.
         const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
-        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], light, eps, 0);
+        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
+        touched = true;
+      }
+      // The sky reaches every surface that does not face straight down (through openings).
+      if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
+        const double eps = kDirectTolerance * options_.oracle_tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
+        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
         touched = true;
       }
       if (touched) pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);

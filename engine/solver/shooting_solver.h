@@ -45,6 +45,7 @@ struct SolveStats {
 };
 
 struct ShooterNode;
+struct DirectSource;
 
 class ShootingSolver {
  public:
@@ -68,7 +69,7 @@ class ShootingSolver {
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
                  const std::function<void(const ConvergencePoint&, size_t shots)>& progress);
   void directPass();
-  void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const PunctualLight& light,
+  void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source,
                     double eps, int depth);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);

@@ -29,6 +29,12 @@ constexpr int kMaxDepth = 24;
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
 constexpr double kDirectTolerance = 0.1;
+// Shadow probes on an element whose quadrature points all agree on visibility: a blocker
+// between the points (a box's shadow on a floor element metres wide) would go unseen. At
+// least 8 per axis, spaced at most this many minimum element sizes apart, at most 64.
+constexpr int kMinShadowProbes = 8;
+constexpr int kMaxShadowProbes = 64;
+constexpr double kShadowProbeSpacing = 6.0;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
@@ -145,6 +151,25 @@ DirectSample sampleDirect(const DirectSource& source, const EmbreeScene& vis, co
   if (unshadowed == Rgb(0.0)) return {};
   const Rgb e = punctualIrradiance(*source.light, vis, x, n);
   return {e, e != Rgb(0.0), e == Rgb(0.0)};
+}
+
+// True when a grid of shadow rays over the rectangle finds the punctual light blocked at some
+// point it would reach and clear at another (partial visibility inside the element).
+bool probesPartialShadow(const PunctualLight& light, const EmbreeScene& vis, const Frame& f, const FrameRect& r,
+                         const Vec3& n, double spacing) {
+  auto count = [&](double edge) {
+    return std::clamp(static_cast<int>(std::ceil(edge / spacing)), kMinShadowProbes, kMaxShadowProbes);
+  };
+  const int ns = count((r.s1 - r.s0) * glm::length(f.u)), nt = count((r.t1 - r.t0) * glm::length(f.v));
+  bool lit = false, shadowed = false;
+  for (int i = 0; i < ns; ++i)
+    for (int j = 0; j < nt; ++j) {
+      const Vec3 x = f.point(r.s0 + (i + 0.5) / ns * (r.s1 - r.s0), r.t0 + (j + 0.5) / nt * (r.t1 - r.t0));
+      if (lightIrradianceUnshadowed(light, x, n) == Rgb(0.0)) continue;
+      (punctualIrradiance(light, vis, x, n) == Rgb(0.0) ? shadowed : lit) = true;
+      if (lit && shadowed) return true;
+    }
+  return false;
 }
 
 }  // namespace
@@ -294,6 +319,9 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
   const bool can_split = h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
                          depth < kMaxDepth;
+  if (can_split && source.light && lit != shadowed && error <= eps &&
+      probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_))
+    error = std::max(error, area * luminance(mean));
   if ((error > eps && can_split) ||
       (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()

@@ -15,32 +15,36 @@ std::optional<double> parseNumber(std::string_view text) {
   return value;
 }
 
+namespace {
+
+bool isSeparator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == ',' || c == '\f' || c == '\v' || c == '\n'; }
+
+}  // namespace
+
 NumberTokens::NumberTokens(std::string_view text, size_t first_line, std::string file)
-    : file_(std::move(file)) {
-  size_t line = first_line;
-  size_t i = 0;
-  while (i < text.size()) {
-    const char c = text[i];
-    if (c == '\n') {
-      ++line;
-      ++i;
-      continue;
-    }
-    if (c == ' ' || c == '\t' || c == '\r' || c == ',' || c == '\f' || c == '\v') {
-      ++i;
-      continue;
-    }
-    const size_t start = i;
-    while (i < text.size() && text[i] != '\n' && text[i] != ' ' && text[i] != '\t' && text[i] != '\r' &&
-           text[i] != ',' && text[i] != '\f' && text[i] != '\v')
-      ++i;
-    tokens_.push_back({text.substr(start, i - start), line});
+    : text_(text), line_(first_line), file_(std::move(file)) {}
+
+void NumberTokens::skipSeparators() {
+  while (pos_ < text_.size() && isSeparator(text_[pos_])) {
+    if (text_[pos_] == '\n') ++line_;
+    ++pos_;
   }
 }
 
-size_t NumberTokens::line() const {
-  if (next_ < tokens_.size()) return tokens_[next_].line;
-  return tokens_.empty() ? 0 : tokens_.back().line;
+size_t NumberTokens::remaining() const {
+  size_t count = 0;
+  bool in_token = false;
+  for (size_t i = pos_; i < text_.size(); ++i) {
+    const bool sep = isSeparator(text_[i]);
+    if (!sep && !in_token) ++count;
+    in_token = !sep;
+  }
+  return count;
+}
+
+size_t NumberTokens::line() {
+  skipSeparators();
+  return line_;
 }
 
 void NumberTokens::fail(size_t line, const std::string& what) const {
@@ -48,14 +52,17 @@ void NumberTokens::fail(size_t line, const std::string& what) const {
 }
 
 double NumberTokens::number(const std::string& what) {
-  if (next_ >= tokens_.size()) throw InputError(file_ + ": " + what + ": the file ends before it");
-  const Token& t = tokens_[next_++];
-  const auto value = parseNumber(t.text);
+  skipSeparators();
+  if (pos_ >= text_.size()) throw InputError(file_ + ": " + what + ": the file ends before it");
+  const size_t start = pos_;
+  while (pos_ < text_.size() && !isSeparator(text_[pos_])) ++pos_;
+  const std::string_view token = text_.substr(start, pos_ - start);
+  const auto value = parseNumber(token);
   if (!value) {
-    std::string shown(t.text.substr(0, 40));
+    std::string shown(token.substr(0, 40));
     for (char& c : shown)
       if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
-    fail(t.line, what + ": expected a finite number, got '" + shown + "'");
+    fail(line_, what + ": expected a finite number, got '" + shown + "'");
   }
   return *value;
 }

@@ -21,8 +21,10 @@ class NumberTokens {
   // Splits `text` at blanks and commas; `first_line` is the line number of its first line.
   NumberTokens(std::string_view text, size_t first_line, std::string file);
 
-  size_t remaining() const { return tokens_.size() - next_; }
-  size_t line() const;  // line of the next token (or of the last one at the end)
+  // Numbers left (a counting scan: the text is never held as a token list, so a 64 MiB file
+  // costs no more than its own bytes).
+  size_t remaining() const;
+  size_t line();  // line of the next token (or of the end)
   // The next number, finite. Throws InputError "<file>:<line>: <what>: ..." naming the field.
   double number(const std::string& what);
   // The next number, which must be a whole number in [lo, hi].
@@ -31,13 +33,11 @@ class NumberTokens {
   void require(size_t count, const std::string& what) const;
 
  private:
-  struct Token {
-    std::string_view text;
-    size_t line;
-  };
   [[noreturn]] void fail(size_t line, const std::string& what) const;
-  std::vector<Token> tokens_;
-  size_t next_ = 0;
+  void skipSeparators();
+  std::string_view text_;
+  size_t pos_ = 0;
+  size_t line_ = 1;
   std::string file_;
 };
 

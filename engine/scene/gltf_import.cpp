@@ -675,7 +675,11 @@ class Importer {
       std::error_code ec;
       if (fs::exists(path, ec) && !isInsideFolder(folder, path))
         fail(element, "uri \"" + uri + "\" resolves outside the scene folder (symlink); refused");
-      return {std::make_shared<const photometry::PhotometricDistribution>(photometry::loadPhotometry(path)), path.string()};
+      try {
+        return {std::make_shared<const photometry::PhotometricDistribution>(photometry::loadPhotometry(path)), path.string()};
+      } catch (const InputError& e) {
+        fail(element, std::string("uri \"") + uri + "\": " + e.what());
+      }
     }
     if (!light.Has("bufferView") || !light.Get("bufferView").IsInt()) fail(element, "needs a uri or a bufferView");
     if (!light.Has("mimeType") || !light.Get("mimeType").IsString() ||

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -59,6 +60,14 @@ class GltfBuilder {
     return index;
   }
   json& doc() { return doc_; }
+  // A bufferView over raw bytes (an embedded IES profile); returns its index.
+  int view(const std::string& bytes) {
+    while (bytes_.size() % 4 != 0) bytes_.push_back(0);
+    const size_t offset = bytes_.size();
+    bytes_.insert(bytes_.end(), bytes.begin(), bytes.end());
+    doc_["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes.size()}});
+    return static_cast<int>(doc_["bufferViews"].size()) - 1;
+  }
 
   std::string text() {
     json out = doc_;
@@ -373,6 +382,71 @@ TEST(GltfImport, PunctualLightsTakeTheNodeTransform) {
   EXPECT_EQ(sun.name, "sun");
   expectNear(sun.direction, {0, 0, -1});
   expectNear(sun.intensity, Vec3(2.5), 1e-12);
+}
+
+// ---- EXT_lights_ies
+
+const char* kIsotropicIes = "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 1 1 2 0 0 0\n1 1 10\n0 90 180\n0\n100 100 100\n";
+
+TEST(GltfImport, IesLightsFromAUriAndFromABufferView) {
+  GltfBuilder b;
+  const double h = std::sqrt(0.5);
+  b.doc()["extensionsUsed"] = {"EXT_lights_ies", "KHR_lights_punctual"};
+  b.doc()["extensions"] = {
+      {"EXT_lights_ies", {{"lights", {{{"uri", "profiles/down%20light.ies"}},
+                                      {{"bufferView", b.view(kIsotropicIes)}, {"mimeType", "application/x-ies-lm-63"}}}}}},
+      {"KHR_lights_punctual", {{"lights", {{{"type", "point"}, {"intensity", 5.0}}}}}}};
+  b.node({{"mesh", b.mesh({trianglePrimitive(b)})}});
+  // Hung 3 m up, −90° about X (nadir down), with a multiplier and a colour.
+  b.node({{"name", "downlight"}, {"translation", {0, 3, 0}}, {"rotation", {-h, 0, 0, h}},
+          {"extensions", {{"EXT_lights_ies", {{"light", 0}, {"multiplier", 2.0}, {"color", {1.0, 0.5, 0.25}}}}}}});
+  // Embedded profile on a node that also has a KHR point light (a fallback for other viewers).
+  b.node({{"translation", {5, 1, 0}},
+          {"extensions", {{"EXT_lights_ies", {{"light", 1}}}, {"KHR_lights_punctual", {{"light", 0}}}}}});
+  const fs::path path = b.write("ies_lights");
+  fs::create_directories(path.parent_path() / "profiles");
+  std::ofstream(path.parent_path() / "profiles" / "down light.ies") << kIsotropicIes;
+  const Scene scene = loadGltf(path);
+  ASSERT_EQ(scene.lights.size(), 2u);
+  const PunctualLight& down = scene.lights[0];
+  EXPECT_EQ(down.type, LightType::photometric);
+  EXPECT_EQ(down.name, "downlight");
+  expectNear(down.position, {0, 3, 0});
+  expectNear(down.direction, {0, -1, 0});  // nadir: the node's −Z
+  expectNear(down.frame_x, {1, 0, 0});     // C0: the node's +X
+  expectNear(down.intensity, {2.0, 1.0, 0.5}, 1e-12);
+  ASSERT_NE(down.distribution, nullptr);
+  EXPECT_NEAR(down.distribution->maxIntensity(), 100.0, 1e-12);
+  const PunctualLight& embedded = scene.lights[1];
+  EXPECT_EQ(embedded.type, LightType::photometric);  // the IES profile replaced the point light
+  expectNear(embedded.position, {5, 1, 0});
+  expectNear(embedded.intensity, Vec3(1.0), 1e-12);
+  EXPECT_TRUE(std::any_of(scene.warnings.begin(), scene.warnings.end(),
+                          [](const std::string& w) { return contains(w, "replaces it"); }));
+  EXPECT_EQ(scene.nodes[1].name, "downlight");
+}
+
+TEST(GltfImport, BadIesLightsAreRefused) {
+  auto scene = [](json lights, json node_ext, const std::string& name) {
+    GltfBuilder b;
+    b.doc()["extensions"] = {{"EXT_lights_ies", {{"lights", lights}}}};
+    b.node({{"mesh", b.mesh({trianglePrimitive(b)})}});
+    b.node({{"extensions", {{"EXT_lights_ies", node_ext}}}});
+    return b.write(name);
+  };
+  EXPECT_TRUE(contains(refusal(scene({{{"uri", "../outside.ies"}}}, {{"light", 0}}, "ies_escape")), "leads outside the scene folder"));
+  EXPECT_TRUE(contains(refusal(scene({{{"uri", "/etc/x.ies"}}}, {{"light", 0}}, "ies_absolute")), "is an absolute path"));
+  EXPECT_TRUE(contains(refusal(scene({{{"uri", "missing.ies"}}}, {{"light", 0}}, "ies_missing")), "missing.ies"));
+  EXPECT_TRUE(contains(refusal(scene({{{"uri", "a.ies"}}}, {{"light", 3}}, "ies_index")), "light 3 does not exist"));
+  EXPECT_TRUE(contains(refusal(scene({{{"uri", "a.ies"}}}, {{"light", 0}, {"multiplier", -1}}, "ies_multiplier")),
+                       "multiplier is negative"));
+  EXPECT_TRUE(contains(refusal(scene({{{"bufferView", 0}}}, {{"light", 0}}, "ies_mime")), "mimeType"));
+  // A bad profile inside the buffer names the glTF file and the element.
+  GltfBuilder b;
+  b.doc()["extensions"] = {{"EXT_lights_ies", {{"lights", {{{"bufferView", b.view("TILT=NONE\n1 2 3")}, {"mimeType", "application/x-ies-lm-63"}}}}}}};
+  b.node({{"mesh", b.mesh({trianglePrimitive(b)})}});
+  b.node({{"extensions", {{"EXT_lights_ies", {{"light", 0}}}}}});
+  EXPECT_TRUE(contains(refusal(b.write("ies_bad_profile")), "#EXT_lights_ies.lights[0]"));
 }
 
 TEST(GltfImport, SpotConesOutOfOrderAreRefused) {

@@ -55,6 +55,42 @@ TEST(JobSpec, ReadsEveryKey) {
   EXPECT_EQ(*spec.points, path.parent_path() / "grid/points.csv") << "relative to the spec file";
 }
 
+TEST(JobSpec, ReadsLightsAndSky) {
+  const fs::path path = writeSpec("lights_sky", R"({
+    "lights": {"Lamp.001": "ies/downlight.IES", "Wall washer": "/abs/washer.ldt"},
+    "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 10000} })");
+  const JobSpec spec = readJobSpecFile(path);
+  ASSERT_EQ(spec.options.light_files.size(), 2u);
+  EXPECT_EQ(spec.options.light_files[0].node, "Lamp.001");
+  EXPECT_EQ(spec.options.light_files[0].file, path.parent_path() / "ies/downlight.IES") << "relative to the spec file";
+  EXPECT_EQ(spec.options.light_files[1].file, fs::path("/abs/washer.ldt"));
+  EXPECT_DOUBLE_EQ(spec.options.sky_horizontal_illuminance_lux, 10000.0);
+}
+
+TEST(JobSpec, BadLightsAndSkyAreNamed) {
+  EXPECT_NE(errorOf("lights_type", R"({"lights": ["a.ies"]})").find("lights: expected an object"), std::string::npos);
+  EXPECT_NE(errorOf("lights_file", R"({"lights": {"lamp": 3}})").find("lights.lamp: expected a string"), std::string::npos);
+  EXPECT_NE(errorOf("lights_ext", R"({"lights": {"lamp": "a.txt"}})").find("lights.lamp: 'a.txt' is not an .ies or .ldt file"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sky_type", R"({"sky": {"type": "clear", "horizontal_illuminance_lux": 1}})").find("sky.type"), std::string::npos);
+  EXPECT_NE(errorOf("sky_lux", R"({"sky": {"type": "cie_overcast", "horizontal_illuminance_lux": -5}})")
+                .find("sky.horizontal_illuminance_lux: must be a positive finite number, got -5"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sky_key", R"({"sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 5, "turbidity": 2}})")
+                .find("sky.turbidity: unknown key"),
+            std::string::npos);
+}
+
+TEST(OptionChecks, LightAssignmentIsNodeEqualsPhotometricFile) {
+  const LightFile l = parseLightAssignment("Lamp=a=b.ldt");
+  EXPECT_EQ(l.node, "Lamp");
+  EXPECT_EQ(l.file, fs::path("a=b.ldt"));
+  EXPECT_THROW(parseLightAssignment("Lamp"), OptionValueError);
+  EXPECT_THROW(parseLightAssignment("=a.ies"), OptionValueError);
+  EXPECT_THROW(parseLightAssignment("Lamp="), OptionValueError);
+  EXPECT_THROW(parseLightAssignment("Lamp=a.csv"), OptionValueError);
+}
+
 TEST(JobSpec, KeepsDefaultsForKeysNotGiven) {
   BakeOptions defaults;
   defaults.link_rays = 77;

@@ -218,6 +218,65 @@ TEST(Cli, PhotometryRejectsBadUsageAndBadFiles) {
   expectOneLineNaming(broken, "bad.ies");
 }
 
+// The two unlit quads made black, with an empty node "lamp" 2 m above the floor's centre whose
+// −Z looks down (−90° about X).
+std::string blackQuadsWithALampNode() {
+  nlohmann::json doc = nlohmann::json::parse(unlitQuadsGltf());
+  doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0, 0, 0, 1};
+  const double h = std::sqrt(0.5);
+  doc["nodes"].push_back({{"name", "lamp"}, {"translation", {0.5, 2.0, -0.5}}, {"rotation", {-h, 0, 0, h}}});
+  doc["scenes"][0]["nodes"].push_back(1);
+  return doc.dump();
+}
+
+std::string isotropicIes(double cd) {
+  std::ostringstream ies;
+  ies << "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 1 1 2 0 0 0\n1 1 10\n0 90 180\n0\n" << cd << " " << cd << " " << cd << "\n";
+  return ies.str();
+}
+
+// 0.5 m under the lamp, facing it, above the wall (so the whole sky is in view): E = I/0.5² plus
+// the overcast sky's horizontal illuminance. The lights and sky come back with `illuminance`.
+TEST(Cli, BakesLuminairesFromTheSpecAndTheCommandLineAndTheSky) {
+  const fs::path dir = test::freshTempDir("cli_luminaires");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso100.ies", isotropicIes(100.0));
+  writeFile(dir / "iso200.ies", isotropicIes(200.0));
+  const fs::path spec = writeFile(dir / "job.json",
+      R"({"lights": {"lamp": "iso100.ies"}, "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 1000}})");
+  const fs::path points = writeFile(dir / "p.csv", "x,y,z,nx,ny,nz\n0.5,1.5,-0.5,0,1,0\n");
+  const CliResult spec_bake = runCli({"bake", scene.string(), "--out", (dir / "a").string(), "--config", spec.string()}, dir);
+  ASSERT_EQ(spec_bake.exit_code, 0) << spec_bake.err;
+  const CliResult a = runCli({"illuminance", (dir / "a").string(), "--points", points.string()}, dir);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NEAR(std::stod(linesOf(a.out).at(1).substr(linesOf(a.out)[1].rfind(',') + 1)) / (400.0 + 1000.0), 1.0, 0.01) << a.out;
+  const nlohmann::json report = nlohmann::json::parse(readText(dir / "a" / "report.json"));
+  EXPECT_EQ(report["scene"]["photometric_lights"], 1);
+  EXPECT_TRUE(report["plan"]["chosen"].contains("sky")) << report["plan"].dump();
+
+  const CliResult cli_bake = runCli({"bake", scene.string(), "--out", (dir / "b").string(), "--config", spec.string(),
+                                     "--light", "lamp=" + (dir / "iso200.ies").string()}, dir);
+  ASSERT_EQ(cli_bake.exit_code, 0) << cli_bake.err;
+  const CliResult b = runCli({"illuminance", (dir / "b").string(), "--points", points.string()}, dir);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NEAR(std::stod(linesOf(b.out).at(1).substr(linesOf(b.out)[1].rfind(',') + 1)) / (800.0 + 1000.0), 1.0, 0.01) << b.out;
+}
+
+TEST(Cli, BadLightFlagsAreRefused) {
+  const fs::path dir = test::freshTempDir("cli_light_flags");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso.ies", isotropicIes(100.0));
+  for (const std::string bad : {"lamp", "lamp=", "lamp=a.txt"}) {
+    const CliResult r = runCli({"bake", scene.string(), "--out", (dir / "o").string(), "--light", bad}, dir);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    expectOneLineNaming(r, "--light");
+  }
+  const CliResult no_node = runCli({"bake", scene.string(), "--out", (dir / "o").string(), "--light",
+                                    "ghost=" + (dir / "iso.ies").string()}, dir);
+  EXPECT_EQ(no_node.exit_code, 1);
+  expectOneLineNaming(no_node, "ghost");
+}
+
 TEST(Cli, VersionExitsZero) {
   const CliResult result = runCli({"--version"}, test::freshTempDir("cli_version"));
   EXPECT_EQ(result.exit_code, 0);

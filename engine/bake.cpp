@@ -265,6 +265,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
       {"result", {{"converged", stats.converged},
                   {"stopped_by_time_limit", stats.stopped_by_time},
                   {"shots", stats.shots},
+                  {"direct_light_surface_pairs", stats.direct_light_pairs},
                   {"passes", stats.passes},
                   {"unshot_fraction", summary.unshot_fraction},
                   {"residual_estimate", summary.residual_estimate},

@@ -288,7 +288,8 @@ bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface)
   // The light must be in front of the receiving side.
   if (glm::dot(s.normal, light.position - corners[0]) <= 0.0) return false;
   const Vec3 centre = f.point(0.5, 0.5);
-  const double radius = 0.5 * glm::length(f.u + f.v) + 0.5 * glm::length(f.u - f.v);
+  // The frame's farthest corner from its centre: the diagonals are u + v and u − v.
+  const double radius = 0.5 * std::max(glm::length(f.u + f.v), glm::length(f.u - f.v));
   const double distance = glm::length(centre - light.position);
   if (light.range > 0.0 && distance - radius > light.range) return false;
   return lightConeReaches(light, centre, radius);
@@ -346,15 +347,17 @@ double lightFlux(const PunctualLight& light, double scene_area) {
   return 0.0;
 }
 
-void ShootingSolver::directPass() {
+size_t ShootingSolver::directPass() {
   double scene_area = 0.0;
   for (const auto& p : polygons_) scene_area += p.area;
   const size_t n = solution_.surfaces.size();
+  std::atomic<size_t> pairs{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t si = range.begin(); si != range.end(); ++si) {
       bool touched = false;
       for (const PunctualLight& light : scene_.lights) {
         if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
+        pairs.fetch_add(1, std::memory_order_relaxed);
         // Direct light is most of what a lightmap shows and needs no links: it gets a
         // tenth of the shooting tolerance.
         const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
@@ -370,6 +373,7 @@ void ShootingSolver::directPass() {
       if (touched) pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
     }
   });
+  return pairs.load();
 }
 
 std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
@@ -626,7 +630,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
                                const std::function<void(const ConvergencePoint&, size_t)>& progress) {
   stats.converged = false;
   const auto t_direct = Clock::now();
-  directPass();
+  stats.direct_light_pairs = directPass();
   stats.direct_s += secondsSince(t_direct);
   injected_ = totalUnshot();
   stats.injected_flux_lm = injected_;

@@ -30,6 +30,7 @@ struct SolveStats {
   size_t refined_interactions = 0;  // computed and discarded
   double injected_flux_lm = 0.0;    // emitted plus first reflection of direct light
   double direct_s = 0.0;
+  size_t direct_light_pairs = 0;  // (surface, punctual light) pairs evaluated after culling
   double shooting_s = 0.0;
   bool converged = false;
   bool stopped_by_time = false;
@@ -68,7 +69,7 @@ class ShootingSolver {
   void resetToEmission();
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
                  const std::function<void(const ConvergencePoint&, size_t shots)>& progress);
-  void directPass();
+  size_t directPass();  // returns the (surface, light) pairs the culling let through
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source,
                     double eps, int depth);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;

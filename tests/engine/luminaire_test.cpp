@@ -53,13 +53,14 @@ struct Solved {
   }
 };
 
-std::unique_ptr<Solved> solve(Scene scene) {
+std::unique_ptr<Solved> solve(Scene scene, SolveStats* stats = nullptr) {
   auto s = std::make_unique<Solved>();
   s->scene = std::move(scene);
   s->polygons = mergeCoplanarTriangles(s->scene);
   s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
   s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, BakeOptions{});
-  s->solver->solve();
+  const SolveStats solved = s->solver->solve();
+  if (stats) *stats = solved;
   return s;
 }
 
@@ -192,6 +193,46 @@ TEST(Luminaire, CulledFromReceiversOutsideItsLitCone) {
   Vec3 corners[2];
   EXPECT_EQ(luminance(s->leafAt({8, 0, 0}, corners)->irradiance), 0.0);
   EXPECT_NEAR(s->luxAt({0, 0, 0}, {0, 1, 0}) / (100.0 / 9.0), 1.0, 1e-6);
+}
+
+// 400 narrow luminaires (lit cone 20°) 3 m over 400 separate floor tiles: culling evaluates
+// each luminaire only on the tiles near its cone, not on all 400, and a floor point still gets
+// the sum the law gives over every luminaire.
+TEST(Luminaire, FourHundredLuminairesCostWhatTheyLight) {
+  std::ostringstream ies;
+  ies << "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 1 1 2 0 0 0\n1 1 10\n0 10 20\n0\n1000 500 0\n";
+  const auto narrow = std::make_shared<const photometry::PhotometricDistribution>(photometry::parseIes(ies.str(), "narrow.ies"));
+  const test::ReferenceTable table = test::referenceTable(narrow->data());
+  Scene scene;
+  const uint32_t black = addMaterial(scene, 0.0);
+  std::vector<Vec3> lights;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const double x = i - 10.0, z = j - 10.0;  // 0.9 m tiles with 0.1 m gaps: no merging
+      addQuad(scene, {x, 0, z}, {x, 0, z + 0.9}, {x + 0.9, 0, z + 0.9}, {x + 0.9, 0, z}, black);
+      Mat4 node = glm::translate(Mat4(1.0), Vec3(x + 0.45, 3.0, z + 0.45));
+      scene.lights.push_back(photometricLight("l", -1, glm::rotate(node, -kPi / 2, Vec3(1, 0, 0)), narrow, Rgb(1.0),
+                                              1.0, "narrow", "test"));
+      lights.push_back(Vec3(x + 0.45, 3.0, z + 0.45));
+    }
+  SolveStats stats;
+  const auto s = solve(std::move(scene), &stats);
+  // The cone reaches 3 tan 20° = 1.09 m from a luminaire's foot; a tile is bounded by the
+  // sphere through its corners (radius 0.64 m), so at most the 3 × 3 tiles around the foot
+  // pass (3,364 pairs of 160,000 here).
+  EXPECT_LE(stats.direct_light_pairs, 9u * 400u);
+  EXPECT_GE(stats.direct_light_pairs, 9u * 324u);  // at least the 3 × 3 lit ones of every inner luminaire
+  const Vec3 x(0.2, 0.0, 0.3);
+  double expected = 0.0;
+  for (const Vec3& l : lights) expected += expectedLux(table, l, x, {1, 0, 0}, {0, 0, -1});
+  EXPECT_GT(expected, 0.0);
+  EXPECT_NEAR(s->luxAt(x, {0, 1, 0}) / expected, 1.0, 0.02);
+  Vec3 corners[2];
+  double leaf_expected = 0.0;
+  const Element* leaf = s->leafAt(x, corners);
+  ASSERT_NE(leaf, nullptr);
+  for (const Vec3& l : lights) leaf_expected += expectedLeafLux(table, l, corners, {1, 0, 0}, {0, 0, -1});
+  EXPECT_NEAR(luminance(leaf->irradiance) / leaf_expected, 1.0, 0.02);
 }
 
 // The sun at 30° elevation (E_n = 1000 lx) beside a black 1 m box: E_n sin 30° on the open

@@ -1,6 +1,8 @@
 #include "engine/lightmap/gltf_export.h"
 
+#include "engine/core/safe_path.h"
 #include "engine/lightmap/exr_pages.h"
+#include "engine/scene/tinygltf_base64.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -197,6 +199,62 @@ void copyNodeTree(const tinygltf::Model& src, tinygltf::Model& out) {
   for (const std::string& e : src.extensionsRequired)
     if (!kDroppedExtensions.count(e)) out.extensionsRequired.push_back(e);
   out.extras = src.extras;
+}
+
+// The bytes of one EXT_lights_ies profile of the source: its file beside the source (the
+// importer's confinement again) or its bufferView. Empty when it cannot be had.
+std::string iesProfileBytes(const tinygltf::Model& src, const fs::path& source, const Value& light) {
+  if (!light.IsObject()) return {};
+  if (light.Has("uri") && light.Get("uri").IsString()) {
+    const std::string uri = light.Get("uri").Get<std::string>();
+    if (uri.rfind("data:", 0) == 0 || referenceEscape(uri)) return {};
+    const fs::path folder = fs::weakly_canonical(fs::absolute(source)).parent_path();
+    const fs::path path = folder / percentDecode(uri);
+    if (!isInsideFolder(folder, path)) return {};
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+  if (!light.Has("bufferView") || !light.Get("bufferView").IsInt()) return {};
+  const int v = light.Get("bufferView").GetNumberAsInt();
+  if (v < 0 || static_cast<size_t>(v) >= src.bufferViews.size()) return {};
+  const tinygltf::BufferView& view = src.bufferViews[static_cast<size_t>(v)];
+  if (view.buffer < 0 || static_cast<size_t>(view.buffer) >= src.buffers.size()) return {};
+  const auto& data = src.buffers[static_cast<size_t>(view.buffer)].data;
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) return {};
+  return std::string(data.begin() + static_cast<long>(view.byteOffset),
+                     data.begin() + static_cast<long>(view.byteOffset + view.byteLength));
+}
+
+// scene.glb lives in the output folder with buffers of its own: a profile referenced by a
+// relative uri or a source bufferView would dangle there, so each is embedded as a data URI.
+void embedIesProfiles(const tinygltf::Model& src, const fs::path& source, tinygltf::Model& out) {
+  const auto ext = out.extensions.find("EXT_lights_ies");
+  if (ext == out.extensions.end() || !ext->second.IsObject() || !ext->second.Has("lights") ||
+      !ext->second.Get("lights").IsArray())
+    return;
+  const Value& lights = ext->second.Get("lights");
+  Value::Array embedded;
+  for (size_t i = 0; i < lights.ArrayLen(); ++i) {
+    const Value& light = lights.Get(static_cast<int>(i));
+    const bool data_uri = light.IsObject() && light.Has("uri") && light.Get("uri").IsString() &&
+                          light.Get("uri").Get<std::string>().rfind("data:", 0) == 0;
+    const std::string bytes = data_uri ? std::string() : iesProfileBytes(src, source, light);
+    if (data_uri || bytes.empty()) {
+      embedded.push_back(light);
+      continue;
+    }
+    Value::Object entry;
+    if (light.Has("name")) entry["name"] = light.Get("name");
+    entry["uri"] = Value("data:application/x-ies-lm-63;base64," +
+                         tinygltf::base64_encode(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                 static_cast<unsigned int>(bytes.size())));
+    embedded.push_back(Value(std::move(entry)));
+  }
+  Value::Object root = ext->second.Get<Value::Object>();
+  root["lights"] = Value(std::move(embedded));
+  ext->second = Value(std::move(root));
 }
 
 Value lightmapExtras(int page) {
@@ -459,6 +517,7 @@ GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon
   out.asset.copyright = src.asset.copyright;
   out.asset.extras = assetExtras(src, atlas.pageCount());
   copyNodeTree(src, out);
+  if (!scene.source.empty()) embedIesProfiles(src, scene.source, out);
   out.materials = src.materials;
   out.textures = src.textures;
   out.samplers = src.samplers;

@@ -8,6 +8,7 @@
 #include "engine/photometry/ies.h"
 #include "engine/photometry/photometry_file.h"
 #include "engine/scene/luminaire.h"
+#include "engine/scene/tinygltf_base64.h"
 
 #include <tiny_gltf.h>
 #include <stb_image.h>
@@ -664,11 +665,22 @@ class Importer {
     return profile;
   }
 
+  // data:[<mime>][;base64],<bytes>: how scene.glb carries its profiles.
+  Profile embeddedProfile(const std::string& uri, const std::string& element) const {
+    const size_t comma = uri.find(',');
+    if (comma == std::string::npos || uri.substr(0, comma).find(";base64") == std::string::npos)
+      fail(element, "a data: uri must be base64");
+    const std::string bytes = tinygltf::base64_decode(uri.substr(comma + 1));
+    const fs::path name = file_ + "#" + element;
+    return {std::make_shared<const photometry::PhotometricDistribution>(photometry::parseIes(bytes, name)), name.string()};
+  }
+
   Profile loadIesProfile(const tinygltf::Value& light, const std::string& element) const {
     if (!light.IsObject()) fail(element, "must be an object");
     if (light.Has("uri")) {
       if (!light.Get("uri").IsString()) fail(element, "uri must be a string");
       const std::string uri = light.Get("uri").Get<std::string>();
+      if (uri.rfind("data:", 0) == 0) return embeddedProfile(uri, element);
       if (const auto why = referenceEscape(uri)) fail(element, "uri \"" + uri + "\" " + *why);
       const fs::path folder = fs::weakly_canonical(fs::absolute(fs::path(file_))).parent_path();
       const fs::path path = folder / percentDecode(uri);

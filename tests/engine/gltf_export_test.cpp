@@ -223,7 +223,14 @@ struct Exported {
   Atlas atlas;
   GlbExportStats stats;
   tinygltf::Model model;
+  fs::path dir;
 };
+
+void expectNearVec(const Vec3& a, const Vec3& b) {
+  EXPECT_NEAR(a.x, b.x, 1e-9);
+  EXPECT_NEAR(a.y, b.y, 1e-9);
+  EXPECT_NEAR(a.z, b.z, 1e-9);
+}
 
 // Imports `source`, lights it uniformly, writes and validates scene.glb, reads it back.
 Exported exportImported(const fs::path& source, const std::string& name) {
@@ -236,6 +243,7 @@ Exported exportImported(const fs::path& source, const std::string& name) {
   options.lightmap_page_size = 256;
   e.atlas = Atlas::build(e.polygons, e.solution, options);
   const fs::path dir = test::freshTempDir(name);
+  e.dir = dir;
   writeLightmapPages(e.polygons, e.solution, e.atlas, dir);
   e.stats = writeLightmappedGlb(e.scene, e.polygons, e.solution, e.atlas, dir / "scene.glb");
   expectValid(dir / "scene.glb");
@@ -260,6 +268,30 @@ TEST(GlbExport, CornellBoxKeepsNodesAndCamerasAndIsValid) {
   EXPECT_TRUE(m.materials[3].extensions.count("KHR_materials_emissive_strength"));
   const ExportCheck check = checkLightmapUvs(m, e.scene, e.polygons, e.solution, e.atlas);
   EXPECT_EQ(check.triangles, e.scene.triangles.size());
+}
+
+// scene.glb sits in the output folder with buffers of its own: an IES profile the source
+// references by a relative uri travels inside it as a data URI, and reads back the same.
+TEST(GlbExport, IesProfilesAreEmbeddedAndReadBack) {
+  REQUIRE_VALIDATOR();
+  nlohmann::json doc;
+  std::ifstream(test::sharedData() / "scenes/cornell_box.gltf") >> doc;
+  doc["extensionsUsed"].push_back("EXT_lights_ies");
+  doc["extensions"]["EXT_lights_ies"] = {{"lights", {{{"uri", "luminar.ies"}}}}};
+  doc["nodes"].push_back({{"name", "lamp"}, {"translation", {0.278, 0.5, 0.28}}, {"extensions", {{"EXT_lights_ies", {{"light", 0}}}}}});
+  doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
+  const fs::path dir = test::freshTempDir("glb-ies-source");
+  fs::copy_file(test::sharedData() / "photometry/ies/mgf_luminar.ies", dir / "luminar.ies");
+  std::ofstream(dir / "scene.gltf") << doc.dump();
+  const Exported e = exportImported(dir / "scene.gltf", "glb-ies");
+  ASSERT_TRUE(e.model.extensions.count("EXT_lights_ies"));
+  const std::string uri = e.model.extensions.at("EXT_lights_ies").Get("lights").Get(0).Get("uri").Get<std::string>();
+  EXPECT_EQ(uri.rfind("data:application/x-ies-lm-63;base64,", 0), 0u) << uri.substr(0, 60);
+  const Scene back = loadGltf(e.dir / "scene.glb");
+  ASSERT_EQ(back.lights.size(), 1u);
+  EXPECT_EQ(back.lights[0].type, LightType::photometric);
+  EXPECT_DOUBLE_EQ(back.lights[0].distribution->integratedLumens(), e.scene.lights[0].distribution->integratedLumens());
+  expectNearVec(back.lights[0].position, {0.278, 0.5, 0.28});
 }
 
 TEST(GlbExport, ClassroomGlbSplitsDoubleSidedMaterials) {

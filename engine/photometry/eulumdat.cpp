@@ -185,6 +185,7 @@ class LdtParser {
         const double v = n.number(what);
         if (v < 0.0) fail(at, what, "is negative");
         column[k] = v * data_.multiplier;
+        if (!(column[k] <= kMaxCandela)) fail(at, what, "exceeds 1e12 cd after conversion");
       }
       data_.candela.push_back(std::move(column));
     }

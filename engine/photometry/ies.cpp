@@ -130,7 +130,8 @@ class IesParser {
     for (long k = 0; k < count; ++k) t.angles_deg.push_back(n.number("TILT angle " + std::to_string(k + 1)));
     for (long k = 0; k < count; ++k) {
       const double f = n.number("TILT multiplying factor " + std::to_string(k + 1));
-      if (f < 0.0) fail("TILT", "multiplying factor " + std::to_string(k + 1) + " is negative");
+      // A lamp's output changes by tens of percent with its tilt: factors past 100 are corrupt.
+      if (f < 0.0 || f > 100.0) fail("TILT", "multiplying factor " + std::to_string(k + 1) + " must be within 0 to 100");
       t.factors.push_back(f);
     }
     for (long k = 1; k < count; ++k)
@@ -199,6 +200,7 @@ class IesParser {
         const double cd = n.number(what);
         if (cd < 0.0) failAt(line, what, "is negative");
         data_.candela[h][v] = cd * data_.multiplier;
+        if (!(data_.candela[h][v] <= kMaxCandela)) failAt(line, what, "exceeds 1e12 cd after the multipliers");
       }
     checkRanges();
   }

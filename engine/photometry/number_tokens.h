@@ -13,6 +13,9 @@ namespace rad::photometry {
 constexpr size_t kMaxPhotometryBytes = size_t{64} << 20;
 // More angles than any goniophotometer measures (0.01° steps over 360° are 36,000).
 constexpr long kMaxAngles = 100000;
+// Brighter than any searchlight (~1e9 cd): a value above this is a corrupt file, and letting it
+// through would overflow the flux integral to infinity.
+constexpr double kMaxCandela = 1e12;
 
 std::optional<double> parseNumber(std::string_view text);
 

@@ -103,11 +103,11 @@ void attachLightFiles(Scene& scene, const std::vector<LightFile>& files) {
         colour = y > 0.0 && existing->type != LightType::photometric ? existing->intensity / y : Rgb(1.0);
       }
       PunctualLight light = photometricLight(f.node, static_cast<int>(n), scene.nodes[n].world, distribution, colour,
-                                             1.0, f.file.string(), "--light " + f.node);
+                                             1.0, f.file.string(), f.file.string() + ": node " + f.node);
       if (existing != scene.lights.end()) *existing = std::move(light);
       else scene.lights.push_back(std::move(light));
     }
-    if (!found) throw InputError(scene.source.string() + ": --light " + f.node + ": no node has that name");
+    if (!found) throw InputError(scene.source.string() + ": light for node \"" + f.node + "\": no node has that name");
   }
 }
 

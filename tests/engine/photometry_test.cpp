@@ -370,6 +370,7 @@ TEST(Photometry, BadIesFilesGiveOneLineErrors) {
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 nan\n"), "bad.ies:6", "candela value 2");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 1e999\n"), "bad.ies:6", "expected a finite number");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 -1\n"), "bad.ies:6", "is negative");
+  expectInputError(ies(head + "1 1000 1e200 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n1e200 1\n"), "bad.ies:6", "exceeds 1e12 cd");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n90 0\n0\n100 1\n"), "bad.ies:4", "angles must increase");
   expectInputError(ies(head + "1 1000 1 2 2 1 2 0 0 0 1 1 0\n0 90\n0 45\n1 1 1 1\n"), "bad.ies", "none of LM-63's");
   expectInputError(ies(head + "1 1000 0 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n1 1\n"), "bad.ies", "candela multiplier");

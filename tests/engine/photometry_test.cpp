@@ -277,6 +277,18 @@ TEST(Photometry, EulumdatSymmetriesExpandLikeTheExplicitFile) {
   }
 }
 
+// The shared C90–C270 file (Isym 3, data stored C270 … C0 … C90) holds the same luminaire as
+// the C0–C180 file (Isym 2) turned by 90°: I₃(C, γ) = I₂(C + 90°, γ) everywhere. Reading Isym 3
+// in any other plane order breaks the identity, so it checks the storage order against the
+// files' own writer.
+TEST(Photometry, EulumdatC90C270FileIsTheC0C180FileTurned) {
+  const auto c0 = loadPhotometry(test::sharedData() / "photometry/ldt/symmetry_to_c0c180.ldt");
+  const auto c90 = loadPhotometry(test::sharedData() / "photometry/ldt/symmetry_to_c90c270.ldt");
+  for (double c = 0.0; c < 360.0; c += 5.0)
+    for (double g = 0.0; g <= 90.0; g += 2.5) ASSERT_NEAR(c90.intensityAt(c, g), c0.intensityAt(c + 90.0, g), 1e-9) << c << "," << g;
+  EXPECT_GT(std::abs(c90.intensityAt(10.0, 30.0) - c0.intensityAt(10.0, 30.0)), 1.0);  // not trivially equal
+}
+
 TEST(Photometry, NumbersWrapAnyWayAndCommasSeparate) {
   const fs::path path = test::sharedData() / "photometry/ies/mgf_luminar.ies";
   const std::string text = readText(path);

@@ -153,6 +153,9 @@ class LdtParser {
     if ((isym == 2 && mc % 2 != 0) || ((isym == 3 || isym == 4) && mc % 4 != 0))
       throw InputError(file_ + ": Mc: " + std::to_string(mc) + " C-planes cannot carry symmetry indicator " +
                        std::to_string(isym));
+    if (planes * static_cast<size_t>(ng) > kMaxValues)
+      throw InputError(file_ + ": Ng: " + std::to_string(planes) + " C-planes × " + std::to_string(ng) +
+                       " intensities is more than 10 million values");
     NumberTokens n(text_.substr(std::min(pos_, text_.size())), line_, file_);
     n.require(static_cast<size_t>(mc + ng) + planes * static_cast<size_t>(ng),
               "C angles, gamma angles and intensities");

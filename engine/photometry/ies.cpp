@@ -188,6 +188,8 @@ class IesParser {
 
     const auto angles = static_cast<size_t>(nv + nh);
     const auto values = static_cast<size_t>(nv) * static_cast<size_t>(nh);
+    if (values > kMaxValues)
+      fail("angles", std::to_string(nv) + " vertical × " + std::to_string(nh) + " horizontal is more than 10 million values");
     n.require(angles + values, "angles and candela values (" + std::to_string(nv) + " vertical × " +
                                    std::to_string(nh) + " horizontal)");
     data_.vertical_deg = readAngles(n, nv, "vertical angle");

@@ -13,6 +13,9 @@ namespace rad::photometry {
 constexpr size_t kMaxPhotometryBytes = size_t{64} << 20;
 // More angles than any goniophotometer measures (0.01° steps over 360° are 36,000).
 constexpr long kMaxAngles = 100000;
+// Intensities in one table: a 0.1° grid over the whole sphere is 6.5 million. The cap keeps a
+// hostile file's table (and its symmetric expansion, up to 4×) to a few hundred MB at most.
+constexpr size_t kMaxValues = 10000000;
 // Brighter than any searchlight (~1e9 cd): a value above this is a corrupt file, and letting it
 // through would overflow the flux integral to infinity.
 constexpr double kMaxCandela = 1e12;

@@ -378,7 +378,8 @@ TEST(Photometry, BadIesFilesGiveOneLineErrors) {
   expectInputError(ies(head + "1 1000 1 999999999 1 1 2 0 0 0 1 1 0\n"), "bad.ies:3", "number of vertical angles");
   expectInputError(ies(head + "1 1000 1 -3 1 1 2 0 0 0 1 1 0\n"), "bad.ies:3", "number of vertical angles");
   // 50000 × 50000 values declared, four given: refused before anything is allocated.
-  expectInputError(ies(head + "1 1000 1 50000 50000 1 2 0 0 0 1 1 0\n0 1 2 3\n"), "bad.ies", "needs 2500100000 numbers");
+  expectInputError(ies(head + "1 1000 1 50000 50000 1 2 0 0 0 1 1 0\n0 1 2 3\n"), "bad.ies", "more than 10 million values");
+  expectInputError(ies(head + "1 1000 1 5000 1000 1 2 0 0 0 1 1 0\n0 1 2 3\n"), "bad.ies", "needs 5006000 numbers");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 nan\n"), "bad.ies:6", "candela value 2");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 1e999\n"), "bad.ies:6", "expected a finite number");
   expectInputError(ies(head + "1 1000 1 2 1 1 2 0 0 0 1 1 0\n0 90\n0\n100 -1\n"), "bad.ies:6", "is negative");

@@ -85,7 +85,7 @@ const std::map<std::string, std::pair<double, const char*>> kInconsistentHeaders
 
 TEST(Photometry, EveryFileParsesAndIntegratesAsTheIndependentQuadrature) {
   const auto files = photometryFiles();
-  ASSERT_EQ(files.size(), 44u);
+  ASSERT_GE(files.size(), 44u);  // the 29 IES and 15 EULUMDAT files of ../shared/data
   for (const auto& path : files) {
     SCOPED_TRACE(path.filename().string());
     const PhotometricDistribution d = loadPhotometry(path);

@@ -60,6 +60,12 @@ std::optional<FileFormat> identifierFormat(std::string_view first) {
   return std::nullopt;
 }
 
+// "TILT=..." (blanks allowed before '='); a 1986 label line may start with the word "TILTED".
+bool isTiltLine(std::string_view line) {
+  if (!line.starts_with("TILT")) return false;
+  return trim(line.substr(4)).starts_with('=');
+}
+
 class IesParser {
  public:
   IesParser(std::string_view text, const fs::path& path) : text_(text), path_(path), file_(path.string()) {}
@@ -77,7 +83,7 @@ class IesParser {
     }
     for (; i < lines.lines.size(); ++i) {
       const std::string_view line = trim(lines.lines[i]);
-      if (line.starts_with("TILT")) break;
+      if (isTiltLine(line)) break;
       readHeaderLine(line, i + 1);
     }
     if (i >= lines.lines.size()) fail("TILT", "no TILT= line: not an IES LM-63 file");

@@ -320,6 +320,11 @@ TEST(Photometry, MultipliersUnitsAndAbsolutePhotometry) {
   EXPECT_NEAR(k.maxIntensity(), 0.95 * 2605.0, 1e-9);
   const auto old = parseIes("label\nTILT=NONE\n1 1000 2 2 1 1 2 0 0 0 0.5 0.8 10\n0 90\n0\n100 100\n", "old.ies");
   EXPECT_NEAR(old.maxIntensity(), 100.0 * 2 * 0.5 * 0.8, 1e-9);
+  const auto iesna91 = parseIes("IESNA91\n[TEST] x\nTILT=NONE\n1 1000 2 2 1 1 2 0 0 0 0.5 0.8 10\n0 90\n0\n100 100\n", "91.ies");
+  EXPECT_EQ(iesna91.data().format, photometry::FileFormat::lm63_1991);
+  const auto tilted = parseIes("TILTED FLOODLIGHT\nTILT = NONE\n1 1000 1 2 1 1 2 0 0 0 1 1 10\n0 90\n0\n7 7\n", "tilted.ies");
+  EXPECT_EQ(tilted.data().header.front().second, "TILTED FLOODLIGHT");
+  EXPECT_NEAR(iesna91.maxIntensity(), 100.0 * 2 * 0.5 * 0.8, 1e-9);
   const auto newer = parseIes("IESNA:LM-63-2002\nTILT=NONE\n1 1000 2 2 1 1 2 0 0 0 0.5 0.8 10\n0 90\n0\n100 100\n", "new.ies");
   EXPECT_NEAR(newer.maxIntensity(), 100.0 * 2 * 0.5, 1e-9);
   // EULUMDAT: lamp sets add up (500 + 1200 + 500 lm).

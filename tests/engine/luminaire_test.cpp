@@ -170,6 +170,21 @@ TEST(Luminaire, AsymmetricBeamFollowsTheNodesPlusX) {
   }
 }
 
+// TILT data: the lamp gives full output hanging straight down and half when its nadir is
+// horizontal; a node turned to aim sideways gets the factor at 90°.
+TEST(Luminaire, TiltFactorFollowsTheNodesTilt) {
+  const auto d = std::make_shared<const photometry::PhotometricDistribution>(photometry::parseIes(
+      "IESNA:LM-63-2002\nTILT=INCLUDE\n1\n3\n0 45 90\n1 0.8 0.5\n1 -1 1 3 1 1 2 0 0 0\n1 1 10\n0 90 180\n0\n100 100 100\n",
+      "tilt.ies"));
+  const PunctualLight down = photometricLight("d", -1, luminaireNode(0.0), d, Rgb(1.0), 1.0, "t", "test");
+  EXPECT_NEAR(luminance(down.intensity), 1.0, 1e-12);
+  const Mat4 sideways = glm::translate(Mat4(1.0), Vec3(0, 3, 0));  // unrotated: nadir −Z, horizontal
+  const PunctualLight side = photometricLight("s", -1, sideways, d, Rgb(1.0), 1.0, "t", "test");
+  EXPECT_NEAR(luminance(side.intensity), 0.5, 1e-12);
+  const Mat4 half = glm::rotate(sideways, -kPi / 4, Vec3(1, 0, 0));  // nadir 45° below horizontal
+  EXPECT_NEAR(luminance(photometricLight("h", -1, half, d, Rgb(1.0), 1.0, "t", "test").intensity), 0.8, 1e-12);
+}
+
 TEST(Luminaire, CulledFromReceiversOutsideItsLitCone) {
   // The cosine file's light leaves only downwards (γ ≤ 90°): nothing above the luminaire's
   // horizontal plane is reached; a downlight cut off at 30° misses what lies beyond it.

@@ -7,6 +7,7 @@
 #include "engine/output/convergence_svg.h"
 #include "engine/output/preview.h"
 #include "engine/scene/gltf_import.h"
+#include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
@@ -72,10 +73,12 @@ struct PreparedScene {
   std::unique_ptr<EmbreeScene> visibility;
 };
 
-PreparedScene prepare(const std::filesystem::path& path, PhaseClock* clock) {
+PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& options, PhaseClock* clock) {
   PreparedScene p;
   if (clock) clock->start("import");
   p.scene = loadGltf(path);
+  attachLightFiles(p.scene, options.light_files);
+  if (options.sky_horizontal_illuminance_lux > 0.0) p.scene.sky = overcastSky(options.sky_horizontal_illuminance_lux);
   if (clock) clock->stop();
   if (clock) clock->start("merge");
   p.polygons = mergeCoplanarTriangles(p.scene);
@@ -133,7 +136,20 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
       {"spectral", spectralPlanJson(spectra, channels)},
       {"element_store", "in-memory"},
   };
+  size_t photometric = 0;
+  for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
+  chosen["direct"] = "per receiver quadrature point with shadow rays, projected with the oracle; " +
+                     std::to_string(p.scene.lights.size()) + " lights (" + std::to_string(photometric) +
+                     " photometric: IES/EULUMDAT distributions, bilinear in both angles), culled per surface by facing, range and lit cone";
   json left_out = json::array();
+  if (p.scene.sky) {
+    const int n = p.scene.sky->samples_per_axis;
+    chosen["sky"] = "CIE standard overcast sky, E_h " + std::to_string(p.scene.sky->horizontalIlluminance()) +
+                    " lx (L_z " + std::to_string(p.scene.sky->zenith_luminance) + " cd/m2), " + std::to_string(n * n) +
+                    " stratified cosine-weighted occlusion rays per receiver point";
+  } else {
+    left_out.push_back({{"what", "sky"}, {"reason", "no sky in the job spec"}});
+  }
   if (p.scene.lights.empty())
     left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
   if (!hasEmitters(p.scene))
@@ -215,17 +231,22 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   PhaseClock clock([&](const std::string& phase) {
     if (progress) progress({phase, 0.0, 1.0, 0, 0});
   });
-  PreparedScene p = prepare(scene_path, &clock);
+  PreparedScene p = prepare(scene_path, options, &clock);
   BakeSummary summary;
   summary.warnings = p.scene.warnings;
-  if (p.scene.lights.empty() && !hasEmitters(p.scene))
+  if (p.scene.lights.empty() && !p.scene.sky && !hasEmitters(p.scene))
     summary.warnings.push_back("no light in " + scene_path.filename().string() +
-                               ": no punctual light and no emissive material; the lightmaps are black");
+                               ": no punctual light, no sky and no emissive material; the lightmaps are black");
 
   // Spectra are read and checked before anything is solved, so bad input fails early.
   const spectral::SpectralPlan spectra = spectral::planSpectra(p.scene, options);
   spectral::applyRgbProjections(p.scene, spectra);
   const bool spectral_solve = spectra.basis.representation() != spectral::Representation::rgb;
+  // The channel groups take their emission from the spectra; the sky has none yet, and carrying
+  // its RGB into every group would be wrong light, so the combination is refused.
+  if (spectral_solve && p.scene.sky)
+    throw InputError(scene_path.filename().string() +
+                     ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
   std::optional<spectral::SpectralScene> spectral_scene;
   if (spectral_solve) spectral_scene = spectral::spectralScene(p.scene, spectra);
 
@@ -283,7 +304,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   }
 
   storage::saveSnapshot(store, out_dir / "store.bin");
+  json light_files = json::array();
+  for (const auto& f : options.light_files)
+    light_files.push_back({{"node", f.node}, {"file", std::filesystem::absolute(f.file).string()}});
   writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
+                                    {"light_files", light_files},
+                                    {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
                                     {"receiver_quadrature", options.receiver_quadrature}});
@@ -308,6 +334,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"surfaces", solution.surfaces.size()},
                  {"materials", p.scene.materials.size()},
                  {"lights", p.scene.lights.size()},
+                 {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
+                 {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
       {"plan", componentPlan(p, options, solution, spectra, channels ? &*channels : nullptr)},
       {"options", {{"residual", options.residual},
@@ -321,6 +349,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
       {"result", {{"converged", stats.converged},
                   {"stopped_by_time_limit", stats.stopped_by_time},
                   {"shots", stats.shots},
+                  {"direct_light_surface_pairs", stats.direct_light_pairs},
                   {"passes", stats.passes},
                   {"unshot_fraction", summary.unshot_fraction},
                   {"residual_estimate", summary.residual_estimate},
@@ -361,7 +390,16 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
     throw InputError(bake_file.string() + ": " + e.what());
   }
   const std::filesystem::path source = meta.value("source", std::string());
-  PreparedScene p = prepare(source, nullptr);
+  // The lights and the sky the bake was given come back with it.
+  BakeOptions lighting;
+  try {
+    for (const auto& f : meta.value("light_files", json::array()))
+      lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
+    lighting.sky_horizontal_illuminance_lux = meta.value("sky_horizontal_illuminance_lux", 0.0);
+  } catch (const json::exception& e) {
+    throw InputError(bake_file.string() + ": light_files: " + e.what());
+  }
+  PreparedScene p = prepare(source, lighting, nullptr);
   if (p.polygons.size() != meta.value("polygons", size_t{0}))
     throw InputError(source.string() + ": the scene has changed since it was baked into " + bake_dir.string());
   storage::MemoryStore store;

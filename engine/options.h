@@ -8,6 +8,13 @@
 
 namespace rad {
 
+// A photometric file for the glTF nodes of that name (`--light NODE=FILE`, the job spec's
+// "lights"), for scenes exported without EXT_lights_ies.
+struct LightFile {
+  std::string node;
+  std::filesystem::path file;  // .ies or .ldt
+};
+
 enum class BasisKind { haar };
 enum class VisibilityKind { embree };
 enum class LinkPolicy { top };
@@ -58,6 +65,12 @@ struct BakeOptions {
   std::vector<SpectrumAssignment> spectra;
   SpectralChoice spectral = SpectralChoice::automatic;
   int bands = 81;  // band count of the `bands` representation, over 380–780 nm
+
+  // Photometric files for glTF light nodes (--light NODE=FILE, the spec's "lights").
+  std::vector<LightFile> light_files;
+  // The CIE standard overcast sky, given by the illuminance it gives an unobstructed
+  // horizontal plane (lux); 0: no sky.
+  double sky_horizontal_illuminance_lux = 0.0;
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
   size_t target_texels = 1u << 19;

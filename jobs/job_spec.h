@@ -8,12 +8,16 @@
 //     "points": "grid.csv",
 //     "spectra": { "material:wall": "paint.csv", "light:Lamp": "lamp_sodium.csv" },
 //     "spectral": "auto", "bands": 81,
+//     "lights": {"NODE": "luminaire.ies"},
+//     "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 10000},
 //     "limits": { "wall_s": 3600, "memory_mib": 2048 } }
 //
-// Every key is optional; README.md ("Job spec") is the reference. `points` and the spectrum
-// files are relative to the spec file's folder. `limits` are enforced by the job runner (the bake
-// is killed past them), not by the engine. The same option names and checks serve the command
-// line (service/cli.cpp), so a value the CLI refuses is refused here too, with the same words.
+// Every key is optional; README.md ("Job spec") is the reference. `points`, the spectrum files
+// and the `lights` files are relative to the spec file's folder. `lights` gives the glTF nodes of
+// each name a photometric file (.ies or .ldt); `sky` adds the CIE standard overcast sky of that
+// unobstructed horizontal illuminance. `limits` are enforced by the job runner (the bake is
+// killed past them), not by the engine. The same option names and checks serve the command line
+// (service/cli.cpp), so a value the CLI refuses is refused here too, with the same words.
 #include "engine/options.h"
 
 #include <filesystem>
@@ -64,6 +68,11 @@ class OptionValueError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
+
+// Throws OptionValueError unless `file` ends in .ies or .ldt (any case).
+void checkLightFileName(const std::string& file);
+// `NODE=FILE` of `--light`. Throws OptionValueError naming what is wrong.
+LightFile parseLightAssignment(std::string_view text);
 
 // Options chosen by name: basis, visibility, links, solver, spectral.
 bool isChoiceOption(std::string_view key);

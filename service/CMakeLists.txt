@@ -1,5 +1,5 @@
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_library(radiosity_service STATIC cli.cpp cli_args.cpp http_service.cpp serve_command.cpp client_command.cpp)
+add_library(radiosity_service STATIC cli.cpp cli_args.cpp photometry_report.cpp http_service.cpp serve_command.cpp client_command.cpp)
 target_include_directories(radiosity_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(radiosity_service PUBLIC radiosity_jobs radiosity_engine PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(radiosity_service PRIVATE RADIOSITY_VERSION="${PROJECT_VERSION}")

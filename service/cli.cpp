@@ -5,10 +5,12 @@
 
 #include "engine/bake.h"
 #include "engine/core/types.h"
+#include "engine/photometry/photometry_file.h"
 #include "jobs/job_spec.h"
 #include "jobs/progress.h"
 #include "service/cli_args.h"
 #include "service/commands.h"
+#include "service/photometry_report.h"
 
 #include <algorithm>
 #include <array>
@@ -46,6 +48,7 @@ constexpr std::string_view kProgramUsage =
     "  status|cancel ID --server URL         a job's state and progress; cancel it\n"
     "  fetch ID --out DIR --server URL       download a finished job's outputs\n"
     "  list --server URL                     the server's jobs\n"
+    "  photometry FILE.(ies|ldt) [--json]    header, symmetry, integrated lumens, beam angle\n"
     "\n"
     "options:\n"
     "  -h, --help     this help; 'radiosity <command> --help' for a command's options\n"
@@ -65,7 +68,9 @@ constexpr std::string_view kBakeUsage =
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
     "                         min_element_size, link_rays, passes, points, spectra,\n"
-    "                         spectral, bands)\n"
+    "                         spectral, bands, lights, sky, limits, version)\n"
+    "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
+    "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
     "  --basis NAME           element basis (available: haar)\n"
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
@@ -100,6 +105,18 @@ constexpr std::string_view kIlluminanceUsage =
     "  --points FILE.csv      the points (required)\n"
     "  -h, --help             this help\n";
 
+constexpr std::string_view kPhotometryUsage =
+    "usage: radiosity photometry FILE.(ies|ldt) [--json]\n"
+    "\n"
+    "Reads an IES LM-63 (1986-2019) or EULUMDAT file and prints its header, format,\n"
+    "photometric type and symmetry, the header's lumens (x multiplier), the lumens the\n"
+    "distribution integrates to, its maximum intensity (cd) and its beam angle (where the\n"
+    "intensity falls to half the maximum), in the planes C0-C180 and C90-C270.\n"
+    "\n"
+    "options:\n"
+    "  --json                 the same as one JSON object\n"
+    "  -h, --help             this help\n";
+
 // Command-line flag → job-spec key, for the options the spec and the command line share.
 struct SharedOption {
   std::string_view flag;
@@ -113,13 +130,14 @@ constexpr std::array kSharedOptions{
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
 };
 constexpr auto kBakeFlags = [] {
-  std::array<std::string_view, 5 + kSharedOptions.size()> flags{"--out", "--config", "--points",
-                                                               "--progress-file", "--spectrum"};
-  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[5 + i] = kSharedOptions[i].flag;
+  std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",
+                                                               "--progress-file", "--spectrum", "--light"};
+  for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[6 + i] = kSharedOptions[i].flag;
   return flags;
 }();
 constexpr std::array<std::string_view, 1> kBakeSwitches{"--confine-inputs"};
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
+constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
 // A usage error of one subcommand: printed as "radiosity <command>: <what>".
 struct CommandUsageError {
@@ -183,6 +201,8 @@ SpectrumAssignment spectrumFlag(const std::string& text) {
   }
 }
 
+std::vector<LightFile> lightAssignments(const ParsedArgs& args);
+
 // Checks what can be checked without reading files; throws UsageError.
 void checkBakeUsage(const ParsedArgs& args) {
   if (args.positional.empty()) throw UsageError("missing SCENE (a .gltf or .glb file)");
@@ -195,6 +215,20 @@ void checkBakeUsage(const ParsedArgs& args) {
   for (const auto& option : kSharedOptions)
     if (const auto text = args.value(option.flag)) applySharedOption(scratch, option, *text);
   for (const auto& text : args.valuesOf("--spectrum")) spectrumFlag(text);
+  lightAssignments(args);
+}
+
+// `--light NODE=FILE`, in the order given; a node named again takes the later file.
+std::vector<LightFile> lightAssignments(const ParsedArgs& args) {
+  std::vector<LightFile> out;
+  for (const auto& text : args.valuesOf("--light")) {
+    try {
+      out.push_back(jobs::parseLightAssignment(text));
+    } catch (const jobs::OptionValueError& e) {
+      throw UsageError(std::string("--light: ") + e.what());
+    }
+  }
+  return out;
 }
 
 BakeRequest bakeRequestFrom(const ParsedArgs& args) {
@@ -213,6 +247,9 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
   for (const auto& text : args.valuesOf("--spectrum")) jobs::setSpectrum(request.options, spectrumFlag(text));
+  // The command line's lights come after the spec's, so a node both name takes its file from
+  // the command line (attachLightFiles applies them in order).
+  for (auto& light : lightAssignments(args)) request.options.light_files.push_back(std::move(light));
   return request;
 }
 
@@ -339,6 +376,28 @@ int runIlluminance(const ParsedArgs& args) {
   return kOk;
 }
 
+// ---- photometry -----------------------------------------------------------------------------
+
+int runPhotometry(const ParsedArgs& args) {
+  if (args.help) {
+    std::cout << kPhotometryUsage;
+    return kOk;
+  }
+  if (args.positional.empty()) throw UsageError("missing FILE (an .ies or .ldt file)");
+  if (args.positional.size() > 1)
+    throw UsageError("unexpected argument '" + args.positional[1] + "' (one FILE only)");
+  const fs::path file = args.positional[0];
+  requireFile(file, "an .ies or .ldt file");
+  const photometry::PhotometricDistribution d = photometry::loadPhotometry(file);
+  if (args.has("--json"))
+    std::cout << photometryJson(d, file).dump(2) << "\n";
+  else
+    printPhotometry(std::cout, d, file);
+  std::cout.flush();
+  if (!std::cout) throw std::runtime_error("cannot write to standard output");
+  return kOk;
+}
+
 // ---- dispatch -------------------------------------------------------------------------------
 
 int runCommand(const std::string& command, std::span<const std::string> rest) {
@@ -347,11 +406,12 @@ int runCommand(const std::string& command, std::span<const std::string> rest) {
     if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
     if (command == "serve") return runServe(rest);
     if (isClientCommand(command)) return runClient(command, rest);
+    if (command == "photometry") return runPhotometry(parseArgs(rest, {}, kPhotometrySwitches));
   } catch (const UsageError& e) {
     throw CommandUsageError{command, e.what()};
   }
   throw CommandUsageError{"", "unknown command '" + command +
-                                  "' (available: bake, illuminance, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
+                                  "' (available: bake, illuminance, photometry, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
 }
 
 int runProgram(const std::vector<std::string>& args) {

@@ -3,8 +3,10 @@
 #include "engine/core/memory.h"
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
+#include "engine/scene/luminaire.h"
 #include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
+#include "engine/solver/sky_light.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -27,6 +29,12 @@ constexpr int kMaxDepth = 24;
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
 constexpr double kDirectTolerance = 0.1;
+// Shadow probes on an element whose quadrature points all agree on visibility: a blocker
+// between the points (a box's shadow on a floor element metres wide) would go unseen. At
+// least 8 per axis, spaced at most this many minimum element sizes apart, at most 64.
+constexpr int kMinShadowProbes = 8;
+constexpr int kMaxShadowProbes = 64;
+constexpr double kShadowProbeSpacing = 6.0;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
@@ -81,16 +89,6 @@ void orthonormalBasis(const Vec3& n, Vec3& a, Vec3& b) {
   b = glm::cross(n, a);
 }
 
-double spotAttenuation(const PunctualLight& light, const Vec3& to_receiver) {
-  if (light.type != LightType::spot) return 1.0;
-  const double cd = glm::dot(light.direction, to_receiver);
-  const double cos_outer = std::cos(light.outer_cone);
-  const double cos_inner = std::cos(light.inner_cone);
-  const double scale = 1.0 / std::max(0.001, cos_inner - cos_outer);
-  const double a = std::clamp((cd - cos_outer) * scale, 0.0, 1.0);
-  return a * a;
-}
-
 double rangeWindow(const PunctualLight& light, double distance) {
   if (light.range <= 0.0) return 1.0;
   const double r = distance / light.range;
@@ -116,7 +114,7 @@ Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const V
   const Vec3 dir = d / dist;
   const double cos_r = -glm::dot(n, dir);
   if (cos_r <= 0.0) return Rgb(0.0);
-  return light.intensity * (spotAttenuation(light, dir) * rangeWindow(light, dist) * cos_r / d2);
+  return lightIntensityToward(light, dir) * (rangeWindow(light, dist) * cos_r / d2);
 }
 
 Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
@@ -128,6 +126,53 @@ Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const
                                                        : light.position;
   return vis.occluded(from, to) ? Rgb(0.0) : e;
 }
+
+// One source of the direct pass: a punctual light or the sky.
+struct DirectSource {
+  const PunctualLight* light = nullptr;
+  const OvercastSky* sky = nullptr;
+};
+
+namespace {
+
+struct DirectSample {
+  Rgb e{0.0};
+  bool lit = false;       // the source reaches the point unblocked (all of the sky)
+  bool shadowed = false;  // the source would reach it but is blocked (all of the sky)
+};
+
+DirectSample sampleDirect(const DirectSource& source, const EmbreeScene& vis, const Vec3& x, const Vec3& n) {
+  if (source.sky) {
+    const SkySample s = skyIrradiance(*source.sky, vis, x, n);
+    return {s.irradiance, s.any_above_horizon && s.visible_fraction >= 1.0,
+            s.any_above_horizon && s.visible_fraction <= 0.0};
+  }
+  const Rgb unshadowed = lightIrradianceUnshadowed(*source.light, x, n);
+  if (unshadowed == Rgb(0.0)) return {};
+  const Rgb e = punctualIrradiance(*source.light, vis, x, n);
+  return {e, e != Rgb(0.0), e == Rgb(0.0)};
+}
+
+// True when a grid of shadow rays over the rectangle finds the punctual light blocked at some
+// point it would reach and clear at another (partial visibility inside the element).
+bool probesPartialShadow(const PunctualLight& light, const EmbreeScene& vis, const Frame& f, const FrameRect& r,
+                         const Vec3& n, double spacing) {
+  auto count = [&](double edge) {
+    return std::clamp(static_cast<int>(std::ceil(edge / spacing)), kMinShadowProbes, kMaxShadowProbes);
+  };
+  const int ns = count((r.s1 - r.s0) * glm::length(f.u)), nt = count((r.t1 - r.t0) * glm::length(f.v));
+  bool lit = false, shadowed = false;
+  for (int i = 0; i < ns; ++i)
+    for (int j = 0; j < nt; ++j) {
+      const Vec3 x = f.point(r.s0 + (i + 0.5) / ns * (r.s1 - r.s0), r.t0 + (j + 0.5) / nt * (r.t1 - r.t0));
+      if (lightIrradianceUnshadowed(light, x, n) == Rgb(0.0)) continue;
+      (punctualIrradiance(light, vis, x, n) == Rgb(0.0) ? shadowed : lit) = true;
+      if (lit && shadowed) return true;
+    }
+  return false;
+}
+
+}  // namespace
 
 struct ShooterNode {
   FrameRect rect;
@@ -243,19 +288,15 @@ bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface)
   // The light must be in front of the receiving side.
   if (glm::dot(s.normal, light.position - corners[0]) <= 0.0) return false;
   const Vec3 centre = f.point(0.5, 0.5);
-  const double radius = 0.5 * glm::length(f.u + f.v) + 0.5 * glm::length(f.u - f.v);
+  // The frame's farthest corner from its centre: the diagonals are u + v and u − v.
+  const double radius = 0.5 * std::max(glm::length(f.u + f.v), glm::length(f.u - f.v));
   const double distance = glm::length(centre - light.position);
   if (light.range > 0.0 && distance - radius > light.range) return false;
-  if (light.type == LightType::spot && distance > radius) {
-    const double angle = std::acos(std::clamp(glm::dot(light.direction, (centre - light.position) / distance), -1.0, 1.0));
-    const double half_width = std::asin(std::min(1.0, radius / distance));
-    if (angle - half_width > light.outer_cone) return false;
-  }
-  return true;
+  return lightConeReaches(light, centre, radius);
 }
 
 void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Pieces& pieces,
-                                  const PunctualLight& light, double eps, int depth) {
+                                  const DirectSource& source, double eps, int depth) {
   const Surface& s = solution_.surfaces[surface];
   const Frame& f = polygons_[s.polygon].frame;
   SurfaceHierarchy& h = solution_.hierarchies[surface];
@@ -266,11 +307,11 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   values.reserve(points.size());
   bool lit = false, shadowed = false;
   for (const auto& q : points) {
-    const Rgb unshadowed = lightIrradianceUnshadowed(light, q.x, s.normal);
-    const Rgb e = unshadowed == Rgb(0.0) ? unshadowed : punctualIrradiance(light, vis_, q.x, s.normal);
-    if (unshadowed != Rgb(0.0)) (e == Rgb(0.0) ? shadowed : lit) = true;
-    mean += q.w * e;
-    values.push_back(luminance(e));
+    const DirectSample d = sampleDirect(source, vis_, q.x, s.normal);
+    lit = lit || d.lit;
+    shadowed = shadowed || d.shadowed;
+    mean += q.w * d.e;
+    values.push_back(luminance(d.e));
   }
   double variance = 0.0;
   for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
@@ -281,6 +322,9 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const bool can_split = (options_.refine_mesh || !h.elements[element].isLeaf()) &&
                          h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
                          depth < kMaxDepth;
+  if (can_split && source.light && lit != shadowed && error <= eps &&
+      probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_))
+    error = std::max(error, area * luminance(mean));
   if ((error > eps && can_split) ||
       (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
@@ -288,7 +332,7 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
                                              : childPieces(h, element, pieces);
     const int32_t first = h.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
-      directRefine(surface, first + static_cast<int32_t>(c), children[c], light, eps, depth + 1);
+      directRefine(surface, first + static_cast<int32_t>(c), children[c], source, eps, depth + 1);
     return;
   }
   h.elements[element].gathered += mean;
@@ -300,28 +344,38 @@ double lightFlux(const PunctualLight& light, double scene_area) {
     case LightType::point: return 4.0 * std::numbers::pi * i;
     case LightType::spot: return 2.0 * std::numbers::pi * (1.0 - std::cos(light.outer_cone)) * i;
     case LightType::directional: return 0.5 * i * scene_area;
+    case LightType::photometric: return light.distribution ? i * light.distribution->integratedLumens() : 0.0;
   }
   return 0.0;
 }
 
-void ShootingSolver::directPass() {
+size_t ShootingSolver::directPass() {
   double scene_area = 0.0;
   for (const auto& p : polygons_) scene_area += p.area;
   const size_t n = solution_.surfaces.size();
+  std::atomic<size_t> pairs{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t si = range.begin(); si != range.end(); ++si) {
       bool touched = false;
       for (const PunctualLight& light : scene_.lights) {
         if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
+        pairs.fetch_add(1, std::memory_order_relaxed);
         // Direct light is most of what a lightmap shows and needs no links: it gets a
         // tenth of the shooting tolerance.
         const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
-        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], light, eps, 0);
+        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
+        touched = true;
+      }
+      // The sky reaches every surface that does not face straight down (through openings).
+      if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
+        const double eps = kDirectTolerance * options_.oracle_tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
+        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
         touched = true;
       }
       if (touched) pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
     }
   });
+  return pairs.load();
 }
 
 std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
@@ -580,7 +634,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
                                const std::function<void(const ConvergencePoint&, size_t)>& progress) {
   stats.converged = false;
   const auto t_direct = Clock::now();
-  directPass();
+  stats.direct_light_pairs = directPass();
   stats.direct_s += secondsSince(t_direct);
   injected_ = totalUnshot();
   stats.injected_flux_lm = injected_;

@@ -152,13 +152,129 @@ fs::path writeFile(const fs::path& path, const std::string& text) {
 TEST(Cli, HelpExitsZeroOnProgramAndSubcommands) {
   const fs::path dir = test::freshTempDir("cli_help");
   for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--help"}, {"bake", "--help"}, {"illuminance", "--help"}}) {
+           {"--help"}, {"bake", "--help"}, {"illuminance", "--help"}, {"photometry", "--help"}}) {
     const CliResult result = runCli(args, dir);
     EXPECT_EQ(result.exit_code, 0) << args[0];
     EXPECT_TRUE(contains(result.out, "usage: radiosity")) << result.out;
     EXPECT_TRUE(result.err.empty()) << result.err;
   }
   EXPECT_TRUE(contains(runCli({"bake", "--help"}, dir).out, "--texel-size"));
+}
+
+// ---- photometry -----------------------------------------------------------------------------
+
+// The rotational table of the LM-63 test file, integrated here: 2π ∫ I(γ) sin γ dγ with I
+// linear between the file's 37 values every 2.5° (midpoint rule, 0.01° steps).
+double referenceLumensOfTheLm63TestTable(double multiplier) {
+  const double cd[] = {2200.0, 2000.2, 1950.0, 1700.1, 1328.4, 1115.1, 900.5, 700.4, 600.3, 501.2, 400.1, 398.3, 380.9,
+                       400.2,  390.5,  320.0,  185.0,  100.6,  40.1,   20.0,   15.2,  15.0,  14.0,  11.0,  10.8,  10.8,
+                       10.0,   7.0,    4.0,    1.2,    0.0,    0.0,    0.0,    0.0,   0.0,   1.0,   0.0};
+  double sum = 0.0;
+  const double step = 0.01;
+  for (double g = 0.5 * step; g < 90.0; g += step) {
+    const int k = static_cast<int>(g / 2.5);
+    const double t = g / 2.5 - k;
+    sum += (cd[k] + t * (cd[k + 1] - cd[k])) * std::sin(g * M_PI / 180.0) * step * M_PI / 180.0;
+  }
+  return 2.0 * M_PI * sum * multiplier;
+}
+
+TEST(Cli, PhotometryPrintsHeaderLumensAndTheIntegral) {
+  const fs::path dir = test::freshTempDir("cli_photometry");
+  const fs::path file = test::sharedData() / "photometry/ies/lm63-1995_relative_photometry_with_multiplier.ies";
+  const CliResult text = runCli({"photometry", file.string()}, dir);
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_TRUE(contains(text.out, "IES LM-63-1995")) << text.out;
+  EXPECT_TRUE(contains(text.out, "header lumens      750.0")) << text.out;  // 1 lamp × 500 lm × 1.5
+  EXPECT_TRUE(contains(text.out, "LAMPCAT: LED Module")) << text.out;
+
+  const CliResult json = runCli({"photometry", file.string(), "--json"}, dir);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_EQ(j["photometric_type"], "C");
+  EXPECT_EQ(j["symmetry"], "rotational (one plane for every C)");
+  EXPECT_DOUBLE_EQ(j["header_lumens"].get<double>(), 750.0);
+  EXPECT_DOUBLE_EQ(j["max_intensity_cd"].get<double>(), 2200.0 * 1.5);
+  EXPECT_NEAR(j["integrated_lumens"].get<double>() / referenceLumensOfTheLm63TestTable(1.5), 1.0, 1e-3);
+  // Half of 2200 cd lies between 12.5° (1115.1) and 15° (900.5): γ = 12.5 + 2.5 · 15.1/214.6.
+  EXPECT_NEAR(j["beam_angle_deg"]["plane_0_180"].get<double>(), 2.0 * (12.5 + 2.5 * 15.1 / 214.6), 0.02);
+
+  const CliResult ldt = runCli({"photometry", (test::sharedData() / "photometry/ldt/multiple_lamp_sets.ldt").string(), "--json"}, dir);
+  ASSERT_EQ(ldt.exit_code, 0) << ldt.err;
+  EXPECT_EQ(nlohmann::json::parse(ldt.out)["format"], "EULUMDAT");
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(ldt.out)["lamp_lumens"].get<double>(), 2200.0);
+}
+
+TEST(Cli, PhotometryRejectsBadUsageAndBadFiles) {
+  const fs::path dir = test::freshTempDir("cli_photometry_bad");
+  EXPECT_EQ(runCli({"photometry"}, dir).exit_code, 2);
+  EXPECT_EQ(runCli({"photometry", "a.ies", "--colour"}, dir).exit_code, 2);
+  const CliResult missing = runCli({"photometry", (dir / "missing.ies").string()}, dir);
+  EXPECT_EQ(missing.exit_code, 1);
+  expectOneLineNaming(missing, "missing.ies");
+  const fs::path bad = writeFile(dir / "bad.ies", "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 5 1 1 2 0 0 0 1 1 0\n0 1\n");
+  const CliResult broken = runCli({"photometry", bad.string()}, dir);
+  EXPECT_EQ(broken.exit_code, 1);
+  expectOneLineNaming(broken, "bad.ies");
+}
+
+// The two unlit quads made black, with an empty node "lamp" 2 m above the floor's centre whose
+// −Z looks down (−90° about X).
+std::string blackQuadsWithALampNode() {
+  nlohmann::json doc = nlohmann::json::parse(unlitQuadsGltf());
+  doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0, 0, 0, 1};
+  const double h = std::sqrt(0.5);
+  doc["nodes"].push_back({{"name", "lamp"}, {"translation", {0.5, 2.0, -0.5}}, {"rotation", {-h, 0, 0, h}}});
+  doc["scenes"][0]["nodes"].push_back(1);
+  return doc.dump();
+}
+
+std::string isotropicIes(double cd) {
+  std::ostringstream ies;
+  ies << "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 1 1 2 0 0 0\n1 1 10\n0 90 180\n0\n" << cd << " " << cd << " " << cd << "\n";
+  return ies.str();
+}
+
+// 0.5 m under the lamp, facing it, above the wall (so the whole sky is in view): E = I/0.5² plus
+// the overcast sky's horizontal illuminance. The lights and sky come back with `illuminance`.
+TEST(Cli, BakesLuminairesFromTheSpecAndTheCommandLineAndTheSky) {
+  const fs::path dir = test::freshTempDir("cli_luminaires");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso100.ies", isotropicIes(100.0));
+  writeFile(dir / "iso200.ies", isotropicIes(200.0));
+  const fs::path spec = writeFile(dir / "job.json",
+      R"({"lights": {"lamp": "iso100.ies"}, "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 1000}})");
+  const fs::path points = writeFile(dir / "p.csv", "x,y,z,nx,ny,nz\n0.5,1.5,-0.5,0,1,0\n");
+  const CliResult spec_bake = runCli({"bake", scene.string(), "--out", (dir / "a").string(), "--config", spec.string()}, dir);
+  ASSERT_EQ(spec_bake.exit_code, 0) << spec_bake.err;
+  const CliResult a = runCli({"illuminance", (dir / "a").string(), "--points", points.string()}, dir);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NEAR(std::stod(linesOf(a.out).at(1).substr(linesOf(a.out)[1].rfind(',') + 1)) / (400.0 + 1000.0), 1.0, 0.01) << a.out;
+  const nlohmann::json report = nlohmann::json::parse(readText(dir / "a" / "report.json"));
+  EXPECT_EQ(report["scene"]["photometric_lights"], 1);
+  EXPECT_TRUE(report["plan"]["chosen"].contains("sky")) << report["plan"].dump();
+
+  const CliResult cli_bake = runCli({"bake", scene.string(), "--out", (dir / "b").string(), "--config", spec.string(),
+                                     "--light", "lamp=" + (dir / "iso200.ies").string()}, dir);
+  ASSERT_EQ(cli_bake.exit_code, 0) << cli_bake.err;
+  const CliResult b = runCli({"illuminance", (dir / "b").string(), "--points", points.string()}, dir);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NEAR(std::stod(linesOf(b.out).at(1).substr(linesOf(b.out)[1].rfind(',') + 1)) / (800.0 + 1000.0), 1.0, 0.01) << b.out;
+}
+
+TEST(Cli, BadLightFlagsAreRefused) {
+  const fs::path dir = test::freshTempDir("cli_light_flags");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso.ies", isotropicIes(100.0));
+  for (const std::string bad : {"lamp", "lamp=", "lamp=a.txt"}) {
+    const CliResult r = runCli({"bake", scene.string(), "--out", (dir / "o").string(), "--light", bad}, dir);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    expectOneLineNaming(r, "--light");
+  }
+  const CliResult no_node = runCli({"bake", scene.string(), "--out", (dir / "o").string(), "--light",
+                                    "ghost=" + (dir / "iso.ies").string()}, dir);
+  EXPECT_EQ(no_node.exit_code, 1);
+  expectOneLineNaming(no_node, "ghost");
 }
 
 TEST(Cli, VersionExitsZero) {

@@ -113,10 +113,20 @@ httplib::MultipartFormDataItems submission(const ParsedArgs& args) {
   if (const auto spec_file = args.value("--spec")) {
     const std::string text = fileText(*spec_file);
     items.push_back({"spec", text, "spec.json", "application/json"});
+    // The files the spec names go with it, under the names the spec uses.
     const json spec = json::parse(text, nullptr, false);
-    if (spec.is_object() && spec.contains("points") && spec["points"].is_string()) {
-      const std::string points = spec["points"];
-      addFile(items, "file", fs::path(*spec_file).parent_path() / points, points);
+    const fs::path spec_folder = fs::path(*spec_file).parent_path();
+    const auto send = [&](const json& value) {
+      if (!value.is_string()) return;
+      std::string name = value.get<std::string>();
+      name = name.substr(0, name.rfind('#'));  // spectra: FILE.csv#COLUMN
+      if (!name.empty() && fs::exists(spec_folder / name)) addFile(items, "file", spec_folder / name, name);
+    };
+    if (spec.is_object()) {
+      if (spec.contains("points")) send(spec["points"]);
+      for (const char* key : {"lights", "spectra"})
+        if (spec.contains(key) && spec[key].is_object())
+          for (const auto& [target, file] : spec[key].items()) send(file);
     }
   }
   return items;

@@ -154,7 +154,9 @@ void PhotometricDistribution::expand() {
 double PhotometricDistribution::gridValue(double u, double w) const {
   const auto iu = locate(u_deg_, u);
   if (!iu) return 0.0;
-  const auto [k, tu] = *iu;
+  // Named copies, not a structured binding: lambdas may not capture those before clang 16.
+  const size_t k = iu->first;
+  const double tu = iu->second;
   auto along_u = [&](size_t column) {
     return std::lerp(values_[column][k], values_[column][k + 1], tu);
   };

@@ -5,11 +5,17 @@
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g -O1)
 add_link_options(-fsanitize=fuzzer,address,undefined)
 
+file(GLOB PHOTOMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/photometry/*.cpp)
 add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
+  ${PROJECT_SOURCE_DIR}/engine/core/safe_path.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene/gltf_import.cpp
-  ${PROJECT_SOURCE_DIR}/engine/scene/scene.cpp)
+  ${PROJECT_SOURCE_DIR}/engine/scene/luminaire.cpp
+  ${PROJECT_SOURCE_DIR}/engine/scene/scene.cpp
+  ${PROJECT_SOURCE_DIR}/engine/spectral/spectrum_csv.cpp
+  ${PROJECT_SOURCE_DIR}/engine/spectral/spectrum.cpp
+  ${PHOTOMETRY_SOURCES})
 target_include_directories(fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fuzz_parsers PUBLIC glm::glm nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::STB)
 

@@ -227,6 +227,27 @@ TEST(Service, SubmitWaitFetchGivesTheLocalBake) {
     EXPECT_TRUE(events_of_job.count(event)) << "no " << event << " line with the job id";
 }
 
+TEST(Service, SubmitSendsTheFilesTheSpecNames) {
+  // The measured Cornell spectra, named by the spec next to it: submit must upload them, and the
+  // bake must use them (its plan names the files).
+  const fs::path dir = test::freshTempDir("service_spec_files");
+  Server server(dir / "data", 1);
+  const fs::path spectra = test::sharedData() / "spectra";
+  fs::copy_file(spectra / "cornell_box_reflectance.csv", dir / "reflectance.csv");
+  fs::copy_file(spectra / "cornell_box_light.csv", dir / "light.csv");
+  std::ofstream(dir / "spec.json") << R"({"spectra": {"material:red": "reflectance.csv#red",
+      "material:green": "reflectance.csv#green", "light:light": "light.csv"}, "residual": 0.05})";
+  const fs::path log = dir / "client.log";
+  ASSERT_EQ(runClient({"submit", cornell().string(), "--spec", (dir / "spec.json").string(), "--server", server.url(),
+                       "--token-file", server.tokenFile().string(), "--wait"}, log), 0) << readText(log);
+  const std::string id = readText(log).substr(0, 32);
+  const auto report = server.client().Get("/v1/jobs/" + id + "/artifacts/report.json");
+  ASSERT_TRUE(report && report->status == 200);
+  const std::string plan = json::parse(report->body)["plan"].dump();
+  EXPECT_NE(plan.find("reflectance.csv"), std::string::npos) << plan;
+  EXPECT_NE(plan.find("light.csv"), std::string::npos) << plan;
+}
+
 TEST(Service, HostileUploadsGetAClearErrorAndTheServerKeepsServing) {
   const fs::path dir = test::freshTempDir("service_hostile");
   Server server(dir / "data", 1);

@@ -134,7 +134,9 @@ void LocalExecutor::runJob(const JobRecord& job) {
                                                " (resident " + mib(peak_rss) + ")"};
         child.kill(SIGKILL);
       } else if (limits.wall_s > 0 && elapsed > limits.wall_s) {
-        forced = Outcome{JobState::failed, "exceeded its time limit of " + std::to_string(limits.wall_s) + " s"};
+        std::ostringstream limit;
+        limit << limits.wall_s;
+        forced = Outcome{JobState::failed, "exceeded its time limit of " + limit.str() + " s"};
         child.kill(SIGKILL);
       } else if (const auto now = queue_.get(job.id); now && now->cancel_requested) {
         forced = Outcome{JobState::cancelled, "cancelled while running"};

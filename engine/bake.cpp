@@ -199,26 +199,6 @@ void writeIlluminanceFile(const std::filesystem::path& path, const std::vector<I
   if (!out) throw std::runtime_error(path.string() + ": cannot write");
 }
 
-// The luminance solve's statistics with the channel solves' added: one series, one count.
-void addChannelStats(SolveStats& stats, const SolveStats& channels) {
-  stats.shots += channels.shots;
-  stats.passes += channels.passes;
-  stats.top_level_links = std::max(stats.top_level_links, channels.top_level_links);
-  stats.refined_interactions += channels.refined_interactions;
-  stats.direct_s += channels.direct_s;
-  stats.shooting_s += channels.shooting_s;
-  stats.converged = stats.converged && channels.converged;
-  stats.stopped_by_time = stats.stopped_by_time || channels.stopped_by_time;
-  stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, channels.max_form_factor_sum);
-  stats.max_raw_form_factor_sum = std::max(stats.max_raw_form_factor_sum, channels.max_raw_form_factor_sum);
-  stats.max_power_created_lm = std::max(stats.max_power_created_lm, channels.max_power_created_lm);
-  const int pass_offset = stats.convergence.empty() ? 0 : stats.convergence.back().pass;
-  for (ConvergencePoint c : channels.convergence) {
-    c.pass += pass_offset;
-    stats.convergence.push_back(c);
-  }
-}
-
 }  // namespace
 
 BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem::path& out_dir,
@@ -269,7 +249,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
     channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, options, *spectral_scene,
                                        solver.solution(), stats.convergence.back().t_s, report_channel_progress);
     clock.stop();
-    addChannelStats(stats, channels->total);
+    // One series and one count: the channel solves' passes continue the luminance solve's.
+    accumulateStats(stats, channels->total, 0.0, stats.convergence.empty() ? 0 : stats.convergence.back().pass);
   }
   const Solution& solution = solver.solution();
   if (!stats.converged)

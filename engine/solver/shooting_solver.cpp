@@ -679,4 +679,23 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   stats.shooting_s += secondsSince(t_shoot);
 }
 
+void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset, int pass_offset) {
+  total.shots += part.shots;
+  total.passes += part.passes;
+  total.top_level_links = std::max(total.top_level_links, part.top_level_links);
+  total.refined_interactions += part.refined_interactions;
+  total.direct_s += part.direct_s;
+  total.shooting_s += part.shooting_s;
+  total.converged = total.converged && part.converged;
+  total.stopped_by_time = total.stopped_by_time || part.stopped_by_time;
+  total.max_form_factor_sum = std::max(total.max_form_factor_sum, part.max_form_factor_sum);
+  total.max_raw_form_factor_sum = std::max(total.max_raw_form_factor_sum, part.max_raw_form_factor_sum);
+  total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);
+  for (ConvergencePoint c : part.convergence) {
+    c.t_s += t_offset;
+    c.pass += pass_offset;
+    total.convergence.push_back(c);
+  }
+}
+
 }  // namespace rad

@@ -45,6 +45,11 @@ struct SolveStats {
   std::vector<ConvergencePoint> convergence;
 };
 
+// Adds the statistics of a further solve on the same mesh (a spectral channel group) to `total`:
+// counts and times summed, bounds maximised, its convergence series appended with its times
+// shifted by `t_offset` and its passes by `pass_offset`.
+void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset, int pass_offset);
+
 struct ShooterNode;
 struct DirectSource;
 

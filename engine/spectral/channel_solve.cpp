@@ -93,26 +93,6 @@ void accumulate(std::vector<std::vector<Element>>& sum, const Solution& group, c
   }
 }
 
-void addStats(SolveStats& total, const SolveStats& group, double t_offset) {
-  const int pass_offset = total.passes;
-  total.shots += group.shots;
-  total.passes += group.passes;
-  total.top_level_links = std::max(total.top_level_links, group.top_level_links);
-  total.refined_interactions += group.refined_interactions;
-  total.direct_s += group.direct_s;
-  total.shooting_s += group.shooting_s;
-  total.converged = total.converged && group.converged;
-  total.stopped_by_time = total.stopped_by_time || group.stopped_by_time;
-  total.max_form_factor_sum = std::max(total.max_form_factor_sum, group.max_form_factor_sum);
-  total.max_raw_form_factor_sum = std::max(total.max_raw_form_factor_sum, group.max_raw_form_factor_sum);
-  total.max_power_created_lm = std::max(total.max_power_created_lm, group.max_power_created_lm);
-  for (ConvergencePoint p : group.convergence) {
-    p.t_s += t_offset;
-    p.pass += pass_offset;
-    total.convergence.push_back(p);
-  }
-}
-
 void storeHierarchies(storage::ElementStore& store, const Solution& solution) {
   for (uint32_t s = 0; s < solution.hierarchies.size(); ++s) {
     const auto& e = solution.hierarchies[s].elements;
@@ -156,7 +136,7 @@ ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& 
       progress(shifted, shots);
     });
     accumulate(sum, solver.solution(), spectral.basis, first, scale);
-    addStats(stats.total, group, offset);
+    accumulateStats(stats.total, group, offset, stats.total.passes);
     ++stats.group_solves;
   }
   for (size_t s = 0; s < sum.size(); ++s) solution.hierarchies[s].elements = std::move(sum[s]);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End to end with a real single-node Slurm cluster (cluster.sh): `radiosity serve --executor
-# slurm` bakes three jobs through sbatch, cancels a fourth with scancel, and reports a job Slurm
-# killed for exceeding --mem as failed with that reason. Exits 77 (skipped, with the reason on
+# slurm` bakes three jobs through sbatch, cancels a fourth with scancel, keeps a fifth through a
+# server SIGKILL and restart, and reports a job Slurm killed for exceeding --mem as failed with
+# that reason. Exits 77 (skipped, with the reason on
 # stderr) where this machine cannot run Slurm: not root, or slurm-wlm/munge not installed.
 #   slurm_executor_test.sh RADIOSITY_BINARY SOURCE_DIR SHARED_DATA
 set -euo pipefail
@@ -72,6 +73,25 @@ for _ in $(seq 1 100); do [[ "$(job_field "$slow" state)" == "cancelled" ]] && b
 [[ "$(job_field "$slow" state)" == "cancelled" ]] || fail "cancel did not end the job: $(job_field "$slow" state)"
 [[ -z "$(squeue -h -j "$slurm_id" -o %T 2>/dev/null | grep -E 'RUNNING|PENDING')" ]] || fail "Slurm job $slurm_id still runs"
 echo "cancelled: job $slow (Slurm job $slurm_id) is gone from the queue"
+
+echo "== a server restart keeps a job that runs in Slurm"
+restart="$("$radiosity" submit "$cornell" "${client[@]}")"
+for _ in $(seq 1 100); do [[ -n "$(job_field "$restart" executor_ref)" ]] && break; sleep 0.2; done
+restart_ref="$(job_field "$restart" executor_ref)"
+[[ -n "$restart_ref" ]] || fail "the job was never handed to Slurm"
+kill -9 "$server_pid"
+wait "$server_pid" 2>/dev/null || true
+"$radiosity" serve --data "$work/data" --listen 127.0.0.1:0 --token-file "$work/token" --executor slurm \
+  > "$work/server.out" 2>> "$work/server.err" &
+server_pid=$!
+for _ in $(seq 1 50); do grep -q "^listening on " "$work/server.out" 2>/dev/null && break; sleep 0.1; done
+url="$(sed -n 's/^listening on //p' "$work/server.out")"
+client=(--server "$url" --token-file "$work/token")
+for _ in $(seq 1 300); do [[ "$(job_field "$restart" state)" == "succeeded" ]] && break; sleep 0.2; done
+[[ "$(job_field "$restart" state)" == "succeeded" ]] || fail "after the restart the job is $(job_field "$restart" state)"
+[[ "$(job_field "$restart" executor_ref)" == "$restart_ref" && "$(job_field "$restart" attempts)" == "1" ]] ||
+  fail "the restarted server submitted the job again ($(job_field "$restart" executor_ref), attempts $(job_field "$restart" attempts))"
+echo "restart: job $restart kept Slurm job $restart_ref through a server SIGKILL and succeeded on its first attempt"
 
 echo "== a bake over its --mem is killed by Slurm and reported"
 echo '{"limits": {"memory_mib": 20}}' > "$work/small.json"

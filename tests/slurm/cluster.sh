@@ -11,6 +11,11 @@ readonly action="$1"
 readonly dir="$(realpath -m "$2")"
 
 stop_cluster() {
+  # Jobs first, so that no bake outlives its cluster (slurmstepd would keep it running).
+  if [[ -f "$dir/slurm.conf" ]]; then
+    SLURM_CONF="$dir/slurm.conf" timeout 10 scancel --user=root 2>/dev/null || true
+    sleep 1
+  fi
   for pidfile in "$dir"/run/*.pid; do
     [[ -f "$pidfile" ]] || continue
     kill "$(cat "$pidfile")" 2>/dev/null || true
@@ -74,6 +79,8 @@ SwitchType=switch/none
 SchedulerType=sched/backfill
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core_Memory
+# A job without --mem gets 1 GiB per CPU, not the whole node, so jobs run side by side.
+DefMemPerCPU=1024
 JobAcctGatherType=jobacct_gather/linux
 JobAcctGatherFrequency=task=1
 JobAcctGatherParams=OverMemoryKill

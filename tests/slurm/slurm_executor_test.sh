@@ -65,8 +65,9 @@ done
 echo "== a fourth bake cancelled with scancel"
 echo '{"oracle_tolerance": 1e-5, "residual": 0.001}' > "$work/slow.json"
 slow="$("$radiosity" submit "$cornell" --spec "$work/slow.json" "${client[@]}")"
-for _ in $(seq 1 100); do [[ "$(job_field "$slow" state)" == "running" ]] && break; sleep 0.2; done
-[[ "$(job_field "$slow" state)" == "running" ]] || fail "the slow bake never ran"
+for _ in $(seq 1 300); do [[ "$(job_field "$slow" state)" == "running" ]] && break; sleep 0.2; done
+[[ "$(job_field "$slow" state)" == "running" ]] ||
+  fail "the slow bake never ran: $("$radiosity" status "$slow" --json "${client[@]}"); squeue: $(squeue 2>&1)"
 slurm_id="$(job_field "$slow" executor_ref)"
 "$radiosity" cancel "$slow" "${client[@]}" > /dev/null
 for _ in $(seq 1 100); do [[ "$(job_field "$slow" state)" == "cancelled" ]] && break; sleep 0.2; done

@@ -271,16 +271,16 @@ std::vector<double> JobQueue::finishedDurations() const {
   return seconds;
 }
 
-std::optional<JobRecord> JobQueue::claimNext() {
+std::optional<JobRecord> JobQueue::claimNext(JobState as) {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
   Statement next(db_.get(), "SELECT id FROM jobs WHERE state = 'queued' AND executor_ref = '' ORDER BY seq LIMIT 1");
   if (!next.step()) return std::nullopt;
   const std::string id = next.text(0);
   Statement claim(db_.get(),
-                  "UPDATE jobs SET state = 'running', attempts = attempts + 1, started_ms = ?, "
+                  "UPDATE jobs SET state = ?, attempts = attempts + 1, started_ms = ?, "
                   "progress = '{}' WHERE id = ?");
-  claim.bind(1, nowMs()).bind(2, id).run();
+  claim.bind(1, stateName(as)).bind(2, nowMs()).bind(3, id).run();
   transaction.commit();
   return getLocked(id);
 }

@@ -80,9 +80,10 @@ class JobQueue {
   // Durations (seconds) of the bakes that ended in success, for the metrics.
   std::vector<double> finishedDurations() const;
 
-  // The oldest queued job not yet handed to a scheduler, now running with one more attempt;
-  // nothing when the queue is empty.
-  std::optional<JobRecord> claimNext();
+  // The oldest queued job not yet handed to a scheduler, with one more attempt, now in state
+  // `as`: running for the local executor; queued for an external scheduler, which says when the
+  // job runs (the caller must be the only one claiming for it). Nothing when the queue is empty.
+  std::optional<JobRecord> claimNext(JobState as = JobState::running);
   // For an external scheduler: records its id for the job, and whether the job waits there
   // (state queued) or runs (running).
   void setExecutorRef(std::string_view id, std::string_view ref);

@@ -128,7 +128,8 @@ void SlurmExecutor::loop() {
 }
 
 void SlurmExecutor::submitQueued() {
-  while (auto job = queue_.claimNext()) {
+  // Claimed as queued: the job shows as running only once Slurm runs it.
+  while (auto job = queue_.claimNext(JobState::queued)) {
     const JobFolder folder = jobFolder(config_.data_dir, job->id);
     std::error_code ec;
     fs::remove_all(folder.out(), ec);
@@ -142,7 +143,9 @@ void SlurmExecutor::submitQueued() {
       continue;
     }
     queue_.setExecutorRef(job->id, id);
-    queue_.setWaiting(job->id, true);
+    // A cancel that came while sbatch ran found a queued job without a Slurm id and ended it.
+    if (const auto now = queue_.get(job->id); now && now->state == JobState::cancelled)
+      runCommand({"scancel", id}, std::chrono::seconds(30));
     logEvent("job_started", {{"job", job->id}, {"executor", "slurm"}, {"slurm_job", id}, {"attempt", job->attempts}});
   }
 }

@@ -112,7 +112,10 @@ TEST(JobQueue, JobsHandedToASchedulerStayWithItAcrossRestarts) {
   {
     JobQueue queue(dir / "jobs.sqlite");
     id = queue.create(newJob()).job.id;
-    queue.claimNext();
+    const auto claimed = queue.claimNext(JobState::queued);  // as the Slurm executor claims
+    ASSERT_TRUE(claimed);
+    EXPECT_EQ(claimed->state, JobState::queued) << "not running before the scheduler runs it";
+    EXPECT_EQ(claimed->attempts, 1);
     queue.setExecutorRef(id, "4711");
     queue.setWaiting(id, true);  // PENDING in Slurm
     EXPECT_EQ(queue.get(id)->state, JobState::queued);

@@ -3,6 +3,7 @@
 #include "engine/lightmap/atlas.h"
 #include "engine/lightmap/exr_pages.h"
 #include "engine/scene/gltf_import.h"
+#include "tests/engine/gltf_validator.h"
 #include "tests/engine/lightmap_test_scene.h"
 #include "tests/test_paths.h"
 
@@ -19,53 +20,8 @@ namespace rad {
 namespace {
 
 namespace fs = std::filesystem;
-
-// ---- the Khronos validator ----------------------------------------------------------
-
-// NODE_PATH for gltf-validator: tests/tools/node_modules (npm install there) first, then
-// the machine-wide copy. Empty optional when neither exists.
-std::optional<std::string> validatorNodePath() {
-  const fs::path local = test::sourceDir() / "tests/tools/node_modules";
-  if (fs::exists(local / "gltf-validator/package.json")) return local.string();
-  const fs::path system = "/opt/gltfv/node_modules";
-  if (fs::exists(system / "gltf-validator/package.json")) return system.string();
-  return std::nullopt;
-}
-
-bool onCi() {
-  const char* ci = std::getenv("CI");
-  return ci && std::string(ci) == "true";
-}
-
-// Runs tests/tools/validate_gltf.mjs; returns the report (numErrors checked by the caller).
-nlohmann::json validate(const fs::path& glb) {
-  const auto node_path = validatorNodePath();
-  if (!node_path) return nullptr;
-  const fs::path report = glb.parent_path() / "validation.json";
-  const std::string command = "NODE_PATH='" + *node_path + "' node '" +
-                              (test::sourceDir() / "tests/tools/validate_gltf.mjs").string() +
-                              "' '" + glb.string() + "' > '" + report.string() + "'";
-  const int rc = std::system(command.c_str());
-  std::ifstream in(report);
-  nlohmann::json json = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (json.is_discarded()) ADD_FAILURE() << "no JSON report from: " << command << " (rc " << rc << ")";
-  else if (rc != 0 && json["issues"]["numErrors"] == 0) ADD_FAILURE() << "validator exit " << rc;
-  return json;
-}
-
-#define REQUIRE_VALIDATOR()                                                               \
-  do {                                                                                    \
-    if (!validatorNodePath()) {                                                           \
-      if (onCi()) FAIL() << "gltf-validator missing: run npm install in tests/tools";    \
-      GTEST_SKIP() << "gltf-validator not installed (npm install in tests/tools)";       \
-    }                                                                                     \
-  } while (0)
-
-void expectValid(const fs::path& glb) {
-  const nlohmann::json report = validate(glb);
-  ASSERT_TRUE(report.is_object());
-  EXPECT_EQ(report["issues"]["numErrors"], 0) << report["issues"]["messages"].dump(2);
-}
+using test::expectValid;
+using test::validate;
 
 // ---- reading the output back --------------------------------------------------------
 

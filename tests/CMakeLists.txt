@@ -18,8 +18,9 @@ target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs buildin
 target_compile_definitions(unit_tests PRIVATE
   RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
-add_dependencies(unit_tests radiosity)
+  RADIOSITY_CLI="$<TARGET_FILE:radiosity>"
+  RADIOSITY_GENERATE_BUILDING="$<TARGET_FILE:generate_building>")
+add_dependencies(unit_tests radiosity generate_building)
 include(GoogleTest)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 

@@ -11,7 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -226,9 +229,33 @@ TEST_F(BuildingGenerator, SealedRoomsAreClosedShells) {
   EXPECT_GT(open, 0u);
 }
 
+int runGenerator(const std::string& args) {
+  const std::string command = std::string("'") + RADIOSITY_GENERATE_BUILDING + "' " + args + " > /dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST_F(BuildingGenerator, CommandWritesTheGlbAndBothPointFilesAndRefusesBadUsage) {
+  const fs::path out = dir() / "cli";
+  fs::create_directories(out);
+  const std::string glb = (out / "b.glb").string(), points = (out / "p.csv").string();
+  EXPECT_EQ(runGenerator("--seed 7 --target-triangles 10000 --out '" + glb + "' --points '" + points + "'"), 0);
+  EXPECT_EQ(bytesOf(glb), bytesOf(small().glb));  // the command and the library agree
+  const auto lit = readPointsCsv(points);
+  const auto sealed = readPointsCsv(out / "p_sealed.csv");
+  EXPECT_EQ(sealed.size(), small().building.sealed_rooms);
+  EXPECT_EQ(lit.size() + sealed.size(), small().building.rooms.size());
+  for (const auto& p : sealed) EXPECT_EQ(p.normal, Vec3(0, 1, 0));
+  EXPECT_EQ(runGenerator("--seed x --target-triangles 10000 --out '" + glb + "'"), 2);
+  EXPECT_EQ(runGenerator("--seed 1 --out '" + glb + "'"), 2);
+  EXPECT_EQ(runGenerator("--seed 1 --target-triangles 10000 --out '" + glb + "' --frobnicate 1"), 2);
+  EXPECT_EQ(runGenerator("--seed 1 --target-triangles 10000 --out '" + glb + "' --ies '" + (out / "missing.ies").string() + "'"), 1);
+}
+
 // The leak test: a bake of a small building (four rooms, one sealed), read at the work plane.
-// At 10k triangles the bake takes over five minutes on this 2-core machine (332 s at residual
-// 0.05), so the physics check uses the smallest building the generator makes.
+// Default options take 333 s on the 10k building and 114 s on this one (2-core machine), so
+// the bake is coarse: one pass, 0.25 m elements, a looser oracle and fewer link rays (4 s).
+// None of these can let light through a wall; they only blur what the lit rooms get.
 TEST_F(BuildingGenerator, NoLightReachesSealedRooms) {
   const Generated g = generate(11, 1500, dir() / "bake_input");
   ASSERT_GE(g.building.sealed_rooms, 1u);
@@ -239,6 +266,10 @@ TEST_F(BuildingGenerator, NoLightReachesSealedRooms) {
   ASSERT_EQ(lit.size() + dark.size(), g.building.rooms.size());
   BakeOptions options;
   options.residual = 0.05;
+  options.passes = 1;
+  options.min_element_size = 0.25;
+  options.oracle_tolerance = 2e-3;
+  options.link_rays = 512;
   const fs::path out = dir() / "bake";
   const BakeSummary summary = bake(g.glb, out, options, lit);
   EXPECT_TRUE(summary.converged);

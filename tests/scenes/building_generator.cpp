@@ -2,12 +2,9 @@
 
 #include <tiny_gltf.h>
 
-#include <glm/geometric.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -113,8 +110,8 @@ void axisRect(MeshPart& part, int axis, double at, double a0, double a1, double 
   else part.quad(point(a0, b0), point(a0, b1), point(a1, b1), point(a1, b0));
 }
 
-// The faces of the box [lo, hi] that look outwards; `caps` false leaves out top and bottom
-// (table legs: hidden against the floor and the top they carry).
+// The outward faces of the box [lo, hi]; `top` or `bottom` false leaves that face out where it
+// would be hidden against what the box stands on or carries (legs, a chair's back).
 template <class Place>
 void box(MeshPart& part, const dvec3& lo, const dvec3& hi, bool top, bool bottom, const Place& place) {
   axisRect(part, 0, lo.x, lo.y, hi.y, lo.z, hi.z, false, place);
@@ -365,8 +362,8 @@ void furnish(Building& b, size_t shell_triangles, uint64_t seed) {
   const int cx = std::max(1, static_cast<int>(s.room_width / kCell));
   const int cz = std::max(1, static_cast<int>(s.room_depth / kCell));
   const double cw = s.room_width / cx, cd = s.room_depth / cz;
-  const double jitter = std::max(0.0, 0.5 * std::min(cw, cd) - kWorkstationRadius - kClearance);
-  if (jitter <= 0.0 && 0.5 * std::min(cw, cd) < kWorkstationRadius + kClearance) return;  // no room
+  const double jitter = 0.5 * std::min(cw, cd) - kWorkstationRadius - kClearance;
+  if (jitter < 0.0) return;  // cells too small for a workstation: planBuilding's minimum room prevents it
   const size_t per_set = workstationTriangles();
   const size_t budget = b.spec.target_triangles > shell_triangles ? b.spec.target_triangles - shell_triangles : 0;
   const size_t capacity = b.rooms.size() * static_cast<size_t>(cx * cz);
@@ -619,7 +616,7 @@ void writeBuildingGlb(const Building& building, const fs::path& out) {
   model.asset.generator = "radiosity building_generator";
   model.asset.extras = tinygltf::Value(tinygltf::Value::Object{
       {"seed", tinygltf::Value(std::to_string(building.spec.seed))},
-      {"target_triangles", tinygltf::Value(static_cast<int>(building.spec.target_triangles))}});
+      {"target_triangles", tinygltf::Value(std::to_string(building.spec.target_triangles))}});
   addMaterials(model);
   ModelWriter writer(model);
   tinygltf::Scene scene;

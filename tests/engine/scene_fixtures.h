@@ -1,8 +1,12 @@
 #pragma once
 // Scenes built in code for the physics tests: quads, boxes and rooms with known answers.
+#include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
+#include "engine/solver/hierarchy.h"
+#include "engine/solver/solution.h"
 
 #include <numbers>
+#include <vector>
 
 namespace rad::test {
 
@@ -60,6 +64,22 @@ inline double cornerFormFactor(double a, double b, double c) {
   const double x = a / c, y = b / c;
   const double sx = std::sqrt(1.0 + x * x), sy = std::sqrt(1.0 + y * y);
   return (x / sx * std::atan(y / sx) + y / sy * std::atan(x / sy)) / (2.0 * std::numbers::pi);
+}
+
+// Area-weighted mean illuminance (lux) over every leaf element of a solution: the mean surface
+// illuminance of the closed-room flux balances.
+inline double meanLeafLux(const Solution& s, const std::vector<Polygon>& polygons) {
+  double sum = 0.0, area = 0.0;
+  for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
+    const Frame& f = polygons[s.surfaces[i].polygon].frame;
+    for (const Element& e : s.hierarchies[i].elements)
+      if (e.isLeaf()) {
+        const double a = elementArea(f, e) * e.coverage;
+        sum += a * luminance(e.irradiance);
+        area += a;
+      }
+  }
+  return sum / area;
 }
 
 }  // namespace rad::test

@@ -47,20 +47,7 @@ struct Solved {
     return 0.0;
   }
   // Area-weighted mean irradiance over every surface (inside the polygons).
-  double meanLux() const {
-    const Solution& s = solver->solution();
-    double sum = 0.0, area = 0.0;
-    for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
-      const Frame& f = polygons[s.surfaces[i].polygon].frame;
-      for (const Element& e : s.hierarchies[i].elements)
-        if (e.isLeaf()) {
-          const double a = elementArea(f, e) * e.coverage;
-          sum += a * luminance(e.irradiance);
-          area += a;
-        }
-    }
-    return sum / area;
-  }
+  double meanLux() const { return test::meanLeafLux(solver->solution(), polygons); }
 };
 
 std::unique_ptr<Solved> solve(Scene scene, BakeOptions options = {}) {

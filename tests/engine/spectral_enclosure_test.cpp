@@ -50,20 +50,6 @@ struct EnclosureBake {
   size_t group_solves = 0;
 };
 
-double meanLeafLux(const Solution& s, const std::vector<Polygon>& polygons) {
-  double sum = 0.0, area = 0.0;
-  for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
-    const Frame& f = polygons[s.surfaces[i].polygon].frame;
-    for (const Element& e : s.hierarchies[i].elements)
-      if (e.isLeaf()) {
-        const double a = elementArea(f, e) * e.coverage;
-        sum += a * luminance(e.irradiance);
-        area += a;
-      }
-  }
-  return sum / area;
-}
-
 // The bake's solve, as engine/bake.cpp runs it: plan, RGB projections, luminance solve, and
 // the channel solves when the plan is spectral.
 EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice) {
@@ -102,7 +88,7 @@ EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice)
     EXPECT_LE(channels.total.max_form_factor_sum, 1.0 + 1e-6);
     out.group_solves = channels.group_solves;
   }
-  out.mean_lux = meanLeafLux(solver.solution(), polygons);
+  out.mean_lux = rad::test::meanLeafLux(solver.solution(), polygons);
   return out;
 }
 

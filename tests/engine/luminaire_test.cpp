@@ -10,6 +10,7 @@
 #include "storage/memory_store.h"
 #include "tests/engine/photometry_reference.h"
 #include "tests/engine/scene_fixtures.h"
+#include "tests/engine/solved_scene.h"
 #include "tests/test_paths.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -26,16 +27,7 @@ using test::addQuad;
 
 constexpr double kPi = std::numbers::pi;
 
-struct Solved {
-  Scene scene;
-  std::vector<Polygon> polygons;
-  std::unique_ptr<EmbreeScene> vis;
-  storage::MemoryStore store;
-  std::unique_ptr<ShootingSolver> solver;
-
-  double luxAt(const Vec3& x, const Vec3& n) const {
-    return luminance(gatherIrradiance(scene, polygons, solver->solution(), *vis, x, n));
-  }
+struct Solved : test::SolvedScene {
   // The lightmap leaf holding x on the upward-facing surface through it, and its rectangle.
   const Element* leafAt(const Vec3& x, Vec3 corners[2]) const {
     const Solution& s = solver->solution();
@@ -54,13 +46,8 @@ struct Solved {
 };
 
 std::unique_ptr<Solved> solve(Scene scene, SolveStats* stats = nullptr) {
-  auto s = std::make_unique<Solved>();
-  s->scene = std::move(scene);
-  s->polygons = mergeCoplanarTriangles(s->scene);
-  s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
-  s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, BakeOptions{});
-  const SolveStats solved = s->solver->solve();
-  if (stats) *stats = solved;
+  auto s = test::solveScene<Solved>(std::move(scene));
+  if (stats) *stats = s->stats;
   return s;
 }
 

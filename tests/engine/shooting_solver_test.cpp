@@ -6,6 +6,7 @@
 #include "engine/scene/polygon.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
+#include "tests/engine/solved_scene.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -21,17 +22,7 @@ using test::addMaterial;
 using test::addQuad;
 using test::cornerFormFactor;
 
-struct Solved {
-  Scene scene;
-  std::vector<Polygon> polygons;
-  std::unique_ptr<EmbreeScene> vis;
-  storage::MemoryStore store;
-  std::unique_ptr<ShootingSolver> solver;
-  SolveStats stats;
-
-  double luxAt(const Vec3& x, const Vec3& n) const {
-    return luminance(gatherIrradiance(scene, polygons, solver->solution(), *vis, x, n));
-  }
+struct Solved : test::SolvedScene {
   // The lightmap value: the leaf holding the point on the surface whose plane contains it.
   double leafLuxAt(const Vec3& x, const Vec3& n) const {
     const Solution& s = solver->solution();
@@ -50,14 +41,8 @@ struct Solved {
   double meanLux() const { return test::meanLeafLux(solver->solution(), polygons); }
 };
 
-std::unique_ptr<Solved> solve(Scene scene, BakeOptions options = {}) {
-  auto s = std::make_unique<Solved>();
-  s->scene = std::move(scene);
-  s->polygons = mergeCoplanarTriangles(s->scene);
-  s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
-  s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
-  s->stats = s->solver->solve();
-  return s;
+std::unique_ptr<Solved> solve(Scene scene, const BakeOptions& options = {}) {
+  return test::solveScene<Solved>(std::move(scene), options);
 }
 
 // Two unit squares: an emitter of exitance 1 and a black receiver. The receiver's mean

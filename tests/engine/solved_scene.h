@@ -1,0 +1,38 @@
+#pragma once
+// A scene built in code, merged, ray-traced and solved, for the physics tests: everything the
+// solver borrows kept alive together, and the illuminance query at a point.
+#include "engine/scene/polygon.h"
+#include "engine/solver/shooting_solver.h"
+#include "storage/memory_store.h"
+
+#include <memory>
+#include <vector>
+
+namespace rad::test {
+
+struct SolvedScene {
+  Scene scene;
+  std::vector<Polygon> polygons;
+  std::unique_ptr<EmbreeScene> vis;
+  storage::MemoryStore store;
+  std::unique_ptr<ShootingSolver> solver;
+  SolveStats stats;
+
+  double luxAt(const Vec3& x, const Vec3& n) const {
+    return luminance(gatherIrradiance(scene, polygons, solver->solution(), *vis, x, n));
+  }
+};
+
+// Solves `scene`; `S` is SolvedScene or a test's own extension of it.
+template <class S = SolvedScene>
+std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
+  auto s = std::make_unique<S>();
+  s->scene = std::move(scene);
+  s->polygons = mergeCoplanarTriangles(s->scene);
+  s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
+  s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
+  s->stats = s->solver->solve();
+  return s;
+}
+
+}  // namespace rad::test

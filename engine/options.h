@@ -15,10 +15,12 @@ struct LightFile {
   std::filesystem::path file;  // .ies or .ldt
 };
 
-enum class BasisKind { haar };
-enum class VisibilityKind { embree };
-enum class LinkPolicy { top };
-enum class SolverKind { shooting };
+// The components of a bake (issue 3). Each value is a named choice of the job spec; job_spec.cpp
+// lists the names a build accepts.
+enum class BasisKind { haar, linear, quadratic };       // M1 (1 function), M2 (4), M3 (9)
+enum class VisibilityKind { embree, voxel, hybrid };     // exact rays, OpenVDB grid, both
+enum class LinkPolicy { none, top, all };                // links kept between shots
+enum class SolverKind { shooting, gathering };           // Southwell, Gauss–Seidel
 enum class SpectralChoice { automatic, rgb, four_sample, bands };
 
 // `--spectrum material:NAME=FILE[#COLUMN]` or `light:NAME=...`: NAME is a glTF material's name, or

@@ -2,6 +2,7 @@
 // The solved radiosity: one surface per lit side of each polygon, each with its Haar (M1)
 // element hierarchy over the polygon's frame.
 #include "engine/core/types.h"
+#include "engine/options.h"
 #include "engine/scene/polygon.h"
 
 #include <array>
@@ -19,6 +20,9 @@ struct Surface {
   Vec3 normal{0.0, 0.0, 1.0};
   Rgb reflectance{0.0};
   Rgb exitance{0.0};  // emitted radiosity π·L (lm/m²)
+  // The multiwavelet basis of this surface's hierarchy: the bake's, unless the glTF node's
+  // region parameters ask for another.
+  BasisKind basis = BasisKind::haar;
 };
 
 // A node of a surface's quadtree over frame coordinates [s0, s1] × [t0, t1]. The leaves

@@ -81,7 +81,9 @@ PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& opti
   if (options.sky_horizontal_illuminance_lux > 0.0) p.scene.sky = overcastSky(options.sky_horizontal_illuminance_lux);
   if (clock) clock->stop();
   if (clock) clock->start("merge");
-  p.polygons = mergeCoplanarTriangles(p.scene);
+  MergeOptions merge;
+  merge.merge = options.input_geometry == InputGeometry::polygons;
+  p.polygons = mergeCoplanarTriangles(p.scene, merge);
   if (clock) clock->stop();
   if (clock) clock->start("visibility_build");
   p.visibility = std::make_unique<EmbreeScene>(p.scene, p.polygons);
@@ -125,7 +127,9 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
 json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
                    const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
-      {"input_geometry", "complex planar polygons merged from coplanar triangles"},
+      {"input_geometry", o.input_geometry == InputGeometry::polygons
+                             ? "complex planar polygons merged from coplanar triangles"
+                             : "triangles, each its own polygon (no merging)"},
       {"basis", "haar (M1)"},
       {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
                      std::to_string(o.receiver_quadrature) +
@@ -291,6 +295,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
                                     {"light_files", light_files},
                                     {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
+                                    {"input_geometry", options.input_geometry == InputGeometry::polygons ? "polygons" : "triangles"},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
                                     {"receiver_quadrature", options.receiver_quadrature}});
@@ -377,6 +382,8 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
     for (const auto& f : meta.value("light_files", json::array()))
       lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
     lighting.sky_horizontal_illuminance_lux = meta.value("sky_horizontal_illuminance_lux", 0.0);
+    if (meta.value("input_geometry", std::string("polygons")) == "triangles")
+      lighting.input_geometry = InputGeometry::triangles;
   } catch (const json::exception& e) {
     throw InputError(bake_file.string() + ": light_files: " + e.what());
   }

@@ -35,7 +35,12 @@ struct SpectrumAssignment {
   std::string key() const { return (target == Target::material ? "material:" : "light:") + name; }
 };
 
+// How the input triangles become the surfaces the solver meshes: merged into complex planar
+// polygons (concave, with holes), or each triangle on its own.
+enum class InputGeometry { polygons, triangles };
+
 struct BakeOptions {
+  InputGeometry input_geometry = InputGeometry::polygons;
   BasisKind basis = BasisKind::haar;
   VisibilityKind visibility = VisibilityKind::embree;
   LinkPolicy links = LinkPolicy::top;

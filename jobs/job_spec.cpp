@@ -28,6 +28,8 @@ constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
 constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
 constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
 constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
+constexpr std::array kInputGeometries{Named<InputGeometry>{"polygons", InputGeometry::polygons},
+                                      Named<InputGeometry>{"triangles", InputGeometry::triangles}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic},
                                Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
                                Named<SpectralChoice>{"four_sample", SpectralChoice::four_sample},
@@ -185,7 +187,7 @@ class SpecReader {
   }
 
   static std::string validKeys() {
-    std::string keys = "version, basis, visibility, links, solver, spectral";
+    std::string keys = "version, basis, visibility, links, solver, spectral, input_geometry";
     for (const auto& rule : kNumberRules) keys += ", " + std::string(rule.key);
     return keys + ", points, spectra, lights, sky, limits";
   }
@@ -312,7 +314,8 @@ LightFile parseLightAssignment(std::string_view text) {
 }
 
 bool isChoiceOption(std::string_view key) {
-  return key == "basis" || key == "visibility" || key == "links" || key == "solver" || key == "spectral";
+  return key == "basis" || key == "visibility" || key == "links" || key == "solver" || key == "spectral" ||
+         key == "input_geometry";
 }
 
 std::vector<std::string_view> availableChoices(std::string_view key) {
@@ -321,6 +324,7 @@ std::vector<std::string_view> availableChoices(std::string_view key) {
   if (key == "links") return namesOf(kLinkPolicies);
   if (key == "solver") return namesOf(kSolvers);
   if (key == "spectral") return namesOf(kSpectral);
+  if (key == "input_geometry") return namesOf(kInputGeometries);
   throw std::invalid_argument("not a choice option: " + std::string(key));
 }
 
@@ -330,6 +334,7 @@ void setChoiceOption(BakeOptions& options, std::string_view key, std::string_vie
   else if (key == "links") options.links = lookUp(kLinkPolicies, value);
   else if (key == "solver") options.solver = lookUp(kSolvers, value);
   else if (key == "spectral") options.spectral = lookUp(kSpectral, value);
+  else if (key == "input_geometry") options.input_geometry = lookUp(kInputGeometries, value);
   else throw std::invalid_argument("not a choice option: " + std::string(key));
 }
 

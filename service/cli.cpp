@@ -75,6 +75,8 @@ constexpr std::string_view kBakeUsage =
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
     "  --solver NAME          solver (available: shooting)\n"
+    "  --input-geometry NAME  polygons (merge coplanar triangles into complex polygons) or\n"
+    "                         triangles (each triangle its own polygon) (polygons)\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
     "  --time-limit S         stop after S seconds of solving (no limit)\n"
     "  --threads N            worker threads, 0 for all cores (0)\n"
@@ -128,6 +130,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
+    SharedOption{"--input-geometry", "input_geometry"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

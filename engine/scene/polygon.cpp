@@ -348,7 +348,8 @@ std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptio
   PolygonGrower grower(scene, corners, edges, options, distance);
   std::vector<Polygon> polygons;
   for (uint32_t seed = 0; seed < scene.triangles.size(); ++seed)
-    if (!grower.assigned(seed)) polygons.push_back(buildPolygon(scene, grower.grow(seed), corners, welder.positions()));
+    if (!options.merge) polygons.push_back(buildPolygon(scene, {seed}, corners, welder.positions()));
+    else if (!grower.assigned(seed)) polygons.push_back(buildPolygon(scene, grower.grow(seed), corners, welder.positions()));
   return polygons;
 }
 

@@ -36,6 +36,9 @@ struct Polygon {
 struct MergeOptions {
   double angle_tolerance = 1e-6;     // 1 − cos of the largest angle between merged normals
   double distance_tolerance = 1e-6;  // × scene diagonal: off-plane distance still coplanar
+  // false: every triangle is a polygon of its own (the triangulated input the seed compares
+  // complex polygons against).
+  bool merge = true;
 };
 
 // Merges adjacent coplanar triangles of one material (and one facing) into polygons.

@@ -40,9 +40,10 @@ TEST(JobSpec, ReadsEveryKey) {
     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
     "residual": 0.05, "time_limit_s": 30, "threads": 3, "texel_size": 0.02,
     "oracle_tolerance": 1e-3, "min_element_size": 0.01, "link_rays": 512, "passes": 3,
-    "points": "grid/points.csv" })");
+    "points": "grid/points.csv", "input_geometry": "triangles" })");
   const JobSpec spec = readJobSpecFile(path);
   EXPECT_EQ(spec.options.basis, BasisKind::haar);
+  EXPECT_EQ(spec.options.input_geometry, InputGeometry::triangles);
   EXPECT_DOUBLE_EQ(spec.options.residual, 0.05);
   EXPECT_DOUBLE_EQ(spec.options.time_limit_s, 30.0);
   EXPECT_EQ(spec.options.threads, 3);

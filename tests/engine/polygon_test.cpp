@@ -127,6 +127,26 @@ TEST(Polygon, RotatedSquareInATiltedPlaneGetsAUnitFrame) {
   expectWellFormed(scene, polygons);
 }
 
+TEST(Polygon, TriangulatedInputKeepsEveryTriangleAsItsOwnPolygon) {
+  Scene scene = emptyScene();
+  const Placement at;
+  addSquare(scene, at, 0, 0);
+  addSquare(scene, at, 1, 0);
+  MergeOptions triangles;
+  triangles.merge = false;
+  const auto polygons = mergeCoplanarTriangles(scene, triangles);
+  ASSERT_EQ(polygons.size(), scene.triangles.size());
+  double area = 0.0;
+  for (size_t i = 0; i < polygons.size(); ++i) {
+    ASSERT_EQ(polygons[i].triangles.size(), 1u);
+    EXPECT_EQ(polygons[i].triangles[0], i);
+    EXPECT_NEAR(polygons[i].area, scene.triangles[i].area(), 1e-12);
+    area += polygons[i].area;
+  }
+  EXPECT_NEAR(area, 2.0, 1e-12);
+  expectWellFormed(scene, polygons);
+}
+
 TEST(Polygon, LShapeIsOneConcavePolygon) {
   Scene scene = emptyScene();
   const Placement at;

@@ -11,10 +11,14 @@ target_link_libraries(building_generator PUBLIC glm::glm PRIVATE TinyGLTF::TinyG
 target_compile_definitions(building_generator PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_executable(generate_building scenes/generate_building_main.cpp)
 target_link_libraries(generate_building PRIVATE building_generator)
+# Work-plane calculation points of a room (tests and tests/bench/experiments).
+add_library(work_plane STATIC scenes/work_plane.cpp)
+target_include_directories(work_plane PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(work_plane PUBLIC radiosity_engine)
 
 file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/storage/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/scenes/*_test.cpp)
 add_executable(unit_tests ${UNIT_TESTS} test_paths.cpp)
-target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs building_generator SQLite::SQLite3 nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
+target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs building_generator work_plane SQLite::SQLite3 nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE
   RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

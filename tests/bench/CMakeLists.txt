@@ -10,3 +10,11 @@ foreach(src ${BENCH_SOURCES})
                                              RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
   add_dependencies(${name} radiosity)
 endforeach()
+
+# The seed's experiments (issue 3): not a Google Benchmark, a driver of `radiosity bake` runs.
+add_executable(experiments experiments.cpp)
+target_link_libraries(experiments PRIVATE work_plane radiosity_jobs nlohmann_json::nlohmann_json)
+target_include_directories(experiments PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(experiments PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+                                               RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
+add_dependencies(experiments radiosity)

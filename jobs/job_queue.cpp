@@ -1,5 +1,7 @@
 #include "jobs/job_queue.h"
 
+#include "storage/sqlite.h"
+
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -46,57 +48,16 @@ int64_t nowMs() {
       .count();
 }
 
-// One prepared statement, finalised on scope exit.
-class Statement {
+constexpr std::string_view kLabel = "job database";
+
+// The job database's statements and transactions: storage/sqlite.h with this label.
+class Statement : public storage::SqliteStatement {
  public:
-  Statement(sqlite3* db, const std::string& sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db));
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& bind(int index, std::string_view text) {
-    check(sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT));
-    return *this;
-  }
-  Statement& bind(int index, int64_t value) {
-    check(sqlite3_bind_int64(stmt_, index, value));
-    return *this;
-  }
-  Statement& bind(int index, double value) {
-    check(sqlite3_bind_double(stmt_, index, value));
-    return *this;
-  }
-  Statement& bindNull(int index) {
-    check(sqlite3_bind_null(stmt_, index));
-    return *this;
-  }
-  // True while there is a row to read.
-  bool step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
-  }
-  void run() {
-    while (step()) {
-    }
-  }
-  std::string text(int column) const {
-    const auto* p = sqlite3_column_text(stmt_, column);
-    return p == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(p));
-  }
-  int64_t integer(int column) const { return sqlite3_column_int64(stmt_, column); }
-  double real(int column) const { return sqlite3_column_double(stmt_, column); }
-
- private:
-  void check(int rc) const {
-    if (rc != SQLITE_OK) throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
-  }
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
+  Statement(sqlite3* db, const std::string& sql) : SqliteStatement(db, kLabel, sql) {}
+};
+class Transaction : public storage::SqliteTransaction {
+ public:
+  explicit Transaction(sqlite3* db) : SqliteTransaction(db, kLabel) {}
 };
 
 JobRecord readRecord(const Statement& s) {
@@ -117,29 +78,6 @@ JobRecord readRecord(const Statement& s) {
   job.executor_ref = s.text(12);
   return job;
 }
-
-// BEGIN IMMEDIATE … COMMIT, rolled back when the scope is left by an exception.
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) { exec("BEGIN IMMEDIATE"); }
-  ~Transaction() {
-    if (!committed_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  Transaction(const Transaction&) = delete;
-  Transaction& operator=(const Transaction&) = delete;
-  void commit() {
-    exec("COMMIT");
-    committed_ = true;
-  }
-
- private:
-  void exec(const char* sql) {
-    if (sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("job database: ") + sqlite3_errmsg(db_));
-  }
-  sqlite3* db_;
-  bool committed_ = false;
-};
 
 }  // namespace
 
@@ -164,17 +102,9 @@ bool isFinal(JobState state) {
   return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
 }
 
-void JobQueue::Close::operator()(sqlite3* db) const { sqlite3_close_v2(db); }
-
-JobQueue::JobQueue(const std::filesystem::path& database) : path_(database) {
-  sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(database.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
-                                                           SQLITE_OPEN_FULLMUTEX, nullptr);
-  db_.reset(db);
-  if (rc != SQLITE_OK)
-    throw std::runtime_error(database.string() + ": cannot open the job database: " +
-                             (db ? sqlite3_errmsg(db) : "out of memory"));
-  sqlite3_busy_timeout(db, 5000);
+JobQueue::JobQueue(const std::filesystem::path& database)
+    : path_(database), db_(storage::openSqlite(database, kLabel)) {
+  sqlite3* db = db_.get();
   try {
     execute("PRAGMA journal_mode=WAL");
     execute("PRAGMA synchronous=NORMAL");
@@ -196,14 +126,7 @@ JobQueue::JobQueue(const std::filesystem::path& database) : path_(database) {
 
 JobQueue::~JobQueue() = default;
 
-void JobQueue::execute(const char* sql) const {
-  char* error = nullptr;
-  if (sqlite3_exec(db_.get(), sql, nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string what = error ? error : "unknown error";
-    sqlite3_free(error);
-    throw std::runtime_error("job database: " + what);
-  }
-}
+void JobQueue::execute(const char* sql) const { storage::sqliteExec(db_.get(), kLabel, sql); }
 
 CreatedJob JobQueue::create(const NewJob& request) {
   const std::scoped_lock lock(mutex_);

@@ -2,6 +2,8 @@
 // The job queue: one SQLite database (WAL) in the service's data folder. Every state change is
 // one transaction, so a server killed at any moment leaves each job in exactly one state, and a
 // restart finds the jobs that were running and queues them again.
+#include "storage/sqlite.h"
+
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -15,7 +17,6 @@
 #include <string_view>
 #include <vector>
 
-struct sqlite3;
 
 namespace rad::jobs {
 
@@ -103,14 +104,11 @@ class JobQueue {
   std::vector<std::string> requeueInterrupted(int max_attempts);
 
  private:
-  struct Close {
-    void operator()(sqlite3* db) const;
-  };
   std::optional<JobRecord> getLocked(std::string_view id) const;
   void execute(const char* sql) const;
 
   std::filesystem::path path_;
-  std::unique_ptr<sqlite3, Close> db_;
+  storage::SqliteHandle db_;
   mutable std::mutex mutex_;
 };
 

@@ -1,5 +1,7 @@
 #include "storage/snapshot.h"
 
+#include "storage/checksum.h"
+
 #include <array>
 #include <cstring>
 #include <fstream>
@@ -10,15 +12,6 @@ namespace rad::storage {
 namespace {
 
 constexpr std::array<char, 8> kMagic = {'R', 'A', 'D', 'S', 'T', 'O', 'R', '1'};
-
-// FNV-1a, 64 bit: detects truncation and accidental change, not tampering.
-struct Checksum {
-  uint64_t value = 1469598103934665603ull;
-  void add(const void* data, size_t size) {
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < size; ++i) value = (value ^ bytes[i]) * 1099511628211ull;
-  }
-};
 
 template <typename T>
 void writeValue(std::ofstream& out, Checksum& sum, const T& value) {

@@ -67,6 +67,10 @@ void SqliteStore::openChecked() {
       sqliteExec(db, label_, "PRAGMA application_id=" + std::to_string(kApplicationId));
       sqliteExec(db, label_, "PRAGMA user_version=" + std::to_string(kStoreFormatVersion));
     }
+    select_ = std::make_unique<SqliteStatement>(db, label_, "SELECT checksum, bytes FROM records WHERE kind = ? AND id = ?");
+    insert_ = std::make_unique<SqliteStatement>(
+        db, label_, "INSERT OR REPLACE INTO records (kind, id, checksum, bytes) VALUES (?, ?, ?, ?)");
+    exists_ = std::make_unique<SqliteStatement>(db, label_, "SELECT 1 FROM records WHERE kind = ? AND id = ?");
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     throw std::runtime_error(what.starts_with(label_) ? what : path_.string() + ": " + what);
@@ -74,6 +78,10 @@ void SqliteStore::openChecked() {
 }
 
 SqliteStore::~SqliteStore() {
+  // Statements are finalised before the connection closes.
+  select_.reset();
+  insert_.reset();
+  exists_.reset();
   if (in_write_) sqlite3_exec(db_.get(), "ROLLBACK", nullptr, nullptr, nullptr);
 }
 
@@ -85,7 +93,8 @@ void SqliteStore::beginWrite() const {
 
 void SqliteStore::writeRecord(const Entry& e) const {
   beginWrite();
-  SqliteStatement s(db_.get(), label_, "INSERT OR REPLACE INTO records (kind, id, checksum, bytes) VALUES (?, ?, ?, ?)");
+  SqliteStatement& s = *insert_;
+  s.reset();
   s.bind(1, static_cast<int64_t>(e.key.kind)).bind(2, static_cast<int64_t>(e.key.id));
   s.bind(3, asStored(checksumOf(e.bytes.data(), e.bytes.size()))).bind(4, std::span<const std::byte>(e.bytes));
   s.run();
@@ -127,11 +136,14 @@ void SqliteStore::evictOverBudget() const {
 }
 
 std::optional<std::vector<std::byte>> SqliteStore::readRecord(RecordKey key) const {
-  SqliteStatement s(db_.get(), label_, "SELECT checksum, bytes FROM records WHERE kind = ? AND id = ?");
+  SqliteStatement& s = *select_;
+  s.reset();
   s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id));
   if (!s.step()) return std::nullopt;
   std::vector<std::byte> bytes = s.blob(1);
-  if (asStored(checksumOf(bytes.data(), bytes.size())) != s.integer(0))
+  const int64_t stored = s.integer(0);
+  s.reset();  // ends the read, so no statement holds the database open
+  if (asStored(checksumOf(bytes.data(), bytes.size())) != stored)
     throw std::runtime_error(label_ + ": record " + recordName(key) + " is damaged (its checksum does not match)");
   ++counters_.reads;
   counters_.bytes_read += bytes.size();
@@ -163,9 +175,12 @@ bool SqliteStore::contains(RecordKey key) const {
     return true;
   }
   ++counters_.misses;
-  SqliteStatement s(db_.get(), label_, "SELECT 1 FROM records WHERE kind = ? AND id = ?");
+  SqliteStatement& s = *exists_;
+  s.reset();
   s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id));
-  return s.step();
+  const bool found = s.step();
+  s.reset();
+  return found;
 }
 
 std::vector<RecordKey> SqliteStore::keys() const {

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <list>
+#include <memory>
 #include <mutex>
 #include <unordered_map>
 
@@ -91,6 +92,8 @@ class SqliteStore final : public ElementStore {
   mutable size_t cached_bytes_ = 0;
   mutable bool in_write_ = false;
   mutable StoreCounters counters_;
+  // Prepared once: preparing costs more than the lookup itself.
+  std::unique_ptr<SqliteStatement> select_, insert_, exists_;
 };
 
 }  // namespace rad::storage

@@ -14,6 +14,7 @@
 #include "engine/spectral/spectral_plan.h"
 #include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
+#include "storage/sqlite_store.h"
 #include "storage/snapshot.h"
 
 #include <nlohmann/json.hpp>
@@ -138,7 +139,10 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
       {"solver", "progressive shooting (Southwell)"},
       {"links", "top-level links only; refined interactions recomputed and discarded"},
       {"spectral", spectralPlanJson(spectra, channels)},
-      {"element_store", "in-memory"},
+      {"element_store", o.checkpoint_interval_s > 0.0
+                            ? "SQLite file checkpoint.sqlite (WAL), the solver's state committed every " +
+                                  std::to_string(o.checkpoint_interval_s) + " s; `radiosity resume` continues it"
+                            : "in memory (checkpoints off)"},
   };
   size_t photometric = 0;
   for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
@@ -166,6 +170,34 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
   if (spectra.basis.representation() != spectral::Representation::bands)
     left_out.push_back({{"what", "many-band spectra"}, {"reason", spectra.reason}});
   return {{"chosen", chosen}, {"left_out", left_out}};
+}
+
+// The element store of a bake: the checkpoint file in the output folder, or memory when
+// checkpoints are off. A new bake starts a new file; a resumed one continues the old.
+struct CheckpointStore {
+  std::unique_ptr<storage::ElementStore> store;
+  bool resumed_from_file = false;
+};
+
+CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const BakeOptions& options,
+                                    std::vector<std::string>& warnings) {
+  CheckpointStore c;
+  if (options.checkpoint_interval_s <= 0.0) {
+    c.store = std::make_unique<storage::MemoryStore>();
+    return c;
+  }
+  const auto file = out_dir / "checkpoint.sqlite";
+  const bool exists = std::filesystem::exists(file);
+  if (options.resume && !exists)
+    warnings.push_back("no checkpoint in " + out_dir.string() + ": the bake started over");
+  if (!options.resume)
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
+  storage::SqliteStoreOptions store_options;
+  // The solution itself is in memory; the cache only spares re-reading link lists.
+  store_options.cache_bytes = size_t{64} << 20;
+  c.store = std::make_unique<storage::SqliteStore>(file, store_options);
+  c.resumed_from_file = options.resume && exists;
+  return c;
 }
 
 json convergenceJson(const std::vector<ConvergencePoint>& series) {
@@ -235,7 +267,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (spectral_solve) spectral_scene = spectral::spectralScene(p.scene, spectra);
 
   std::filesystem::create_directories(out_dir / "lightmaps");
-  storage::MemoryStore store;
+  const CheckpointStore checkpoints = openCheckpointStore(out_dir, options, summary.warnings);
+  storage::ElementStore& store = *checkpoints.store;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
   const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
     if (progress) progress({"solve", c.t_s, c.unshot_fraction, c.elements, shots});
@@ -244,7 +277,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   const auto report_channel_progress = [&](const ConvergencePoint& c, size_t shots) {
     if (progress) progress({"spectral_solve", c.t_s, c.unshot_fraction, c.elements, shots});
   };
-  clock.start("solve");
+  const bool resumed = checkpoints.resumed_from_file && solver.hasCheckpoint();
+  clock.start(resumed ? "solve_resumed" : "solve");
   SolveStats stats = solver.solve(report_progress);
   clock.stop();
   std::optional<spectral::ChannelSolveStats> channels;
@@ -289,6 +323,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   }
 
   storage::saveSnapshot(store, out_dir / "store.bin");
+  store.checkpoint();
   json light_files = json::array();
   for (const auto& f : options.light_files)
     light_files.push_back({{"node", f.node}, {"file", std::filesystem::absolute(f.file).string()}});
@@ -333,6 +368,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                    {"texel_size_m", atlas.texelSize()}}},
       {"convergence", convergenceJson(stats.convergence)},
       {"result", {{"converged", stats.converged},
+                  {"resumed_from_checkpoint", resumed},
                   {"stopped_by_time_limit", stats.stopped_by_time},
                   {"shots", stats.shots},
                   {"direct_light_surface_pairs", stats.direct_light_pairs},
@@ -362,6 +398,10 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   };
   writeJson(out_dir / "report.json", report);
   return summary;
+}
+
+bool isBakeStateFile(std::string_view name) {
+  return name == "resume.json" || name == "resume.json.tmp" || name.starts_with("checkpoint.sqlite");
 }
 
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace rad {
@@ -53,6 +54,10 @@ struct BakeSummary {
 BakeSummary bake(const std::filesystem::path& scene, const std::filesystem::path& out_dir,
                  const BakeOptions& options, const std::vector<IlluminancePoint>& points = {},
                  const ProgressCallback& progress = {});
+
+// Files of an output folder that are the bake's own state, not results: the checkpoint store
+// and the resume file (which holds the machine's paths). The job server does not serve them.
+bool isBakeStateFile(std::string_view name);
 
 // Total illuminance (lux) at points, from a finished bake directory.
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,

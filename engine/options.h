@@ -79,6 +79,12 @@ struct BakeOptions {
   // horizontal plane (lux); 0: no sky.
   double sky_horizontal_illuminance_lux = 0.0;
 
+  // Checkpoints (issue 5): the solver's state is committed to DIR/checkpoint.sqlite at most this
+  // many seconds apart (0: no checkpoints, the element store stays in memory), and `resume`
+  // continues from the last one instead of starting from the emission.
+  double checkpoint_interval_s = 30.0;
+  bool resume = false;
+
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
   size_t target_texels = 1u << 19;
   int lightmap_page_size = 2048;

@@ -18,7 +18,9 @@ std::vector<std::string> bakeCommand(const ExecutorConfig& config, const JobReco
   std::vector<std::string> argv{fs::absolute(config.bake_program).string(), "bake",
                                 (folder.input() / job.scene).string(),     "--out",
                                 folder.out().string(),                     "--progress-file",
-                                folder.progress().string(),                "--confine-inputs"};
+                                folder.progress().string(),                "--confine-inputs",
+                                // a retry (server restart, Slurm requeue) continues the checkpoint
+                                "--resume"};
   if (fs::exists(folder.spec())) {
     argv.push_back("--config");
     argv.push_back(folder.spec().string());

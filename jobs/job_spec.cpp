@@ -90,6 +90,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
     NumberRule{"passes", Range::positive, true, 16.0,
                [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
+    NumberRule{"checkpoint_interval_s", Range::non_negative, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.checkpoint_interval_s = v; }},
     NumberRule{"bands", Range::at_least_two, true, 1000.0,
                [](BakeOptions& o, double v) { o.bands = static_cast<int>(v); }},
 };

@@ -11,12 +11,16 @@
 #include "service/cli_args.h"
 #include "service/commands.h"
 #include "service/photometry_report.h"
+#include "storage/checksum.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <new>
@@ -42,6 +46,7 @@ constexpr std::string_view kProgramUsage =
     "\n"
     "commands:\n"
     "  bake SCENE --out DIR [options]        bake lightmaps, report and preview into DIR\n"
+    "  resume DIR                            continue a killed bake from its last checkpoint\n"
     "  illuminance DIR --points FILE.csv     illuminance (lux) at points, from a finished bake\n"
     "  serve --data DIR [--listen A:P]       the job service: queue, workers and HTTP endpoint\n"
     "  submit SCENE --server URL [--wait]    upload a bake to a server; prints the job id\n"
@@ -75,6 +80,10 @@ constexpr std::string_view kBakeUsage =
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
     "  --solver NAME          solver (available: shooting)\n"
+    "  --resume               continue DIR's checkpoint when this same command (same\n"
+    "                         arguments, unchanged scene) left one; else bake from the start\n"
+    "  --checkpoint-interval S  commit the solver's state to DIR/checkpoint.sqlite at most\n"
+    "                         S seconds apart, for `radiosity resume DIR` (30; 0: none)\n"
     "  --input-geometry NAME  polygons (merge coplanar triangles into complex polygons) or\n"
     "                         triangles (each triangle its own polygon) (polygons)\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
@@ -95,6 +104,14 @@ constexpr std::string_view kBakeUsage =
     "\n"
     "Progress goes to stderr, the summary to stdout. A scene with no light is baked\n"
     "(black lightmaps) but the command exits 1.\n";
+
+constexpr std::string_view kResumeUsage =
+    "usage: radiosity resume DIR\n"
+    "\n"
+    "Continues the bake whose --out folder is DIR from its last checkpoint (DIR/checkpoint.sqlite,\n"
+    "committed every --checkpoint-interval seconds), with the arguments it was started with\n"
+    "(DIR/resume.json), and writes every output as the bake would have. Without a checkpoint the\n"
+    "bake starts over. A scene changed since the bake began is refused.\n";
 
 constexpr std::string_view kIlluminanceUsage =
     "usage: radiosity illuminance DIR --points FILE.csv\n"
@@ -131,6 +148,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
     SharedOption{"--input-geometry", "input_geometry"},
+    SharedOption{"--checkpoint-interval", "checkpoint_interval_s"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",
@@ -138,7 +156,7 @@ constexpr auto kBakeFlags = [] {
   for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[6 + i] = kSharedOptions[i].flag;
   return flags;
 }();
-constexpr std::array<std::string_view, 1> kBakeSwitches{"--confine-inputs"};
+constexpr std::array<std::string_view, 2> kBakeSwitches{"--confine-inputs", "--resume"};
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
 constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
@@ -324,12 +342,31 @@ bool reportWarnings(const std::vector<std::string>& warnings) {
   return no_light;
 }
 
-int runBake(const ParsedArgs& args) {
-  if (args.help) {
-    std::cout << kBakeUsage;
-    return kOk;
-  }
-  const BakeRequest request = bakeRequestFrom(args);
+// What `radiosity resume DIR` needs to run the same bake again: the bake's arguments, the
+// folder they are relative to, and the scene's size and checksum (a changed scene is refused).
+constexpr const char* kResumeFile = "resume.json";
+
+uint64_t fileChecksum(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  storage::Checksum sum;
+  std::array<char, 1 << 16> buffer{};
+  while (in.read(buffer.data(), buffer.size()) || in.gcount() > 0) sum.add(buffer.data(), static_cast<size_t>(in.gcount()));
+  return sum.value;
+}
+
+void writeResumeFile(const BakeRequest& request, std::span<const std::string> raw_args) {
+  fs::create_directories(request.out_dir);
+  const nlohmann::json resume = {{"version", 1},
+                                 {"cwd", fs::current_path().string()},
+                                 {"args", std::vector<std::string>(raw_args.begin(), raw_args.end())},
+                                 {"scene_bytes", fs::file_size(request.scene)},
+                                 {"scene_checksum", fileChecksum(request.scene)}};
+  const fs::path path = request.out_dir / kResumeFile, temp = path.string() + ".tmp";
+  std::ofstream(temp) << resume.dump(2) << "\n";
+  fs::rename(temp, path);
+}
+
+int runBakeRequest(const BakeRequest& request) {
   requireFile(request.scene, "a .gltf or .glb file");
   checkOutputFolder(request.out_dir);
   const auto points = readRequestedPoints(request.points);
@@ -353,6 +390,64 @@ int runBake(const ParsedArgs& args) {
     return kFailure;
   }
   return kOk;
+}
+
+// The resume file of DIR when it records exactly these arguments and the scene is unchanged.
+bool sameBakeRecorded(const fs::path& out_dir, std::span<const std::string> raw_args, const fs::path& scene) {
+  std::ifstream in(out_dir / kResumeFile);
+  if (!in) return false;
+  const nlohmann::json saved = nlohmann::json::parse(in, nullptr, false);
+  return !saved.is_discarded() && saved.value("version", 0) == 1 &&
+         saved.value("cwd", std::string()) == fs::current_path().string() &&
+         saved.value("args", std::vector<std::string>()) == std::vector<std::string>(raw_args.begin(), raw_args.end()) &&
+         saved.value("scene_bytes", uint64_t{0}) == fs::file_size(scene) &&
+         saved.value("scene_checksum", uint64_t{0}) == fileChecksum(scene);
+}
+
+int runBake(std::span<const std::string> raw_args) {
+  const ParsedArgs args = parseArgs(raw_args, kBakeFlags, kBakeSwitches);
+  if (args.help) {
+    std::cout << kBakeUsage;
+    return kOk;
+  }
+  BakeRequest request = bakeRequestFrom(args);
+  requireFile(request.scene, "a .gltf or .glb file");
+  checkOutputFolder(request.out_dir);
+  // --resume: the job runner's form, the same command after a crash or a Slurm requeue
+  // continues the checkpoint this very command left.
+  if (args.has("--resume") && sameBakeRecorded(request.out_dir, raw_args, request.scene))
+    request.options.resume = true;
+  else
+    writeResumeFile(request, raw_args);
+  return runBakeRequest(request);
+}
+
+int runResume(const ParsedArgs& args) {
+  if (args.help) {
+    std::cout << kResumeUsage;
+    return kOk;
+  }
+  if (args.positional.size() != 1) throw UsageError("expected one DIR (the --out folder of a bake)");
+  const fs::path dir = fs::absolute(args.positional[0]);
+  requireFolder(dir, "the --out folder of a bake");
+  const fs::path file = dir / kResumeFile;
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": missing: " + dir.string() + " is not the folder of a bake");
+  const nlohmann::json saved = nlohmann::json::parse(in, nullptr, false);
+  if (saved.is_discarded() || saved.value("version", 0) != 1 || !saved.contains("args") || !saved["args"].is_array())
+    throw InputError(file.string() + ": not a resume file of this program");
+  // The bake's relative paths are relative to where it was started.
+  std::error_code ec;
+  fs::current_path(saved.value("cwd", dir.string()), ec);
+  if (ec) throw InputError(file.string() + ": the bake's folder " + saved.value("cwd", std::string()) + " is gone");
+  const std::vector<std::string> raw = saved["args"].get<std::vector<std::string>>();
+  BakeRequest request = bakeRequestFrom(parseArgs(raw, kBakeFlags, kBakeSwitches));
+  requireFile(request.scene, "a .gltf or .glb file");
+  if (fs::file_size(request.scene) != saved.value("scene_bytes", uint64_t{0}) ||
+      fileChecksum(request.scene) != saved.value("scene_checksum", uint64_t{0}))
+    throw InputError(request.scene.string() + ": the scene has changed since the bake began; bake it again");
+  request.options.resume = true;
+  return runBakeRequest(request);
 }
 
 // ---- illuminance ----------------------------------------------------------------------------
@@ -405,7 +500,8 @@ int runPhotometry(const ParsedArgs& args) {
 
 int runCommand(const std::string& command, std::span<const std::string> rest) {
   try {
-    if (command == "bake") return runBake(parseArgs(rest, kBakeFlags, kBakeSwitches));
+    if (command == "bake") return runBake(rest);
+    if (command == "resume") return runResume(parseArgs(rest, {}));
     if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
     if (command == "serve") return runServe(rest);
     if (isClientCommand(command)) return runClient(command, rest);
@@ -414,7 +510,7 @@ int runCommand(const std::string& command, std::span<const std::string> rest) {
     throw CommandUsageError{command, e.what()};
   }
   throw CommandUsageError{"", "unknown command '" + command +
-                                  "' (available: bake, illuminance, photometry, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
+                                  "' (available: bake, resume, illuminance, photometry, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
 }
 
 int runProgram(const std::vector<std::string>& args) {

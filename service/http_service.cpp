@@ -1,5 +1,6 @@
 #include "service/http_service.h"
 
+#include "engine/bake.h"
 #include "engine/core/types.h"
 #include "jobs/job_spec.h"
 #include "jobs/log.h"
@@ -143,7 +144,7 @@ json artifactList(const fs::path& out) {
   for (auto it = fs::recursive_directory_iterator(out, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (!it->is_regular_file() || it->is_symlink()) continue;
     const std::string name = fs::relative(it->path(), out).generic_string();
-    if (name.ends_with(".tmp")) continue;
+    if (name.ends_with(".tmp") || isBakeStateFile(name)) continue;
     files.emplace_back(name, it->file_size());
   }
   std::sort(files.begin(), files.end());
@@ -340,7 +341,7 @@ void HttpService::routes() {
     const fs::path out = jobs::jobFolder(config_.data_dir, job->id).out();
     const auto file = jobs::resolveInside(out, name);
     std::error_code ec;
-    if (!file || !fs::is_regular_file(fs::symlink_status(*file, ec)))
+    if (!file || isBakeStateFile(name) || !fs::is_regular_file(fs::symlink_status(*file, ec)))
       return sendError(res, 404, "job " + job->id + " has no artifact '" + name + "'");
     const uintmax_t size = fs::file_size(*file, ec);
     auto in = std::make_shared<std::ifstream>(*file, std::ios::binary);

@@ -8,6 +8,7 @@
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/sky_light.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -262,6 +263,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   }
   links_.resize(solution_.surfaces.size());
   links_known_.assign(solution_.surfaces.size(), false);
+  dirty_.assign(solution_.surfaces.size(), 1);
 }
 
 void ShootingSolver::loadHierarchies() {
@@ -372,7 +374,10 @@ size_t ShootingSolver::directPass() {
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
         touched = true;
       }
-      if (touched) pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
+      if (touched) {
+        pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
+        markDirty(static_cast<uint32_t>(si));
+      }
     }
   });
   return pairs.load();
@@ -563,11 +568,13 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
       if (scale < 1.0)
         for (Element& e : h.elements) e.gathered *= scale;
       pushPull(h, solution_.surfaces[links[li]].reflectance);
+      markDirty(links[li]);
     }
   });
   stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, scale * form_factor_sum);
   refined_interactions_ += interactions.load();
   clearUnshot(solution_.hierarchies[shooter]);
+  markDirty(shooter);
 }
 
 int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
@@ -598,6 +605,7 @@ size_t elementCount(const Solution& solution) {
 }
 
 void ShootingSolver::resetToEmission() {
+  std::fill(dirty_.begin(), dirty_.end(), 1);  // every value changes
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
     for (Element& e : solution_.hierarchies[s].elements) {
       e.irradiance = Rgb(0.0);
@@ -609,35 +617,47 @@ void ShootingSolver::resetToEmission() {
 
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
   SolveStats stats;
-  const auto t0 = Clock::now();
-  size_t mesh_before = 0;
-  for (int pass = 0; pass < std::max(1, options_.passes); ++pass) {
-    // Also before the first pass: hierarchies loaded from the store start from the emission.
-    resetToEmission();
-    mesh_before = elementCount(solution_);
-    solvePass(stats, t0, progress);
+  auto t0 = Clock::now();
+  bool resumed = false;
+  if (options_.resume) {
+    if (const auto state = loadCheckpoint(stats)) {
+      // The series goes on from where the killed bake left it.
+      t0 -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(state->elapsed_s));
+      if (state->finished) return stats;
+      resumed = true;
+    }
+  }
+  last_checkpoint_ = Clock::now();
+  for (int pass = resumed ? pass_ : 0; pass < std::max(1, options_.passes); ++pass) {
+    pass_ = pass;
+    if (!resumed) {
+      // Also before the first pass: hierarchies loaded from the store start from the emission.
+      resetToEmission();
+      mesh_before_ = elementCount(solution_);
+    }
+    solvePass(stats, t0, progress, resumed);
+    resumed = false;
     ++stats.passes;
     // A pass that refined less than 1% more leaves the mesh as good as settled.
-    if (stats.stopped_by_time || elementCount(solution_) <= mesh_before + mesh_before / 100) break;
+    if (stats.stopped_by_time || elementCount(solution_) <= mesh_before_ + mesh_before_ / 100) break;
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
-  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    const auto& e = solution_.hierarchies[s].elements;
-    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
-  }
-  store_.checkpoint();
+  std::fill(dirty_.begin(), dirty_.end(), 1);
+  saveCheckpoint(stats, secondsSince(t0), true);
   return stats;
 }
 
 void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
-                               const std::function<void(const ConvergencePoint&, size_t)>& progress) {
+                               const std::function<void(const ConvergencePoint&, size_t)>& progress, bool resumed) {
   stats.converged = false;
-  const auto t_direct = Clock::now();
-  stats.direct_light_pairs = directPass();
-  stats.direct_s += secondsSince(t_direct);
-  injected_ = totalUnshot();
-  stats.injected_flux_lm = injected_;
+  if (!resumed) {
+    const auto t_direct = Clock::now();
+    stats.direct_light_pairs = directPass();
+    stats.direct_s += secondsSince(t_direct);
+    injected_ = totalUnshot();
+    stats.injected_flux_lm = injected_;
+  }
   const double eps = options_.oracle_tolerance * injected_;
   const auto record = [&](double unshot, bool last) {
     ConvergencePoint p;
@@ -675,8 +695,122 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     unshot_before_shot = unshot;
     shoot(static_cast<uint32_t>(shooter), eps, stats);
     ++stats.shots;
+    if (options_.checkpoint_interval_s > 0.0 && secondsSince(last_checkpoint_) >= options_.checkpoint_interval_s) {
+      SolveStats so_far = stats;
+      so_far.shooting_s += secondsSince(t_shoot);
+      saveCheckpoint(so_far, secondsSince(t0), false);
+    }
   }
   stats.shooting_s += secondsSince(t_shoot);
+}
+
+namespace {
+
+// The solver's record in the store's meta records (the bake's own records use other ids).
+constexpr storage::RecordKey kSolverStateKey{storage::RecordKind::meta, 1};
+constexpr int kCheckpointVersion = 1;
+
+nlohmann::json convergenceToJson(const std::vector<ConvergencePoint>& series) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : series)
+    out.push_back({c.t_s, c.residual, c.unshot_fraction, c.elements, c.rss_bytes, c.pass});
+  return out;
+}
+
+std::vector<ConvergencePoint> convergenceFromJson(const nlohmann::json& j) {
+  std::vector<ConvergencePoint> series;
+  for (const auto& row : j)
+    series.push_back({row.at(0).get<double>(), row.at(1).get<double>(), row.at(2).get<double>(),
+                      row.at(3).get<size_t>(), row.at(4).get<size_t>(), row.at(5).get<int>()});
+  return series;
+}
+
+}  // namespace
+
+void ShootingSolver::saveCheckpoint(const SolveStats& stats, double elapsed_s, bool finished) {
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    if (!dirty_[s]) continue;
+    const auto& e = solution_.hierarchies[s].elements;
+    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
+    dirty_[s] = 0;
+  }
+  // Channel-group solves (checkpoints off) share the store's links and hierarchies but keep
+  // the luminance solve's state record.
+  if (options_.checkpoint_interval_s > 0.0) {
+    const nlohmann::json state = {
+        {"version", kCheckpointVersion},
+        {"surfaces", solution_.surfaces.size()},
+        {"finished", finished},
+        {"elapsed_s", elapsed_s},
+        {"pass", pass_},
+        {"mesh_before", mesh_before_},
+        {"injected", injected_},
+        {"refined_interactions", refined_interactions_},
+        {"stats", {{"shots", stats.shots},
+                   {"passes", stats.passes},
+                   {"injected_flux_lm", stats.injected_flux_lm},
+                   {"direct_s", stats.direct_s},
+                   {"direct_light_pairs", stats.direct_light_pairs},
+                   {"shooting_s", stats.shooting_s},
+                   {"converged", stats.converged},
+                   {"stopped_by_time", stats.stopped_by_time},
+                   {"max_form_factor_sum", stats.max_form_factor_sum},
+                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},
+                   {"max_form_factor_surface", stats.max_form_factor_surface},
+                   {"max_power_created_lm", stats.max_power_created_lm},
+                   {"top_level_links", stats.top_level_links},
+                   {"refined_interactions", stats.refined_interactions},
+                   {"convergence", convergenceToJson(stats.convergence)}}}};
+    const std::string text = state.dump();
+    store_.put(kSolverStateKey, toBytes(text.data(), text.size()));
+  }
+  store_.checkpoint();
+  last_checkpoint_ = Clock::now();
+}
+
+bool ShootingSolver::hasCheckpoint() const { return store_.contains(kSolverStateKey); }
+
+std::optional<ShootingSolver::Resumed> ShootingSolver::loadCheckpoint(SolveStats& stats) {
+  const auto bytes = store_.get(kSolverStateKey);
+  if (!bytes) return std::nullopt;
+  const std::string text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+  const nlohmann::json state = nlohmann::json::parse(text, nullptr, false);
+  if (state.is_discarded() || state.value("version", 0) != kCheckpointVersion)
+    throw std::runtime_error("checkpoint: the solver state record is unreadable or of another version");
+  if (state.value("surfaces", size_t{0}) != solution_.surfaces.size())
+    throw std::runtime_error("checkpoint: it has " + std::to_string(state.value("surfaces", size_t{0})) +
+                             " surfaces, the scene " + std::to_string(solution_.surfaces.size()) +
+                             ": not a checkpoint of this scene");
+  try {
+    loadHierarchies();
+    pass_ = state.at("pass").get<int>();
+    mesh_before_ = state.at("mesh_before").get<size_t>();
+    injected_ = state.at("injected").get<double>();
+    refined_interactions_ = state.at("refined_interactions").get<size_t>();
+    const auto& j = state.at("stats");
+    stats.shots = j.at("shots").get<size_t>();
+    stats.passes = j.at("passes").get<int>();
+    stats.injected_flux_lm = j.at("injected_flux_lm").get<double>();
+    stats.direct_s = j.at("direct_s").get<double>();
+    stats.direct_light_pairs = j.at("direct_light_pairs").get<size_t>();
+    stats.shooting_s = j.at("shooting_s").get<double>();
+    stats.converged = j.at("converged").get<bool>();
+    stats.stopped_by_time = j.at("stopped_by_time").get<bool>();
+    stats.max_form_factor_sum = j.at("max_form_factor_sum").get<double>();
+    stats.max_raw_form_factor_sum = j.at("max_raw_form_factor_sum").get<double>();
+    stats.max_form_factor_surface = j.at("max_form_factor_surface").get<uint32_t>();
+    stats.max_power_created_lm = j.at("max_power_created_lm").get<double>();
+    stats.top_level_links = j.at("top_level_links").get<size_t>();
+    stats.refined_interactions = j.at("refined_interactions").get<size_t>();
+    stats.convergence = convergenceFromJson(j.at("convergence"));
+    std::fill(dirty_.begin(), dirty_.end(), 0);
+    // The link lists found before the kill count as found (and are not searched again).
+    for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
+      if (store_.contains({storage::RecordKind::links, s})) linksOf(s);
+    return Resumed{state.at("elapsed_s").get<double>(), state.at("finished").get<bool>()};
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("checkpoint: the solver state record is damaged: ") + e.what());
+  }
 }
 
 void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset, int pass_offset) {

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace rad {
@@ -65,6 +66,8 @@ class ShootingSolver {
   // Reads every surface's hierarchy back from the store (a finished or checkpointed bake).
   // Throws std::runtime_error when a record is missing or does not fit.
   void loadHierarchies();
+  // Whether the store holds a checkpoint of this solver's state (options.resume continues it).
+  bool hasCheckpoint() const;
 
   const Solution& solution() const { return solution_; }
   Solution& solution() { return solution_; }
@@ -72,8 +75,19 @@ class ShootingSolver {
 
  private:
   void resetToEmission();
+  // `resumed`: the pass continues from a checkpoint (its direct light is in the hierarchies).
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
-                 const std::function<void(const ConvergencePoint&, size_t shots)>& progress);
+                 const std::function<void(const ConvergencePoint&, size_t shots)>& progress, bool resumed);
+  // Commits the surfaces changed since the last checkpoint and the solver's counters, so a
+  // killed bake resumes from here.
+  void saveCheckpoint(const SolveStats& stats, double elapsed_s, bool finished);
+  // The state of the last checkpoint into `stats` and the counters; false when there is none.
+  struct Resumed {
+    double elapsed_s = 0.0;
+    bool finished = false;
+  };
+  std::optional<Resumed> loadCheckpoint(SolveStats& stats);
+  void markDirty(uint32_t surface) { dirty_[surface] = 1; }
   size_t directPass();  // returns the (surface, light) pairs the culling let through
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source,
                     double eps, int depth);
@@ -101,6 +115,12 @@ class ShootingSolver {
   size_t total_links_ = 0;
   size_t refined_interactions_ = 0;
   uint32_t shooter_surface_ = 0;  // the surface shooting now; read-only during a shot
+  // Checkpoint state: the pass being solved, the mesh size it began with, surfaces changed
+  // since the last commit, and when that was.
+  int pass_ = 0;
+  size_t mesh_before_ = 0;
+  std::vector<char> dirty_;
+  std::chrono::steady_clock::time_point last_checkpoint_{};
 };
 
 size_t elementCount(const Solution& solution);

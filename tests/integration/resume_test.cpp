@@ -1,0 +1,134 @@
+// `radiosity resume`: a bake killed with SIGKILL at random moments and resumed each time ends
+// with the uninterrupted bake's answer, and its checkpoint file is readable after every kill.
+#include "jobs/process.h"
+#include "storage/sqlite_store.h"
+#include "tests/scenes/work_plane.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const fs::path kScene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/cornell_box.gltf";
+
+std::vector<double> readLux(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> lux;
+  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  return lux;
+}
+
+void writePoints(const fs::path& path) {
+  std::ofstream out(path);
+  out << "x,y,z,nx,ny,nz\n";
+  for (const auto& p : test::workPlanePoints(kScene, 0.001, 5, 5, 0.05))
+    out << p.position.x << ',' << p.position.y << ',' << p.position.z << ",0,1,0\n";
+}
+
+std::vector<std::string> bakeArgs(const fs::path& out, const fs::path& points) {
+  return {RADIOSITY_CLI, "bake", kScene.string(), "--out", out.string(), "--points", points.string(),
+          "--residual", "0.001", "--checkpoint-interval", "0.1"};
+}
+
+// Runs the command; kills it after `kill_after` (when it is still running). Returns whether it
+// ran to its end, and its exit status then.
+std::pair<bool, int> runOrKill(const std::vector<std::string>& argv, const fs::path& log,
+                               std::optional<std::chrono::milliseconds> kill_after) {
+  jobs::ChildProcess child(argv, fs::current_path(), log);
+  const auto t0 = Clock::now();
+  while (true) {
+    if (const auto status = child.wait()) return {true, *status};
+    if (kill_after && Clock::now() - t0 >= *kill_after) {
+      child.kill(SIGKILL);
+      child.wait(true);
+      return {false, 0};
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
+  const fs::path dir = test::freshTempDir("resume_kill");
+  const fs::path points = dir / "points.csv";
+  writePoints(points);
+
+  const auto t_whole = Clock::now();
+  const auto [whole_ended, whole_status] = runOrKill(bakeArgs(dir / "whole", points), dir / "whole.log", std::nullopt);
+  const auto whole = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t_whole);
+  ASSERT_TRUE(whole_ended);
+  ASSERT_EQ(whole_status, 0);
+  const std::vector<double> reference = readLux(dir / "whole/illuminance.csv");
+  ASSERT_EQ(reference.size(), 25u);
+
+  // Kill moments from a fixed seed, each a random 5% to 20% of the uninterrupted bake's
+  // time (so the machine's speed does not decide how many kills land): in the import, the
+  // direct pass, the shots or the outputs.
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> fraction(0.05, 0.2);
+  const auto moment = [&](std::mt19937& r) {
+    return std::chrono::milliseconds(static_cast<int64_t>(fraction(r) * static_cast<double>(whole.count())));
+  };
+  const fs::path out = dir / "killed";
+  int kills = 0;
+  bool ended = false;
+  int status = -1;
+  for (int run = 0; run < 10 && !ended; ++run) {
+    const auto argv = run == 0 ? bakeArgs(out, points) : std::vector<std::string>{RADIOSITY_CLI, "resume", out.string()};
+    std::tie(ended, status) = runOrKill(argv, dir / ("run" + std::to_string(run) + ".log"),
+                                        run < 5 ? std::optional(moment(rng)) : std::nullopt);
+    if (!ended) {
+      ++kills;
+      // Whatever the moment, the checkpoint reopens and every record's checksum holds.
+      if (fs::exists(out / "checkpoint.sqlite")) {
+        const storage::SqliteStore store(out / "checkpoint.sqlite");
+        EXPECT_NO_THROW(store.verify()) << "after kill " << kills;
+      }
+    }
+  }
+  ASSERT_TRUE(ended);
+  ASSERT_EQ(status, 0) << "the last resume failed";
+  EXPECT_GE(kills, 3);
+  const std::vector<double> resumed = readLux(out / "illuminance.csv");
+  ASSERT_EQ(resumed.size(), reference.size());
+  for (size_t i = 0; i < reference.size(); ++i)
+    EXPECT_NEAR(resumed[i], reference[i], 0.01 * reference[i]) << "point " << i;
+  nlohmann::json report;
+  std::ifstream(out / "report.json") >> report;
+  EXPECT_TRUE(report["result"]["resumed_from_checkpoint"].get<bool>());
+  EXPECT_LE(report["result"]["unshot_fraction"].get<double>(), 0.001);
+}
+
+TEST(Resume, AChangedSceneIsRefused) {
+  const fs::path dir = test::freshTempDir("resume_changed");
+  const fs::path scene = dir / "box.gltf";
+  fs::copy_file(kScene, scene);
+  for (const auto& bin : fs::directory_iterator(kScene.parent_path()))
+    if (bin.path().extension() == ".bin") fs::copy_file(bin.path(), dir / bin.path().filename());
+  const auto result = jobs::runCommand({RADIOSITY_CLI, "bake", scene.string(), "--out", (dir / "out").string(),
+                                        "--residual", "0.5"},
+                                       std::chrono::seconds(120));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ofstream(scene, std::ios::app) << " ";
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "out").string()});
+  EXPECT_NE(resumed.exit_code, 0);
+  EXPECT_NE(resumed.output.find("the scene has changed since the bake began"), std::string::npos) << resumed.output;
+  const auto missing = jobs::runCommand({RADIOSITY_CLI, "resume", dir.string()});
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("resume.json: missing"), std::string::npos) << missing.output;
+}
+
+}  // namespace
+}  // namespace rad

@@ -9,6 +9,7 @@
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
+#include "engine/solver/gathering_solver.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
@@ -122,7 +123,41 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   return out;
 }
 
-json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
+json solverPlan(const BakeOptions& o, const SolveStats& stats) {
+  if (o.solver == SolverKind::gathering)
+    return {{"name", "gathering"},
+            {"how", "hierarchical gathering (Gauss-Seidel) over stored links refined by the oracle, weighted by "
+                    "each source's radiosity; rounds of refinement and sweeps until a round grows the mesh by < 1%"},
+            {"iterations", stats.iterations},
+            {"rounds", stats.passes}};
+  return {{"name", "shooting"}, {"how", "progressive shooting (Southwell)"}, {"shots", stats.shots},
+          {"passes", stats.passes}};
+}
+
+json linksPlan(const BakeOptions& o, const SolveStats& stats) {
+  json links = {{"top_level_links", stats.top_level_links},
+                {"stored_links", stats.stored_links},
+                {"stored_link_bytes", stats.stored_link_bytes}};
+  if (o.solver == SolverKind::gathering) {
+    links["name"] = "all";
+    links["how"] = "gathering keeps every refined link (receiver element, source element, kernel with its "
+                   "visibility), whatever --links says; the top-level links find the pairs";
+  } else if (o.links == LinkPolicy::none) {
+    links["name"] = "none";
+    links["how"] = "nothing kept: a surface casts rays to find what it sees at every shot";
+  } else if (o.links == LinkPolicy::all) {
+    links["name"] = "all";
+    links["how"] = "top-level links, and each surface's refined interactions kept after its first shot of a "
+                   "pass and reused when it shoots again (no rays, no form factors)";
+    links["reused_shots"] = stats.reused_shots;
+  } else {
+    links["name"] = "top";
+    links["how"] = "top-level links only; refined interactions recomputed and discarded";
+  }
+  return links;
+}
+
+json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution, const SolveStats& stats,
                    const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
       {"input_geometry", "complex planar polygons merged from coplanar triangles"},
@@ -131,8 +166,8 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
                      std::to_string(o.receiver_quadrature) +
                      " on the receiver, Lambert closed form on the emitter element"},
       {"visibility", "embree (shadow rays per quadrature pair)"},
-      {"solver", "progressive shooting (Southwell)"},
-      {"links", "top-level links only; refined interactions recomputed and discarded"},
+      {"solver", solverPlan(o, stats)},
+      {"links", linksPlan(o, stats)},
       {"spectral", spectralPlanJson(spectra, channels)},
       {"element_store", "in-memory"},
   };
@@ -224,6 +259,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   const bool spectral_solve = spectra.basis.representation() != spectral::Representation::rgb;
   // The channel groups take their emission from the spectra; the sky has none yet, and carrying
   // its RGB into every group would be wrong light, so the combination is refused.
+  if (spectral_solve && options.solver == SolverKind::gathering)
+    throw InputError(scene_path.filename().string() + ": the gathering solver carries RGB only: bake it with "
+                     "--spectral rgb, or with --solver shooting");
   if (spectral_solve && p.scene.sky)
     throw InputError(scene_path.filename().string() +
                      ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
@@ -241,7 +279,16 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
     if (progress) progress({"spectral_solve", c.t_s, c.unshot_fraction, c.elements, shots});
   };
   clock.start("solve");
-  SolveStats stats = solver.solve(report_progress);
+  SolveStats stats;
+  if (options.solver == SolverKind::gathering) {
+    try {
+      stats = GatheringSolver(solver, p.polygons, options).solve(report_progress);
+    } catch (const InputError& e) {
+      throw InputError(scene_path.filename().string() + ": " + e.what());
+    }
+  } else {
+    stats = solver.solve(report_progress);
+  }
   clock.stop();
   std::optional<spectral::ChannelSolveStats> channels;
   if (spectral_solve) {
@@ -300,6 +347,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summary.surfaces = solution.surfaces.size();
   summary.elements = elementCount(solution);
   summary.top_level_links = stats.top_level_links;
+  summary.stored_links = stats.stored_links;
+  summary.stored_link_bytes = stats.stored_link_bytes;
+  summary.iterations = stats.iterations;
   summary.rays_cast = p.visibility->raysCast();
   summary.unshot_fraction = stats.convergence.back().unshot_fraction;
   summary.converged = stats.converged;
@@ -318,7 +368,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
                  {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", componentPlan(p, options, solution, spectra, channels ? &*channels : nullptr)},
+      {"plan", componentPlan(p, options, solution, stats, spectra, channels ? &*channels : nullptr)},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},
@@ -337,8 +387,15 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                   {"injected_flux_lm", stats.injected_flux_lm},
                   {"elements", summary.elements},
                   {"leaves", [&] { size_t n = 0; for (const auto& h : solution.hierarchies) n += h.leafCount(); return n; }()},
+                  {"solver", options.solver == SolverKind::gathering ? "gathering" : "shooting"},
+                  {"iterations", stats.iterations},
+                  {"links", options.solver == SolverKind::gathering ? "all" : options.links == LinkPolicy::none ? "none" : options.links == LinkPolicy::all ? "all" : "top"},
                   {"top_level_links", stats.top_level_links},
-                  {"refined_interactions_discarded", stats.refined_interactions},
+                  {"stored_links", stats.stored_links},
+                  {"stored_link_bytes", stats.stored_link_bytes},
+                  {"reused_shots", stats.reused_shots},
+                  {"refined_interactions", stats.refined_interactions},
+                  {"refined_interactions_discarded", options.solver == SolverKind::shooting && options.links != LinkPolicy::all ? stats.refined_interactions : 0},
                   {"rays_cast", summary.rays_cast},
                   {"max_form_factor_sum", stats.max_form_factor_sum},
                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},

@@ -38,6 +38,9 @@ struct BakeSummary {
   size_t surfaces = 0;
   size_t elements = 0;
   size_t top_level_links = 0;
+  size_t stored_links = 0;  // --links all and gathering: refined links kept
+  size_t stored_link_bytes = 0;
+  int iterations = 0;       // gathering: Gauss–Seidel sweeps
   uint64_t rays_cast = 0;
   double unshot_fraction = 1.0;
   double residual_estimate = 0.0;

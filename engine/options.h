@@ -57,6 +57,9 @@ struct BakeOptions {
   int passes = 4;
   int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
+  // The gathering solver keeps every refined link (16 bytes each) and refuses a scene whose
+  // links would pass this many.
+  size_t max_links = 20'000'000;
 
   // false: elements are never split, the mesh stays as constructed or loaded (the spectral
   // channel solves run on the mesh the luminance solve refined).

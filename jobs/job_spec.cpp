@@ -26,8 +26,10 @@ struct Named {
 
 constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
 constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
-constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
-constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
+constexpr std::array kLinkPolicies{Named<LinkPolicy>{"none", LinkPolicy::none}, Named<LinkPolicy>{"top", LinkPolicy::top},
+                                   Named<LinkPolicy>{"all", LinkPolicy::all}};
+constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting},
+                              Named<SolverKind>{"gathering", SolverKind::gathering}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic},
                                Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
                                Named<SpectralChoice>{"four_sample", SpectralChoice::four_sample},
@@ -86,6 +88,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.min_element_size = v; }},
     NumberRule{"link_rays", Range::positive, true, 16777216.0,
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
+    NumberRule{"max_links", Range::positive, true, 1e12,
+               [](BakeOptions& o, double v) { o.max_links = static_cast<size_t>(v); }},
     NumberRule{"passes", Range::positive, true, 16.0,
                [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
     NumberRule{"bands", Range::at_least_two, true, 1000.0,

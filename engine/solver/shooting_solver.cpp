@@ -177,6 +177,7 @@ bool probesPartialShadow(const PunctualLight& light, const EmbreeScene& vis, con
 struct ShooterNode {
   FrameRect rect;
   int32_t element = -1;  // the real element, or -1 below the hierarchy's leaves
+  int32_t source = 0;    // the real element whose unshot radiosity it carries
   Rgb unshot{0.0};
   Pieces pieces;
   std::vector<std::vector<Vec3>> world;
@@ -190,6 +191,7 @@ ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, Fram
   ShooterNode node;
   node.rect = rect;
   node.element = element;
+  node.source = std::max(element, 0);
   node.unshot = unshot;
   node.pieces = std::move(pieces);
   for (const auto& p : node.pieces) node.world.push_back(toWorld(f, p));
@@ -215,6 +217,7 @@ std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceH
     Pieces p = clipPieces(node.pieces, r.s0, r.t0, r.s1, r.t1);
     if (p.empty()) continue;
     children.push_back(makeShooterNode(f, normal, eps, r, -1, node.unshot, std::move(p)));
+    children.back().source = node.source;
   }
   return children;
 }
@@ -262,6 +265,8 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   }
   links_.resize(solution_.surfaces.size());
   links_known_.assign(solution_.surfaces.size(), false);
+  kept_.resize(solution_.surfaces.size());
+  kept_known_.assign(solution_.surfaces.size(), false);
 }
 
 void ShootingSolver::loadHierarchies() {
@@ -430,10 +435,22 @@ const std::vector<uint32_t>& ShootingSolver::linksOf(uint32_t surface) {
   return links_[surface];
 }
 
+// What refine() counts, and where it keeps the interactions it deposits (nullptr: nowhere).
+struct ShootingSolver::Interactions {
+  size_t count = 0;
+  std::vector<StoredLink>* kept = nullptr;
+};
+
+size_t linkBytes(const std::vector<ReceiverLinks>& links) {
+  size_t bytes = links.capacity() * sizeof(ReceiverLinks);
+  for (const auto& r : links) bytes += r.links.capacity() * sizeof(StoredLink);
+  return bytes;
+}
+
 void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32_t element,
-                            const Pieces& pieces, double eps, int depth, size_t& interactions,
+                            const Pieces& pieces, double eps, int depth, Interactions& interactions,
                             bool unoccluded) {
-  ++interactions;
+  ++interactions.count;
   const Surface& rs = solution_.surfaces[receiver];
   const Frame& rf = polygons_[rs.polygon].frame;
   SurfaceHierarchy& rh = solution_.hierarchies[receiver];
@@ -517,6 +534,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
     return;
   }
   rh.elements[element].gathered += shooter.unshot * mean;
+  if (interactions.kept && mean > 0.0) interactions.kept->push_back({element, shooter.source, mean});
 }
 
 // Flux (lm) deposited on a receiver during the current shot: gathered irradiance times the
@@ -527,8 +545,30 @@ double gatheredFlux(const SurfaceHierarchy& h, const Frame& f) {
   return flux;
 }
 
-void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
-  const std::vector<uint32_t>& links = linksOf(shooter);
+namespace {
+
+void depositKept(const ReceiverLinks& kept, const SurfaceHierarchy& source, SurfaceHierarchy& receiver) {
+  for (const StoredLink& l : kept.links)
+    receiver.elements[l.receiver_element].gathered += source.elements[l.source_element].unshot * l.kernel;
+}
+
+// Receivers that nothing reached take no memory.
+void dropEmpty(std::vector<ReceiverLinks>& links) {
+  std::erase_if(links, [](const ReceiverLinks& r) { return r.links.empty(); });
+  links.shrink_to_fit();
+}
+
+size_t linkCount(const std::vector<ReceiverLinks>& links) {
+  size_t n = 0;
+  for (const auto& r : links) n += r.links.size();
+  return n;
+}
+
+}  // namespace
+
+double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double eps,
+                                const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
+                                SolveStats& stats) {
   shooter_surface_ = shooter;
   const Surface& ss = solution_.surfaces[shooter];
   const Frame& sf = polygons_[ss.polygon].frame;
@@ -536,13 +576,23 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   const double shot_flux = luminance(unshotFlux(sh, sf));
   const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0,
                                            sh.elements[0].unshot, root_pieces_[ss.polygon]);
+  if (keep) {
+    keep->assign(receivers.size(), {});
+    for (size_t li = 0; li < receivers.size(); ++li) (*keep)[li].receiver = receivers[li];
+  }
   std::atomic<size_t> interactions{0};
-  std::vector<double> received(links.size(), 0.0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+  std::vector<double> received(receivers.size(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     size_t local = 0;
     for (size_t li = range.begin(); li != range.end(); ++li) {
-      const uint32_t r = links[li];
-      refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, local, false);
+      const uint32_t r = receivers[li];
+      if (kept) {
+        depositKept((*kept)[li], sh, solution_.hierarchies[r]);
+      } else {
+        Interactions counted{0, keep ? &(*keep)[li].links : nullptr};
+        refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, counted, false);
+        local += counted.count;
+      }
       received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
     }
     interactions.fetch_add(local, std::memory_order_relaxed);
@@ -557,17 +607,74 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   }
   // Quadrature can overshoot by a hair next to the emitter; never let a shot create light.
   const double scale = form_factor_sum > 1.0 ? 1.0 / form_factor_sum : 1.0;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t li = range.begin(); li != range.end(); ++li) {
-      SurfaceHierarchy& h = solution_.hierarchies[links[li]];
-      if (scale < 1.0)
-        for (Element& e : h.elements) e.gathered *= scale;
-      pushPull(h, solution_.surfaces[links[li]].reflectance);
-    }
-  });
+  if (scale < 1.0) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t li = range.begin(); li != range.end(); ++li)
+        for (Element& e : solution_.hierarchies[receivers[li]].elements) e.gathered *= scale;
+    });
+    if (keep)
+      for (auto& r : *keep)
+        for (StoredLink& l : r.links) l.kernel *= scale;
+  }
   stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, scale * form_factor_sum);
   refined_interactions_ += interactions.load();
+  return scale * form_factor_sum;
+}
+
+void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
+  const bool keep_all = options_.links == LinkPolicy::all;
+  const bool reuse = keep_all && kept_known_[shooter];
+  std::vector<uint32_t> receivers;
+  if (reuse) {
+    for (const auto& r : kept_[shooter]) receivers.push_back(r.receiver);
+  } else if (options_.links == LinkPolicy::none) {
+    receivers = discoverLinks(shooter);  // found again at every shot, kept nowhere
+  } else {
+    receivers = linksOf(shooter);
+  }
+  std::vector<ReceiverLinks> keep;
+  transfer(shooter, receivers, eps, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t li = range.begin(); li != range.end(); ++li)
+      pushPull(solution_.hierarchies[receivers[li]], solution_.surfaces[receivers[li]].reflectance);
+  });
   clearUnshot(solution_.hierarchies[shooter]);
+  if (reuse) ++stats.reused_shots;
+  if (keep_all && !reuse) {
+    dropEmpty(keep);
+    kept_count_ += linkCount(keep);
+    kept_bytes_ += linkBytes(keep);
+    kept_[shooter] = std::move(keep);
+    kept_known_[shooter] = true;
+    stats.stored_links = std::max(stats.stored_links, kept_count_);
+    stats.stored_link_bytes = std::max(stats.stored_link_bytes, kept_bytes_);
+  }
+}
+
+std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double eps, SolveStats& stats) {
+  // The oracle weighs a transfer by the radiosity the shooter has not shot: here all it has.
+  for (Element& e : solution_.hierarchies[source].elements) e.unshot = e.radiosity;
+  const std::vector<uint32_t> receivers = linksOf(source);
+  std::vector<ReceiverLinks> links;
+  transfer(source, receivers, eps, nullptr, &links, stats);
+  for (uint32_t r : receivers)
+    for (Element& e : solution_.hierarchies[r].elements) e.gathered = Rgb(0.0);
+  clearUnshot(solution_.hierarchies[source]);
+  dropEmpty(links);
+  return links;
+}
+
+size_t ShootingSolver::startFromEmission() {
+  resetToEmission();
+  return directPass();
+}
+
+void ShootingSolver::storeHierarchies() {
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const auto& e = solution_.hierarchies[s].elements;
+    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
+  }
+  store_.checkpoint();
 }
 
 int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
@@ -614,6 +721,10 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   for (int pass = 0; pass < std::max(1, options_.passes); ++pass) {
     // Also before the first pass: hierarchies loaded from the store start from the emission.
     resetToEmission();
+    // Kept interactions are chosen again on the mesh the last pass refined.
+    kept_.assign(solution_.surfaces.size(), {});
+    kept_known_.assign(solution_.surfaces.size(), false);
+    kept_count_ = kept_bytes_ = 0;
     mesh_before = elementCount(solution_);
     solvePass(stats, t0, progress);
     ++stats.passes;
@@ -622,11 +733,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
-  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    const auto& e = solution_.hierarchies[s].elements;
-    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
-  }
-  store_.checkpoint();
+  storeHierarchies();
   return stats;
 }
 
@@ -683,6 +790,10 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   total.shots += part.shots;
   total.passes += part.passes;
   total.top_level_links = std::max(total.top_level_links, part.top_level_links);
+  total.stored_links = std::max(total.stored_links, part.stored_links);
+  total.stored_link_bytes = std::max(total.stored_link_bytes, part.stored_link_bytes);
+  total.reused_shots += part.reused_shots;
+  total.iterations += part.iterations;
   total.refined_interactions += part.refined_interactions;
   total.direct_s += part.direct_s;
   total.shooting_s += part.shooting_s;

@@ -1,5 +1,7 @@
 #pragma once
-// Progressive (Southwell) shooting over Haar hierarchies with top-level links only.
+// Progressive (Southwell) shooting over Haar hierarchies. The link policy (--links) says what
+// a surface keeps between its shots: nothing, the surfaces it sees (top), or every refined
+// interaction (all).
 #include "engine/options.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
@@ -26,8 +28,14 @@ struct ConvergencePoint {
 struct SolveStats {
   size_t shots = 0;
   int passes = 0;  // solves run; the last ran on the mesh the one before it left unchanged
-  size_t top_level_links = 0;
-  size_t refined_interactions = 0;  // computed and discarded
+  size_t top_level_links = 0;       // stored (0 with --links none)
+  size_t refined_interactions = 0;  // computed (and discarded unless kept)
+  // --links all and gathering: the refined interactions kept (the largest set held at once:
+  // each pass or round starts them again) and their bytes; shots that reused kept ones.
+  size_t stored_links = 0;
+  size_t stored_link_bytes = 0;
+  size_t reused_shots = 0;
+  int iterations = 0;  // gathering: Gauss–Seidel sweeps, over every round
   double injected_flux_lm = 0.0;    // emitted plus first reflection of direct light
   double direct_s = 0.0;
   size_t direct_light_pairs = 0;  // (surface, punctual light) pairs evaluated after culling
@@ -53,6 +61,21 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
 struct ShooterNode;
 struct DirectSource;
 
+// A refined interaction kept for reuse: the receiver element gathers `kernel` times the source
+// element's radiosity (the kernel is the receiver-averaged form factor to the source element
+// with its visibility: irradiance per unit radiosity).
+struct StoredLink {
+  int32_t receiver_element = 0;
+  int32_t source_element = 0;
+  double kernel = 0.0;
+};
+// The links of one source to one receiver surface.
+struct ReceiverLinks {
+  uint32_t receiver = 0;
+  std::vector<StoredLink> links;
+};
+size_t linkBytes(const std::vector<ReceiverLinks>& links);
+
 class ShootingSolver {
  public:
   ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
@@ -70,6 +93,20 @@ class ShootingSolver {
   Solution& solution() { return solution_; }
   double minElementSize() const { return min_size_; }
 
+  // Hooks the gathering solver builds on (the mesh, the direct pass and the oracle are one).
+  // Resets every element to its emission and runs the direct pass; returns its (surface, light)
+  // pairs.
+  size_t startFromEmission();
+  // The refined interactions of `source` with the surfaces it sees, as the oracle picks them
+  // for the radiosity it has now (weighted by it, with tolerance `eps` in lm), their kernels
+  // scaled so that its form-factor sum is at most 1. May split receiver elements; leaves every
+  // element value as it was. Records the form-factor sums in `stats`.
+  std::vector<ReceiverLinks> linksFrom(uint32_t source, double eps, SolveStats& stats);
+  // Writes every surface's hierarchy to the store and checkpoints it.
+  void storeHierarchies();
+  size_t topLevelLinks() const { return total_links_; }
+  size_t refinedInteractions() const { return refined_interactions_; }
+
  private:
   void resetToEmission();
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
@@ -81,8 +118,15 @@ class ShootingSolver {
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;
   void shoot(uint32_t shooter, double eps, SolveStats& stats);
+  struct Interactions;
+  // Deposits the shooter's unshot radiosity on `receivers` (refined by the oracle, or from
+  // `kept` when given) into their elements' `gathered`; keeps the refined interactions in
+  // `keep` when given. Returns the shot's form-factor sum, after scaling the deposits to at most 1.
+  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double eps,
+                  const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
+                  SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
-              double eps, int depth, size_t& interactions, bool unoccluded);
+              double eps, int depth, Interactions& interactions, bool unoccluded);
   // The surface with the most unshot flux (-1 when none has any); also sums all of it.
   int32_t selectShooter(double& total_unshot_lm) const;
   double totalUnshot() const;
@@ -100,6 +144,10 @@ class ShootingSolver {
   double injected_ = 0.0;
   size_t total_links_ = 0;
   size_t refined_interactions_ = 0;
+  // --links all: each surface's refined interactions, kept after its first shot of a pass.
+  std::vector<std::vector<ReceiverLinks>> kept_;
+  std::vector<bool> kept_known_;
+  size_t kept_count_ = 0, kept_bytes_ = 0;
   uint32_t shooter_surface_ = 0;  // the surface shooting now; read-only during a shot
 };
 

@@ -1,6 +1,8 @@
-// The classroom (Shirley's ERW5 test scene 8) baked with the default options: prints wall
-// time, polygon, element and top-level-link counts, rays cast and peak RSS. Target: under
-// 30 s on the 2-core development machine. Numbers are printed, not asserted.
+// The classroom (Shirley's ERW5 test scene 8) baked with the default options, then with each
+// link policy and with the gathering solver: prints wall time, polygon, element and link
+// counts, rays cast and peak RSS (the process's: a later run's peak includes the earlier ones'
+// unless run alone with --benchmark_filter). Target: under 30 s on the 2-core development
+// machine for the default. Numbers are printed, not asserted.
 #include "engine/bake.h"
 
 #include <benchmark/benchmark.h>
@@ -10,12 +12,22 @@
 
 namespace {
 
+// The component choice a benchmark argument names: 0 shooting with top-level links (the
+// default), 1 --links none, 2 --links all, 3 --solver gathering.
+rad::BakeOptions optionsFor(int64_t choice) {
+  rad::BakeOptions o;
+  if (choice == 1) o.links = rad::LinkPolicy::none;
+  if (choice == 2) o.links = rad::LinkPolicy::all;
+  if (choice == 3) o.solver = rad::SolverKind::gathering;
+  return o;
+}
+
 void BM_ClassroomBake(benchmark::State& state) {
   const std::filesystem::path scene = std::filesystem::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb";
   const auto out = std::filesystem::temp_directory_path() / ("radiosity-bench-" + std::to_string(::getpid()));
   rad::BakeSummary summary;
   for (auto _ : state) {
-    summary = rad::bake(scene, out, rad::BakeOptions{});
+    summary = rad::bake(scene, out, optionsFor(state.range(0)));
     benchmark::DoNotOptimize(summary);
   }
   std::filesystem::remove_all(out);
@@ -23,6 +35,9 @@ void BM_ClassroomBake(benchmark::State& state) {
   state.counters["polygons"] = static_cast<double>(summary.polygons);
   state.counters["elements"] = static_cast<double>(summary.elements);
   state.counters["top_level_links"] = static_cast<double>(summary.top_level_links);
+  state.counters["stored_links"] = static_cast<double>(summary.stored_links);
+  state.counters["stored_link_MiB"] = static_cast<double>(summary.stored_link_bytes) / (1024.0 * 1024.0);
+  state.counters["iterations"] = static_cast<double>(summary.iterations);
   state.counters["rays_cast"] = static_cast<double>(summary.rays_cast);
   state.counters["unshot_fraction"] = summary.unshot_fraction;
   state.counters["residual_estimate"] = summary.residual_estimate;
@@ -30,7 +45,7 @@ void BM_ClassroomBake(benchmark::State& state) {
   state.counters["wall_s"] = summary.wall_s;
 }
 
-BENCHMARK(BM_ClassroomBake)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_ClassroomBake)->ArgName("choice")->DenseRange(0, 3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

@@ -215,8 +215,22 @@ TEST(OptionChecks, SetNumberOptionRefusesNonFiniteValues) {
 TEST(OptionChecks, AvailableChoicesAreWhatTheEngineSupports) {
   EXPECT_EQ(availableChoices("basis"), std::vector<std::string_view>{"haar"});
   EXPECT_EQ(availableChoices("visibility"), std::vector<std::string_view>{"embree"});
-  EXPECT_EQ(availableChoices("links"), std::vector<std::string_view>{"top"});
-  EXPECT_EQ(availableChoices("solver"), std::vector<std::string_view>{"shooting"});
+  EXPECT_EQ(availableChoices("links"), (std::vector<std::string_view>{"none", "top", "all"}));
+  EXPECT_EQ(availableChoices("solver"), (std::vector<std::string_view>{"shooting", "gathering"}));
+}
+
+TEST(OptionChecks, LinkPolicyAndSolverAreSetByName) {
+  BakeOptions options;
+  setChoiceOption(options, "links", "all");
+  EXPECT_EQ(options.links, LinkPolicy::all);
+  setChoiceOption(options, "links", "none");
+  EXPECT_EQ(options.links, LinkPolicy::none);
+  setChoiceOption(options, "solver", "gathering");
+  EXPECT_EQ(options.solver, SolverKind::gathering);
+  EXPECT_THROW(setChoiceOption(options, "solver", "jacobi"), OptionValueError);
+  setNumberOption(options, "max_links", 1000.0);
+  EXPECT_EQ(options.max_links, 1000u);
+  EXPECT_THROW(setNumberOption(options, "max_links", 0.5), OptionValueError);
 }
 
 }  // namespace

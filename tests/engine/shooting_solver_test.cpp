@@ -116,15 +116,17 @@ TEST(ShootingSolver, LambertianEmitterAboveBlackFloor) {
   }
 }
 
-class Furnace : public ::testing::TestWithParam<double> {};
+// Reflectance, and the solver (shooting, or the gathering solver over stored links).
+class Furnace : public ::testing::TestWithParam<std::tuple<double, SolverKind>> {};
 
 TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
-  const double rho = GetParam();
+  const double rho = std::get<0>(GetParam());
   const double le = 100.0;
   Scene scene;
   addClosedBox(scene, {0, 0, 0}, {1, 1, 1}, addMaterial(scene, rho, le));
   BakeOptions options;
   options.residual = 1e-4;
+  options.solver = std::get<1>(GetParam());
   const auto s = solve(std::move(scene), options);
   ASSERT_TRUE(s->stats.converged);
   const double expected = std::numbers::pi * le / (1.0 - rho);
@@ -151,12 +153,14 @@ TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace, ::testing::Values(0.5, 0.9));
+INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace,
+                         ::testing::Combine(::testing::Values(0.5, 0.9),
+                                            ::testing::Values(SolverKind::shooting, SolverKind::gathering)));
 
-class FluxBalance : public ::testing::TestWithParam<double> {};
+class FluxBalance : public ::testing::TestWithParam<std::tuple<double, SolverKind>> {};
 
 TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
-  const double rho = GetParam();
+  const double rho = std::get<0>(GetParam());
   const double flux = 1000.0;
   Scene scene;
   addClosedBox(scene, {0, 0, 0}, {4, 3, 5}, addMaterial(scene, rho));
@@ -167,6 +171,7 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   // coarse mesh and one pass answer it (and keep the sanitizer run short).
   options.oracle_tolerance = 2e-3;
   options.passes = 1;
+  options.solver = std::get<1>(GetParam());
   const auto s = solve(std::move(scene), options);
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   EXPECT_NEAR(s->meanLux() / (flux / (area * (1.0 - rho))), 1.0, 0.02);
@@ -175,7 +180,9 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Reflectance, FluxBalance, ::testing::Values(0.5, 0.9));
+INSTANTIATE_TEST_SUITE_P(Reflectance, FluxBalance,
+                         ::testing::Combine(::testing::Values(0.5, 0.9),
+                                            ::testing::Values(SolverKind::shooting, SolverKind::gathering)));
 
 std::vector<double> cornellLeaves(int threads) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);

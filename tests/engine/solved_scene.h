@@ -2,6 +2,7 @@
 // A scene built in code, merged, ray-traced and solved, for the physics tests: everything the
 // solver borrows kept alive together, and the illuminance query at a point.
 #include "engine/scene/polygon.h"
+#include "engine/solver/gathering_solver.h"
 #include "engine/solver/shooting_solver.h"
 #include "storage/memory_store.h"
 
@@ -23,7 +24,7 @@ struct SolvedScene {
   }
 };
 
-// Solves `scene`; `S` is SolvedScene or a test's own extension of it.
+// Solves `scene` with the solver `options` names; `S` is SolvedScene or a test's own extension of it.
 template <class S = SolvedScene>
 std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
   auto s = std::make_unique<S>();
@@ -31,7 +32,8 @@ std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
   s->polygons = mergeCoplanarTriangles(s->scene);
   s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
   s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
-  s->stats = s->solver->solve();
+  s->stats = options.solver == SolverKind::gathering ? GatheringSolver(*s->solver, s->polygons, options).solve()
+                                                      : s->solver->solve();
   return s;
 }
 

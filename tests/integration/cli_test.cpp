@@ -442,6 +442,56 @@ TEST(Cli, BakesTheCornellBoxAndAnswersIlluminance) {
   EXPECT_GT(lux, 0.0) << lines[1];
 }
 
+double floorCentreLux(const fs::path& bake_dir, const fs::path& dir) {
+  const fs::path points = writeFile(dir / "floor_centre.csv", "x,y,z,nx,ny,nz\n0.278,0.001,0.28,0,1,0\n");
+  const CliResult lit = runCli({"illuminance", bake_dir.string(), "--points", points.string()}, dir);
+  EXPECT_EQ(lit.exit_code, 0) << lit.err;
+  const auto lines = linesOf(lit.out);
+  return lines.size() == 2 ? std::stod(lines[1].substr(lines[1].rfind(',') + 1)) : -1.0;
+}
+
+// The solver and link policy chosen in the spec and on the command line are named in the plan
+// with their numbers, and agree on the Cornell box's floor.
+TEST(Cli, GatheringAndLinkPoliciesAreNamedInThePlanAndAgree) {
+  const fs::path dir = test::freshTempDir("cli_solvers");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const fs::path spec = writeFile(dir / "job.json", R"({"solver": "gathering", "residual": 0.002})");
+  const CliResult gathered =
+      runCli({"bake", scene.string(), "--out", (dir / "g").string(), "--config", spec.string(), "--texel-size", "0.05"}, dir);
+  ASSERT_EQ(gathered.exit_code, 0) << gathered.err;
+  const auto g = nlohmann::json::parse(readText(dir / "g" / "report.json"));
+  EXPECT_EQ(g["plan"]["chosen"]["solver"]["name"], "gathering");
+  EXPECT_GT(g["plan"]["chosen"]["solver"]["iterations"].get<int>(), 1);
+  EXPECT_EQ(g["plan"]["chosen"]["links"]["name"], "all");
+  EXPECT_GT(g["result"]["stored_links"].get<size_t>(), 0u);
+  EXPECT_GE(g["result"]["stored_link_bytes"].get<size_t>(), 16 * g["result"]["stored_links"].get<size_t>());
+  EXPECT_EQ(g["result"]["solver"], "gathering");
+
+  const CliResult kept = runCli({"bake", scene.string(), "--out", (dir / "a").string(), "--links", "all",
+                                 "--residual", "0.002", "--texel-size", "0.05"}, dir);
+  ASSERT_EQ(kept.exit_code, 0) << kept.err;
+  const auto a = nlohmann::json::parse(readText(dir / "a" / "report.json"));
+  EXPECT_EQ(a["plan"]["chosen"]["solver"]["name"], "shooting");
+  EXPECT_EQ(a["plan"]["chosen"]["links"]["name"], "all");
+  EXPECT_GT(a["result"]["reused_shots"].get<size_t>(), 0u);
+  EXPECT_TRUE(contains(kept.out, "stored links")) << kept.out;
+
+  const double lux_g = floorCentreLux(dir / "g", dir);
+  const double lux_a = floorCentreLux(dir / "a", dir);
+  EXPECT_GT(lux_g, 0.0);
+  EXPECT_NEAR(lux_a / lux_g, 1.0, 0.01);
+}
+
+TEST(Cli, GatheringRefusesASpectralBakeInOneLine) {
+  const fs::path dir = test::freshTempDir("cli_gathering_spectral");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const CliResult r = runCli({"bake", scene.string(), "--out", (dir / "out").string(), "--solver", "gathering",
+                              "--spectral", "four_sample"}, dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "cornell_box.gltf: the gathering solver carries RGB only")) << r.err;
+  EXPECT_EQ(linesOf(r.err).size(), 1u) << r.err;
+}
+
 // ---- spectra --------------------------------------------------------------------------------
 
 TEST(Cli, MalformedSpectrumFlagIsBadUsage) {

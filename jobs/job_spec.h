@@ -5,7 +5,7 @@
 //     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
 //     "residual": 0.01, "time_limit_s": 600, "threads": 0, "texel_size": 0.05,
 //     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048, "passes": 4,
-//     "points": "grid.csv",
+//     "max_links": 20000000, "points": "grid.csv",
 //     "spectra": { "material:wall": "paint.csv", "light:Lamp": "lamp_sodium.csv" },
 //     "spectral": "auto", "bands": 81,
 //     "lights": {"NODE": "luminaire.ies"},
@@ -83,7 +83,7 @@ std::vector<std::string_view> availableChoices(std::string_view key);
 void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value);
 
 // Numeric options: residual, time_limit_s, threads, texel_size, oracle_tolerance,
-// min_element_size, link_rays, passes, bands.
+// min_element_size, link_rays, passes, max_links, bands.
 bool isNumberOption(std::string_view key);
 // Sets a numeric option after checking it is finite, in range, and whole where it counts
 // something. Throws OptionValueError, or std::invalid_argument for an unknown key.

@@ -123,6 +123,24 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   return out;
 }
 
+const char* solverName(const BakeOptions& o) { return o.solver == SolverKind::gathering ? "gathering" : "shooting"; }
+
+// The links the solve kept: gathering keeps all of them whatever --links says.
+const char* linkPolicyName(const BakeOptions& o) {
+  if (o.solver == SolverKind::gathering) return "all";
+  switch (o.links) {
+    case LinkPolicy::none: return "none";
+    case LinkPolicy::top: return "top";
+    case LinkPolicy::all: return "all";
+  }
+  return "top";
+}
+
+// Refined interactions computed and not kept for reuse.
+size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
+  return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
+}
+
 json solverPlan(const BakeOptions& o, const SolveStats& stats) {
   if (o.solver == SolverKind::gathering)
     return {{"name", "gathering"},
@@ -135,23 +153,20 @@ json solverPlan(const BakeOptions& o, const SolveStats& stats) {
 }
 
 json linksPlan(const BakeOptions& o, const SolveStats& stats) {
-  json links = {{"top_level_links", stats.top_level_links},
+  json links = {{"name", linkPolicyName(o)},
+                {"top_level_links", stats.top_level_links},
                 {"stored_links", stats.stored_links},
                 {"stored_link_bytes", stats.stored_link_bytes}};
   if (o.solver == SolverKind::gathering) {
-    links["name"] = "all";
     links["how"] = "gathering keeps every refined link (receiver element, source element, kernel with its "
                    "visibility), whatever --links says; the top-level links find the pairs";
   } else if (o.links == LinkPolicy::none) {
-    links["name"] = "none";
     links["how"] = "nothing kept: a surface casts rays to find what it sees at every shot";
   } else if (o.links == LinkPolicy::all) {
-    links["name"] = "all";
     links["how"] = "top-level links, and each surface's refined interactions kept after its first shot of a "
                    "pass and reused when it shoots again (no rays, no form factors)";
     links["reused_shots"] = stats.reused_shots;
   } else {
-    links["name"] = "top";
     links["how"] = "top-level links only; refined interactions recomputed and discarded";
   }
   return links;
@@ -387,15 +402,15 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                   {"injected_flux_lm", stats.injected_flux_lm},
                   {"elements", summary.elements},
                   {"leaves", [&] { size_t n = 0; for (const auto& h : solution.hierarchies) n += h.leafCount(); return n; }()},
-                  {"solver", options.solver == SolverKind::gathering ? "gathering" : "shooting"},
+                  {"solver", solverName(options)},
                   {"iterations", stats.iterations},
-                  {"links", options.solver == SolverKind::gathering ? "all" : options.links == LinkPolicy::none ? "none" : options.links == LinkPolicy::all ? "all" : "top"},
+                  {"links", linkPolicyName(options)},
                   {"top_level_links", stats.top_level_links},
                   {"stored_links", stats.stored_links},
                   {"stored_link_bytes", stats.stored_link_bytes},
                   {"reused_shots", stats.reused_shots},
                   {"refined_interactions", stats.refined_interactions},
-                  {"refined_interactions_discarded", options.solver == SolverKind::shooting && options.links != LinkPolicy::all ? stats.refined_interactions : 0},
+                  {"refined_interactions_discarded", discardedInteractions(options, stats)},
                   {"rays_cast", summary.rays_cast},
                   {"max_form_factor_sum", stats.max_form_factor_sum},
                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},

@@ -32,7 +32,9 @@ class GatheringSolver {
   GatheringSolver(ShootingSolver& mesh, const std::vector<Polygon>& polygons, const BakeOptions& options);
 
   // The direct pass, then rounds of link refinement and Gauss–Seidel sweeps. Throws InputError
-  // when the links would pass `max_links`. `progress` hears each sweep.
+  // when the links would pass `max_links`. `progress` hears each sweep. The time limit is
+  // looked at after each sweep: a round's link refinement is not cut short (half a link set
+  // would be a wrong answer, not a rough one).
   SolveStats solve(const std::function<void(const ConvergencePoint&, size_t sweeps)>& progress = {});
 
  private:

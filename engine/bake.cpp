@@ -147,7 +147,9 @@ json solverPlan(const BakeOptions& o, const SolveStats& stats) {
             {"how", "hierarchical gathering (Gauss-Seidel) over stored links refined by the oracle, weighted by "
                     "each source's radiosity; rounds of refinement and sweeps until a round grows the mesh by < 1%"},
             {"iterations", stats.iterations},
-            {"rounds", stats.passes}};
+            {"rounds", stats.passes},
+            {"limits", "haar basis and RGB only (others are refused); at most max_links = " +
+                           std::to_string(o.max_links) + " links"}};
   return {{"name", "shooting"}, {"how", "progressive shooting (Southwell)"}, {"shots", stats.shots},
           {"passes", stats.passes}};
 }

@@ -122,9 +122,9 @@ TEST(GatheringSolver, RefusesAnotherBasis) {
   EXPECT_THROW(test::solveScene(furnace(0.5, 100.0), options), InputError);
 }
 
-std::vector<double> cornellLeaves(int threads) {
+std::vector<double> cornellLeaves(int threads, const BakeOptions& options) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
-  const auto s = test::solveScene(loadGltf(test::sharedData() / "scenes/cornell_box.gltf"), gathering());
+  const auto s = test::solveScene(loadGltf(test::sharedData() / "scenes/cornell_box.gltf"), options);
   EXPECT_TRUE(s->stats.converged);
   EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
   std::vector<double> values;
@@ -133,11 +133,19 @@ std::vector<double> cornellLeaves(int threads) {
   return values;
 }
 
-TEST(GatheringSolver, SameAnswerWithOneThreadOrTwo) {
-  const auto one = cornellLeaves(1);
-  const auto two = cornellLeaves(2);
+void expectSameWithOneThreadOrTwo(const BakeOptions& options) {
+  const auto one = cornellLeaves(1, options);
+  const auto two = cornellLeaves(2, options);
   ASSERT_EQ(one.size(), two.size());
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "element " << i;
+}
+
+TEST(GatheringSolver, SameAnswerWithOneThreadOrTwo) { expectSameWithOneThreadOrTwo(gathering()); }
+
+TEST(LinkPolicies, AllGivesTheSameAnswerWithOneThreadOrTwo) {
+  BakeOptions options;
+  options.links = LinkPolicy::all;
+  expectSameWithOneThreadOrTwo(options);
 }
 
 // 200 points of the work plane 0.8 m above the classroom floor (its largest upward polygon),

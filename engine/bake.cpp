@@ -9,6 +9,7 @@
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
+#include "engine/solver/gathering_solver.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
@@ -125,7 +126,58 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   return out;
 }
 
-json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
+const char* solverName(const BakeOptions& o) { return o.solver == SolverKind::gathering ? "gathering" : "shooting"; }
+
+// The links the solve kept: gathering keeps all of them whatever --links says.
+const char* linkPolicyName(const BakeOptions& o) {
+  if (o.solver == SolverKind::gathering) return "all";
+  switch (o.links) {
+    case LinkPolicy::none: return "none";
+    case LinkPolicy::top: return "top";
+    case LinkPolicy::all: return "all";
+  }
+  return "top";
+}
+
+// Refined interactions computed and not kept for reuse.
+size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
+  return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
+}
+
+json solverPlan(const BakeOptions& o, const SolveStats& stats) {
+  if (o.solver == SolverKind::gathering)
+    return {{"name", "gathering"},
+            {"how", "hierarchical gathering (Gauss-Seidel) over stored links refined by the oracle, weighted by "
+                    "each source's radiosity; rounds of refinement and sweeps until a round grows the mesh by < 1%"},
+            {"iterations", stats.iterations},
+            {"rounds", stats.passes},
+            {"limits", "haar basis and RGB only (others are refused); at most max_links = " +
+                           std::to_string(o.max_links) + " links"}};
+  return {{"name", "shooting"}, {"how", "progressive shooting (Southwell)"}, {"shots", stats.shots},
+          {"passes", stats.passes}};
+}
+
+json linksPlan(const BakeOptions& o, const SolveStats& stats) {
+  json links = {{"name", linkPolicyName(o)},
+                {"top_level_links", stats.top_level_links},
+                {"stored_links", stats.stored_links},
+                {"stored_link_bytes", stats.stored_link_bytes}};
+  if (o.solver == SolverKind::gathering) {
+    links["how"] = "gathering keeps every refined link (receiver element, source element, kernel with its "
+                   "visibility), whatever --links says; the top-level links find the pairs";
+  } else if (o.links == LinkPolicy::none) {
+    links["how"] = "nothing kept: a surface casts rays to find what it sees at every shot";
+  } else if (o.links == LinkPolicy::all) {
+    links["how"] = "top-level links, and each surface's refined interactions kept after its first shot of a "
+                   "pass and reused when it shoots again (no rays, no form factors)";
+    links["reused_shots"] = stats.reused_shots;
+  } else {
+    links["how"] = "top-level links only; refined interactions recomputed and discarded";
+  }
+  return links;
+}
+
+json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution, const SolveStats& stats,
                    const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
       {"input_geometry", o.input_geometry == InputGeometry::polygons
@@ -136,8 +188,8 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
                      std::to_string(o.receiver_quadrature) +
                      " on the receiver, Lambert closed form on the emitter element"},
       {"visibility", "embree (shadow rays per quadrature pair)"},
-      {"solver", "progressive shooting (Southwell)"},
-      {"links", "top-level links only; refined interactions recomputed and discarded"},
+      {"solver", solverPlan(o, stats)},
+      {"links", linksPlan(o, stats)},
       {"spectral", spectralPlanJson(spectra, channels)},
       {"element_store", o.checkpoint_interval_s > 0.0
                             ? "SQLite file checkpoint.sqlite (WAL), the solver's state committed every " +
@@ -260,6 +312,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   const bool spectral_solve = spectra.basis.representation() != spectral::Representation::rgb;
   // The channel groups take their emission from the spectra; the sky has none yet, and carrying
   // its RGB into every group would be wrong light, so the combination is refused.
+  if (spectral_solve && options.solver == SolverKind::gathering)
+    throw InputError(scene_path.filename().string() + ": the gathering solver carries RGB only: bake it with "
+                     "--spectral rgb, or with --solver shooting");
   if (spectral_solve && p.scene.sky)
     throw InputError(scene_path.filename().string() +
                      ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
@@ -279,7 +334,16 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   };
   const bool resumed = checkpoints.resumed_from_file && solver.hasCheckpoint();
   clock.start(resumed ? "solve_resumed" : "solve");
-  SolveStats stats = solver.solve(report_progress);
+  SolveStats stats;
+  if (options.solver == SolverKind::gathering) {
+    try {
+      stats = GatheringSolver(solver, p.polygons, options).solve(report_progress);
+    } catch (const InputError& e) {
+      throw InputError(scene_path.filename().string() + ": " + e.what());
+    }
+  } else {
+    stats = solver.solve(report_progress);
+  }
   clock.stop();
   std::optional<spectral::ChannelSolveStats> channels;
   if (spectral_solve) {
@@ -340,6 +404,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summary.surfaces = solution.surfaces.size();
   summary.elements = elementCount(solution);
   summary.top_level_links = stats.top_level_links;
+  summary.stored_links = stats.stored_links;
+  summary.stored_link_bytes = stats.stored_link_bytes;
+  summary.iterations = stats.iterations;
   summary.rays_cast = p.visibility->raysCast();
   summary.unshot_fraction = stats.convergence.back().unshot_fraction;
   summary.converged = stats.converged;
@@ -358,7 +425,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
                  {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", componentPlan(p, options, solution, spectra, channels ? &*channels : nullptr)},
+      {"plan", componentPlan(p, options, solution, stats, spectra, channels ? &*channels : nullptr)},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},
@@ -378,8 +445,15 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                   {"injected_flux_lm", stats.injected_flux_lm},
                   {"elements", summary.elements},
                   {"leaves", [&] { size_t n = 0; for (const auto& h : solution.hierarchies) n += h.leafCount(); return n; }()},
+                  {"solver", solverName(options)},
+                  {"iterations", stats.iterations},
+                  {"links", linkPolicyName(options)},
                   {"top_level_links", stats.top_level_links},
-                  {"refined_interactions_discarded", stats.refined_interactions},
+                  {"stored_links", stats.stored_links},
+                  {"stored_link_bytes", stats.stored_link_bytes},
+                  {"reused_shots", stats.reused_shots},
+                  {"refined_interactions", stats.refined_interactions},
+                  {"refined_interactions_discarded", discardedInteractions(options, stats)},
                   {"rays_cast", summary.rays_cast},
                   {"max_form_factor_sum", stats.max_form_factor_sum},
                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},

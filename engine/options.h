@@ -15,12 +15,13 @@ struct LightFile {
   std::filesystem::path file;  // .ies or .ldt
 };
 
-// The components of a bake (issue 3). Each value is a named choice of the job spec; job_spec.cpp
-// lists the names a build accepts.
+// The components of a bake (issue 3). Each value is a named choice of the job spec;
+// engine/components.cpp lists the names a build accepts and their parameters.
 enum class BasisKind { haar, linear, quadratic };       // M1 (1 function), M2 (4), M3 (9)
 enum class VisibilityKind { embree, voxel, hybrid };     // exact rays, OpenVDB grid, both
 enum class LinkPolicy { none, top, all };                // links kept between shots
 enum class SolverKind { shooting, gathering };           // Southwell, Gauss–Seidel
+enum class OracleKind { transfer_error };                // refine on estimated transfer error
 enum class SpectralChoice { automatic, rgb, four_sample, bands };
 
 // `--spectrum material:NAME=FILE[#COLUMN]` or `light:NAME=...`: NAME is a glTF material's name, or
@@ -40,6 +41,7 @@ struct BakeOptions {
   VisibilityKind visibility = VisibilityKind::embree;
   LinkPolicy links = LinkPolicy::top;
   SolverKind solver = SolverKind::shooting;
+  OracleKind oracle = OracleKind::transfer_error;
 
   double residual = 0.01;  // stop when the unshot fraction of the injected power is below
   double time_limit_s = std::numeric_limits<double>::infinity();

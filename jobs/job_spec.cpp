@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace rad::jobs {
@@ -16,114 +17,10 @@ namespace {
 
 using nlohmann::json;
 
-// ---- choice options -------------------------------------------------------------------------
-
-template <class Enum>
-struct Named {
-  std::string_view name;
-  Enum value;
-};
-
-constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
-constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
-constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
-constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
-constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic},
-                               Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
-                               Named<SpectralChoice>{"four_sample", SpectralChoice::four_sample},
-                               Named<SpectralChoice>{"bands", SpectralChoice::bands}};
-
-template <class Enum, size_t N>
-std::vector<std::string_view> namesOf(const std::array<Named<Enum>, N>& table) {
-  std::vector<std::string_view> names;
-  for (const auto& entry : table) names.push_back(entry.name);
-  return names;
-}
-
-std::string joined(const std::vector<std::string_view>& names) {
-  std::string out;
-  for (const auto name : names) {
-    if (!out.empty()) out += ", ";
-    out += name;
-  }
-  return out;
-}
-
-template <class Enum, size_t N>
-Enum lookUp(const std::array<Named<Enum>, N>& table, std::string_view value) {
-  for (const auto& entry : table)
-    if (entry.name == value) return entry.value;
-  throw OptionValueError("'" + std::string(value) + "' is not available (available: " +
-                         joined(namesOf(table)) + ")");
-}
-
-// ---- numeric options ------------------------------------------------------------------------
-
-enum class Range { positive, non_negative, unit_interval, at_least_two };
-
-struct NumberRule {
-  std::string_view key;
-  Range range;
-  bool whole;          // counts something: must be an integer
-  double max;          // inclusive upper bound
-  void (*set)(BakeOptions&, double);
-};
-
-constexpr double kUnbounded = 1e300;
-
-const std::array kNumberRules{
-    NumberRule{"residual", Range::unit_interval, false, 1.0,
-               [](BakeOptions& o, double v) { o.residual = v; }},
-    NumberRule{"time_limit_s", Range::positive, false, kUnbounded,
-               [](BakeOptions& o, double v) { o.time_limit_s = v; }},
-    NumberRule{"threads", Range::non_negative, true, 4096.0,
-               [](BakeOptions& o, double v) { o.threads = static_cast<int>(v); }},
-    NumberRule{"texel_size", Range::non_negative, false, kUnbounded,
-               [](BakeOptions& o, double v) { o.texel_size = v; }},
-    NumberRule{"oracle_tolerance", Range::positive, false, kUnbounded,
-               [](BakeOptions& o, double v) { o.oracle_tolerance = v; }},
-    NumberRule{"min_element_size", Range::non_negative, false, kUnbounded,
-               [](BakeOptions& o, double v) { o.min_element_size = v; }},
-    NumberRule{"link_rays", Range::positive, true, 16777216.0,
-               [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
-    NumberRule{"passes", Range::positive, true, 16.0,
-               [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
-    NumberRule{"bands", Range::at_least_two, true, 1000.0,
-               [](BakeOptions& o, double v) { o.bands = static_cast<int>(v); }},
-};
-
-const NumberRule* findNumberRule(std::string_view key) {
-  for (const auto& rule : kNumberRules)
-    if (rule.key == key) return &rule;
-  return nullptr;
-}
-
 std::string shortNumber(double value) {
   std::ostringstream out;
   out << value;
   return out.str();
-}
-
-void checkNumber(const NumberRule& rule, double value) {
-  const std::string got = ", got " + shortNumber(value);
-  if (!std::isfinite(value)) throw OptionValueError("must be a finite number" + got);
-  switch (rule.range) {
-    case Range::positive:
-      if (value <= 0.0) throw OptionValueError("must be positive" + got);
-      break;
-    case Range::non_negative:
-      if (value < 0.0) throw OptionValueError("must not be negative" + got);
-      break;
-    case Range::unit_interval:
-      if (value <= 0.0 || value > 1.0) throw OptionValueError("must be in (0, 1]" + got);
-      break;
-    case Range::at_least_two:
-      if (value < 2.0) throw OptionValueError("must be at least 2" + got);
-      break;
-  }
-  if (value > rule.max) throw OptionValueError("must be at most " + shortNumber(rule.max) + got);
-  if (rule.whole && std::floor(value) != value)
-    throw OptionValueError("must be a whole number" + got);
 }
 
 // ---- the spec file --------------------------------------------------------------------------
@@ -185,9 +82,18 @@ class SpecReader {
   }
 
   static std::string validKeys() {
-    std::string keys = "version, basis, visibility, links, solver, spectral";
-    for (const auto& rule : kNumberRules) keys += ", " + std::string(rule.key);
-    return keys + ", points, spectra, lights, sky, limits";
+    std::vector<std::string_view> keys{"version"};
+    for (const auto kind : componentKinds()) keys.push_back(kind);
+    for (const auto key : numberOptionKeys()) keys.push_back(key);
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits"}) keys.push_back(key);
+    return joinedNames(keys);
+  }
+
+  // One option set by two keys (a flat key and a component's parameter) is ambiguous.
+  void noteOptionSet(std::string_view option, const std::string& key) {
+    const auto [it, inserted] = option_keys_.emplace(std::string(option), key);
+    if (!inserted && it->second != key)
+      fail(key, "sets the same option as '" + it->second + "'; give it once");
   }
 
   void readVersion(const json& value) {
@@ -249,13 +155,51 @@ class SpecReader {
     spec_.options.sky_horizontal_illuminance_lux = lux;
   }
 
-  void readChoice(const std::string& key, const json& value) {
-    if (!value.is_string()) fail(key, "expected a string, got " + typeName(value));
+  // A component: "NAME", or {"type": NAME, PARAMETER: NUMBER, ...} where a missing type keeps
+  // the current (default) name.
+  void readChoice(const std::string& kind, const json& value) {
+    if (value.is_string()) return selectNamed(kind, value.get<std::string>());
+    if (!value.is_object())
+      fail(kind, "expected a string, got " + typeName(value) + " (a name, or an object {\"type\": NAME, ...})");
+    if (value.contains("type")) {
+      if (!value["type"].is_string()) fail(kind + ".type", "expected a string, got " + typeName(value["type"]));
+      selectNamed(kind, value["type"].get<std::string>());
+    }
+    const std::string name(selectedComponent(spec_.options, kind));
+    for (const auto& [parameter, number] : value.items())
+      if (parameter != "type") readParameter(kind, name, parameter, number);
+  }
+
+  void readParameter(const std::string& kind, const std::string& name, const std::string& parameter,
+                     const json& number) {
+    const std::string key = kind + "." + parameter;
+    const std::string_view option = optionOf(kind, name, parameter);
     try {
-      setChoiceOption(spec_.options, key, value.get<std::string>());
+      if (option.empty()) setComponentParameter(spec_.options, kind, name, parameter, 0.0);  // throws, listing the valid ones
+    } catch (const OptionValueError& e) {
+      fail(kind, e.what());
+    }
+    if (!number.is_number()) fail(key, "expected a number, got " + typeName(number));
+    try {
+      setComponentParameter(spec_.options, kind, name, parameter, number.get<double>());
     } catch (const OptionValueError& e) {
       fail(key, e.what());
     }
+    noteOptionSet(option, key);
+  }
+
+  void selectNamed(const std::string& kind, const std::string& name) {
+    try {
+      setChoiceOption(spec_.options, kind, name);
+    } catch (const OptionValueError& e) {
+      fail(kind, e.what());
+    }
+  }
+
+  static std::string_view optionOf(std::string_view kind, std::string_view name, std::string_view parameter) {
+    for (const auto& p : componentParameters(kind, name))
+      if (p.name == parameter) return p.option;
+    return {};
   }
 
   void readNumber(const std::string& key, const json& value) {
@@ -265,6 +209,7 @@ class SpecReader {
     } catch (const OptionValueError& e) {
       fail(key, e.what());
     }
+    noteOptionSet(key, key);
   }
 
   void readPoints(const json& value) {
@@ -292,6 +237,7 @@ class SpecReader {
   std::filesystem::path path_;
   SpecPaths paths_;
   JobSpec spec_;
+  std::map<std::string, std::string, std::less<>> option_keys_;  // option → the spec key that set it
 };
 
 }  // namespace
@@ -311,35 +257,16 @@ LightFile parseLightAssignment(std::string_view text) {
   return {std::string(text.substr(0, eq)), file};
 }
 
-bool isChoiceOption(std::string_view key) {
-  return key == "basis" || key == "visibility" || key == "links" || key == "solver" || key == "spectral";
-}
+bool isChoiceOption(std::string_view key) { return isComponentKind(key); }
 
 std::vector<std::string_view> availableChoices(std::string_view key) {
-  if (key == "basis") return namesOf(kBases);
-  if (key == "visibility") return namesOf(kVisibilities);
-  if (key == "links") return namesOf(kLinkPolicies);
-  if (key == "solver") return namesOf(kSolvers);
-  if (key == "spectral") return namesOf(kSpectral);
-  throw std::invalid_argument("not a choice option: " + std::string(key));
+  if (!isComponentKind(key)) throw std::invalid_argument("not a choice option: " + std::string(key));
+  return componentNames(key);
 }
 
 void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value) {
-  if (key == "basis") options.basis = lookUp(kBases, value);
-  else if (key == "visibility") options.visibility = lookUp(kVisibilities, value);
-  else if (key == "links") options.links = lookUp(kLinkPolicies, value);
-  else if (key == "solver") options.solver = lookUp(kSolvers, value);
-  else if (key == "spectral") options.spectral = lookUp(kSpectral, value);
-  else throw std::invalid_argument("not a choice option: " + std::string(key));
-}
-
-bool isNumberOption(std::string_view key) { return findNumberRule(key) != nullptr; }
-
-void setNumberOption(BakeOptions& options, std::string_view key, double value) {
-  const NumberRule* rule = findNumberRule(key);
-  if (rule == nullptr) throw std::invalid_argument("not a numeric option: " + std::string(key));
-  checkNumber(*rule, value);
-  rule->set(options, value);
+  if (!isComponentKind(key)) throw std::invalid_argument("not a choice option: " + std::string(key));
+  selectComponent(options, key, value);
 }
 
 SpectrumAssignment parseSpectrumAssignment(std::string_view target, std::string_view file) {

@@ -3,6 +3,7 @@
 //
 //   { "version": 1,
 //     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
+//     "oracle": {"tolerance": 2e-4, "min_element_size": 0.01},
 //     "residual": 0.01, "time_limit_s": 600, "threads": 0, "texel_size": 0.05,
 //     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048, "passes": 4,
 //     "points": "grid.csv",
@@ -12,12 +13,16 @@
 //     "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 10000},
 //     "limits": { "wall_s": 3600, "memory_mib": 2048 } }
 //
-// Every key is optional; README.md ("Job spec") is the reference. `points`, the spectrum files
+// A component (basis, visibility, links, solver, oracle, spectral) is a name or an object
+// {"type": NAME, PARAMETER: NUMBER, ...}; engine/components.cpp lists the names and their
+// parameters, which set the same options as the flat keys ("solver": {"residual": 0.01} is
+// "residual": 0.01; one option given both ways is an error). Every key is optional; README.md ("Job spec") is the reference. `points`, the spectrum files
 // and the `lights` files are relative to the spec file's folder. `lights` gives the glTF nodes of
 // each name a photometric file (.ies or .ldt); `sky` adds the CIE standard overcast sky of that
 // unobstructed horizontal illuminance. `limits` are enforced by the job runner (the bake is
 // killed past them), not by the engine. The same option names and checks serve the command line
 // (service/cli.cpp), so a value the CLI refuses is refused here too, with the same words.
+#include "engine/components.h"
 #include "engine/options.h"
 
 #include <filesystem>
@@ -62,19 +67,16 @@ BakeOptions readJobSpec(const std::filesystem::path& path, BakeOptions defaults 
 std::optional<std::filesystem::path> resolveInside(const std::filesystem::path& folder,
                                                    const std::filesystem::path& name);
 
-// A value that an option does not accept. what() says what is wrong, without naming the option,
-// e.g. "'linear' is not available (available: haar)" or "must be positive, got -1".
-class OptionValueError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+// The registry's error for a value an option does not accept (engine/components.h).
+using rad::OptionValueError;
 
 // Throws OptionValueError unless `file` ends in .ies or .ldt (any case).
 void checkLightFileName(const std::string& file);
 // `NODE=FILE` of `--light`. Throws OptionValueError naming what is wrong.
 LightFile parseLightAssignment(std::string_view text);
 
-// Options chosen by name: basis, visibility, links, solver, spectral.
+// Options chosen by name: the component kinds of engine/components.h (basis, visibility,
+// links, solver, oracle, spectral).
 bool isChoiceOption(std::string_view key);
 // The names `key` accepts today, e.g. {"haar"} for basis.
 std::vector<std::string_view> availableChoices(std::string_view key);
@@ -82,12 +84,10 @@ std::vector<std::string_view> availableChoices(std::string_view key);
 // std::invalid_argument for a key that is not a choice option.
 void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value);
 
-// Numeric options: residual, time_limit_s, threads, texel_size, oracle_tolerance,
-// min_element_size, link_rays, passes, bands.
-bool isNumberOption(std::string_view key);
-// Sets a numeric option after checking it is finite, in range, and whole where it counts
-// something. Throws OptionValueError, or std::invalid_argument for an unknown key.
-void setNumberOption(BakeOptions& options, std::string_view key, double value);
+// Numeric options (engine/components.h): residual, time_limit_s, threads, texel_size,
+// oracle_tolerance, min_element_size, link_rays, passes, bands.
+using rad::isNumberOption;
+using rad::setNumberOption;
 
 // A spectrum for a material or a light: `target` is "material:NAME" or "light:NAME", `file`
 // is "FILE.csv" or "FILE.csv#COLUMN" (a column of a file with several). Throws OptionValueError.

@@ -4,6 +4,7 @@
 #include "service/cli.h"
 
 #include "engine/bake.h"
+#include "engine/components.h"
 #include "engine/core/types.h"
 #include "engine/photometry/photometry_file.h"
 #include "jobs/job_spec.h"
@@ -65,16 +66,17 @@ constexpr std::string_view kBakeUsage =
     "\n"
     "options:\n"
     "  --out DIR              output folder (created if missing)\n"
-    "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
-    "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
+    "  --config JOB.json      job spec (keys: basis, visibility, links, solver, oracle,\n"
+    "                         spectral: a name or {\"type\": NAME, PARAMETER: NUMBER};\n"
+    "                         residual, time_limit_s, threads, texel_size, oracle_tolerance,\n"
     "                         min_element_size, link_rays, passes, points, spectra,\n"
-    "                         spectral, bands, lights, sky, limits, version)\n"
+    "                         bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
     "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
-    "  --basis NAME           element basis (available: haar)\n"
-    "  --visibility NAME      visibility (available: embree)\n"
-    "  --links NAME           link policy (available: top)\n"
-    "  --solver NAME          solver (available: shooting)\n"
+    "  --basis NAME           element basis (available: {basis})\n"
+    "  --visibility NAME      visibility (available: {visibility})\n"
+    "  --links NAME           link policy (available: {links})\n"
+    "  --solver NAME          solver (available: {solver})\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
     "  --time-limit S         stop after S seconds of solving (no limit)\n"
     "  --threads N            worker threads, 0 for all cores (0)\n"
@@ -84,7 +86,7 @@ constexpr std::string_view kBakeUsage =
     "                         reflectance of a material, or relative spectral power of a light\n"
     "                         or emissive material (its candela, lux or cd/m2 stay as given);\n"
     "                         FILE.csv#COLUMN picks a column; repeatable\n"
-    "  --spectral NAME        light's representation (available: auto, rgb, four_sample, bands)\n"
+    "  --spectral NAME        light's representation (available: {spectral})\n"
     "  --bands N              bands over 380-780 nm for 'bands' (81)\n"
     "  --progress-file F      keep F up to date with the progress as JSON (phase, residual,\n"
     "                         elapsed, ETA, convergence series); the job runner reads it\n"
@@ -116,6 +118,20 @@ constexpr std::string_view kPhotometryUsage =
     "options:\n"
     "  --json                 the same as one JSON object\n"
     "  -h, --help             this help\n";
+
+// The bake usage with each "{KIND}" replaced by the names the component registry lists, so
+// the help never offers a name the build lacks.
+std::string bakeUsage() {
+  std::string text(kBakeUsage);
+  for (const auto kind : componentKinds()) {
+    // Built by appending: GCC 12 warns falsely (-Wrestrict) on "{" + string + "}" here.
+    std::string token(1, '{');
+    token.append(kind).push_back('}');
+    for (auto at = text.find(token); at != std::string::npos; at = text.find(token))
+      text.replace(at, token.size(), joinedNames(componentNames(kind)));
+  }
+  return text;
+}
 
 // Command-line flag → job-spec key, for the options the spec and the command line share.
 struct SharedOption {
@@ -323,7 +339,7 @@ bool reportWarnings(const std::vector<std::string>& warnings) {
 
 int runBake(const ParsedArgs& args) {
   if (args.help) {
-    std::cout << kBakeUsage;
+    std::cout << bakeUsage();
     return kOk;
   }
   const BakeRequest request = bakeRequestFrom(args);

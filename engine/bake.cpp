@@ -6,6 +6,7 @@
 #include "engine/lightmap/gltf_export.h"
 #include "engine/output/convergence_svg.h"
 #include "engine/output/preview.h"
+#include "engine/plan.h"
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
@@ -95,75 +96,6 @@ bool hasEmitters(const Scene& scene) {
   return false;
 }
 
-json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::ChannelSolveStats* channels) {
-  json inputs = json::array();
-  for (const auto& in : plan.inputs)
-    inputs.push_back({{"spectrum", in.assignment.key()},
-                      {"file", in.assignment.file.string()},
-                      {"column", in.assignment.column},
-                      {"four_sample_luminance_error", in.four_sample.luminance},
-                      {"four_sample_xyz_error", in.four_sample.xyz},
-                      {"four_sample_reflected_luminance_error", in.four_sample_reflected},
-                      {"four_sample_reflected_light", in.reflected_light},
-                      {"bands_luminance_error", in.bands.luminance},
-                      {"bands_xyz_error", in.bands.xyz}});
-  json out = {{"representation", plan.basis.name()},
-              {"basis", plan.basis.describe()},
-              {"channels", plan.basis.channels()},
-              {"reason", plan.reason},
-              {"four_sample_threshold", spectral::kFourSampleThreshold},
-              {"inputs", inputs}};
-  if (channels)
-    out["solves"] = {{"luminance_solve", "RGB projection of the scene: refines the mesh and finds the links"},
-                     {"channel_group_solves", channels->group_solves},
-                     {"channel_groups_without_light", channels->groups_skipped},
-                     {"how", "three channels per solve on the frozen mesh of the luminance solve; "
-                             "lightmaps are the Rec.709 sum over the channels"}};
-  return out;
-}
-
-json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
-                   const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
-  json chosen = {
-      {"input_geometry", "complex planar polygons merged from coplanar triangles"},
-      {"basis", "haar (M1)"},
-      {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
-                     std::to_string(o.receiver_quadrature) +
-                     " on the receiver, Lambert closed form on the emitter element"},
-      {"visibility", "embree (shadow rays per quadrature pair)"},
-      {"solver", "progressive shooting (Southwell)"},
-      {"links", "top-level links only; refined interactions recomputed and discarded"},
-      {"spectral", spectralPlanJson(spectra, channels)},
-      {"element_store", "in-memory"},
-  };
-  size_t photometric = 0;
-  for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
-  chosen["direct"] = "per receiver quadrature point with shadow rays, projected with the oracle; " +
-                     std::to_string(p.scene.lights.size()) + " lights (" + std::to_string(photometric) +
-                     " photometric: IES/EULUMDAT distributions, bilinear in both angles), culled per surface by facing, range and lit cone";
-  json left_out = json::array();
-  if (p.scene.sky) {
-    const int n = p.scene.sky->samples_per_axis;
-    chosen["sky"] = "CIE standard overcast sky, E_h " + std::to_string(p.scene.sky->horizontalIlluminance()) +
-                    " lx (L_z " + std::to_string(p.scene.sky->zenith_luminance) + " cd/m2), " + std::to_string(n * n) +
-                    " stratified cosine-weighted occlusion rays per receiver point";
-  } else {
-    left_out.push_back({{"what", "sky"}, {"reason", "no sky in the job spec"}});
-  }
-  if (p.scene.lights.empty())
-    left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
-  if (!hasEmitters(p.scene))
-    left_out.push_back({{"what", "emission from surfaces"}, {"reason", "no material emits"}});
-  size_t single_sided = 0;
-  for (const auto& sides : solution.surface_of) single_sided += sides[1] < 0 ? 1 : 0;
-  if (single_sided > 0)
-    left_out.push_back({{"what", "back sides of " + std::to_string(single_sided) + " single-sided polygons"},
-                        {"reason", "their material is not doubleSided: the back blocks light and receives none"}});
-  if (spectra.basis.representation() != spectral::Representation::bands)
-    left_out.push_back({{"what", "many-band spectra"}, {"reason", spectra.reason}});
-  return {{"chosen", chosen}, {"left_out", left_out}};
-}
-
 json convergenceJson(const std::vector<ConvergencePoint>& series) {
   json out = json::array();
   for (const auto& c : series)
@@ -227,12 +159,20 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (spectral_solve && p.scene.sky)
     throw InputError(scene_path.filename().string() +
                      ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
+  // The plan culls luminaires, so it comes before anything indexes the scene's lights.
+  const size_t imported_lights = p.scene.lights.size();
+  clock.start("plan");
+  const BakePlan plan = planBake(p.scene, p.polygons, options, spectra);
+  BakeOptions solve_options = options;
+  applyPlan(plan, p.scene, solve_options);
+  clock.stop();
   std::optional<spectral::SpectralScene> spectral_scene;
   if (spectral_solve) spectral_scene = spectral::spectralScene(p.scene, spectra);
 
+
   std::filesystem::create_directories(out_dir / "lightmaps");
   storage::MemoryStore store;
-  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
+  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
   const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
     if (progress) progress({"solve", c.t_s, c.unshot_fraction, c.elements, shots});
   };
@@ -246,7 +186,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   std::optional<spectral::ChannelSolveStats> channels;
   if (spectral_solve) {
     clock.start("spectral_solve");
-    channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, options, *spectral_scene,
+    channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, solve_options, *spectral_scene,
                                        solver.solution(), stats.convergence.back().t_s, report_channel_progress);
     clock.stop();
     // One series and one count: the channel solves' passes continue the luminance solve's.
@@ -314,11 +254,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"polygons", p.polygons.size()},
                  {"surfaces", solution.surfaces.size()},
                  {"materials", p.scene.materials.size()},
-                 {"lights", p.scene.lights.size()},
+                 {"lights", imported_lights},
+                 {"lights_culled", plan.culled_lights.size()},
                  {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
                  {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", componentPlan(p, options, solution, spectra, channels ? &*channels : nullptr)},
+      {"plan", planReport(plan, p.scene, options, spectra, channels ? &*channels : nullptr)},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},

@@ -63,6 +63,9 @@ struct BakeOptions {
   // false: elements are never split, the mesh stays as constructed or loaded (the spectral
   // channel solves run on the mesh the luminance solve refined).
   bool refine_mesh = true;
+  // false: the direct pass only, no shooting. The plan (engine/plan.h) sets it when nothing
+  // reflects and nothing emits, so there is no interreflection phase to run.
+  bool interreflection = true;
 
   // Spectra (engine/spectral): input spectra for materials and lights, and the representation
   // light is carried in (automatic: rgb without spectra, else chosen by projection error).

@@ -68,6 +68,7 @@ double chooseTexelSize(const std::vector<Polygon>& polygons, const Solution& sol
   double total_area = 0.0;
   double longest_edge = 0.0;
   for (uint32_t s = 0; s < solution.surfaces.size(); ++s) {
+    if (!solution.surfaces[s].lightmap) continue;  // the texel budget goes to the lightmapped ones
     const Frame& f = frameOf(polygons, solution, s);
     total_area += f.area();
     longest_edge = std::max({longest_edge, glm::length(f.u), glm::length(f.v)});
@@ -95,12 +96,18 @@ Atlas Atlas::build(const std::vector<Polygon>& polygons, const Solution& solutio
     const Frame& f = frameOf(polygons, solution, s);
     Chart& c = atlas.charts_[s];
     c.surface = s;
+    if (!solution.surfaces[s].lightmap) {
+      c.page = -1;
+      c.width = c.height = 0;
+      continue;
+    }
     c.width = texelsAlong(glm::length(f.u), atlas.texel_size_, usable);
     c.height = texelsAlong(glm::length(f.v), atlas.texel_size_, usable);
   }
 
-  std::vector<uint32_t> order(atlas.charts_.size());
-  std::iota(order.begin(), order.end(), 0u);
+  std::vector<uint32_t> order;
+  for (uint32_t s = 0; s < atlas.charts_.size(); ++s)
+    if (atlas.charts_[s].baked()) order.push_back(s);
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     const Chart& ca = atlas.charts_[a];
     const Chart& cb = atlas.charts_[b];
@@ -109,12 +116,13 @@ Atlas Atlas::build(const std::vector<Polygon>& polygons, const Solution& solutio
   });
   ShelfPacker packer(atlas.page_size_);
   for (uint32_t s : order) packer.place(atlas.charts_[s]);
-  atlas.page_count_ = atlas.charts_.empty() ? 0 : packer.pageCount();
+  atlas.page_count_ = order.empty() ? 0 : packer.pageCount();
   return atlas;
 }
 
 Vec2 Atlas::uv(uint32_t surface, double s, double t) const {
   const Chart& c = charts_.at(surface);
+  if (!c.baked()) return Vec2(0.0);
   const double size = page_size_;
   s = std::clamp(s, 0.0, 1.0);
   t = std::clamp(t, 0.0, 1.0);

@@ -17,10 +17,11 @@ namespace rad {
 
 struct Chart {
   uint32_t surface = 0;
-  int page = 0;
+  int page = 0;              // -1: the surface gets no lightmap (its region has bake: false)
   int x = 0, y = 0;          // top-left texel of the chart interior on its page
   int width = 1, height = 1;  // interior size in texels (the padding ring is outside)
 
+  bool baked() const { return page >= 0; }
   bool containsTexel(int px, int py) const {
     return px >= x && px < x + width && py >= y && py < y + height;
   }
@@ -34,7 +35,7 @@ class Atlas {
   static Atlas build(const std::vector<Polygon>& polygons, const Solution& solution,
                      const BakeOptions& options);
 
-  // TEXCOORD_1 of frame point (s, t) of `surface` on the chart's page.
+  // TEXCOORD_1 of frame point (s, t) of `surface` on the chart's page ((0, 0) without a chart).
   Vec2 uv(uint32_t surface, double s, double t) const;
 
   const Chart& chart(uint32_t surface) const { return charts_.at(surface); }

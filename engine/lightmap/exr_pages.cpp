@@ -218,6 +218,7 @@ std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polyg
   // Charts own disjoint cells of their page, so they render in parallel.
   tbb::parallel_for(size_t(0), charts.size(), [&](size_t c) {
     const Chart& chart = charts[c];
+    if (!chart.baked()) return;
     const Polygon& polygon = polygons.at(solution.surfaces.at(chart.surface).polygon);
     renderChart(polygon, solution, chart, pages[chart.page], filled[chart.page]);
   });

@@ -299,6 +299,7 @@ struct GroupKey {
 
 struct Group {
   std::vector<float> position, normal, uv0, uv1;
+  bool source_uv0 = false;  // the source primitive has TEXCOORD_0
   void push(std::vector<float>& v, const Vec3& x) {
     v.insert(v.end(), {float(x.x), float(x.y), float(x.z)});
   }
@@ -364,6 +365,7 @@ class GeometryBuilder {
                        double_sided_[prim.material] && surfaceOf(site, 1) >= 0;
     const int page = surface >= 0 ? atlas_.chart(surface).page : -1;
     Group& g = groups[GroupKey{source, side, page, split}];
+    g.source_uv0 = prim.has_texcoord0;
     const Triangle& tri = scene_.triangles[t];
     const std::array<int, 3> order = side == 0 ? std::array{0, 1, 2} : std::array{0, 2, 1};
     for (int corner : order) {
@@ -427,9 +429,12 @@ tinygltf::Primitive makePrimitive(const GroupKey& key, const Group& g, int mater
   prim.material = material;
   prim.attributes["POSITION"] = buffer.addFloats(g.position, 3, true);
   if (!g.normal.empty()) prim.attributes["NORMAL"] = buffer.addFloats(g.normal, 3, false);
-  prim.attributes["TEXCOORD_0"] = buffer.addFloats(g.uv0, 2, false);
-  prim.attributes["TEXCOORD_1"] = buffer.addFloats(g.uv1, 2, false);
-  if (key.page >= 0) prim.extras = lightmapExtras(key.page);
+  // Without a lightmap (a bake: false region) the primitive keeps only the source's UVs.
+  if (key.page >= 0 || g.source_uv0) prim.attributes["TEXCOORD_0"] = buffer.addFloats(g.uv0, 2, false);
+  if (key.page >= 0) {
+    prim.attributes["TEXCOORD_1"] = buffer.addFloats(g.uv1, 2, false);
+    prim.extras = lightmapExtras(key.page);
+  }
   return prim;
 }
 

@@ -4,6 +4,7 @@
 // end in an InputError, never in undefined behaviour.
 #include "engine/scene/gltf_import.h"
 
+#include "engine/components.h"
 #include "engine/core/safe_path.h"
 #include "engine/photometry/ies.h"
 #include "engine/photometry/photometry_file.h"
@@ -579,11 +580,16 @@ class Importer {
   void importNodeTree() {
     std::vector<bool> visited(model_.nodes.size(), false);
     scene_.nodes.assign(model_.nodes.size(), SceneNode{});
-    std::vector<std::pair<int, Mat4>> stack;
+    struct Pending {
+      int index;
+      Mat4 parent;
+      uint32_t region;  // the parent's region, which the node inherits
+    };
+    std::vector<Pending> stack;
     const std::vector<int> roots = rootNodes();
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, Mat4(1.0));
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, Mat4(1.0), 0});
     while (!stack.empty()) {
-      const auto [index, parent] = stack.back();
+      const auto [index, parent, parent_region] = stack.back();
       stack.pop_back();
       if (index < 0 || static_cast<size_t>(index) >= model_.nodes.size())
         fail("nodes", "node " + std::to_string(index) + " does not exist");
@@ -593,16 +599,56 @@ class Importer {
       const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
       const Mat4 world = parent * localTransform(node, element);
       scene_.nodes[static_cast<size_t>(index)] = {node.name, world};
-      importNodeContent(index, node, world, element);
-      for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
+      const uint32_t region = nodeRegion(node, element, parent_region);
+      importNodeContent(index, node, world, element, region);
+      for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, region});
     }
   }
 
-  void importNodeContent(int index, const tinygltf::Node& node, const Mat4& world, const std::string& element) {
+  // ---- region parameters: node extras {"radiosity": {"tolerance": T, "basis": NAME, "bake": B}}
+
+  // The region of a node: its parent's, or a new one when its extras set parameters (the
+  // parent's with these overriding).
+  uint32_t nodeRegion(const tinygltf::Node& node, const std::string& element, uint32_t parent_region) {
+    if (!node.extras.IsObject() || !node.extras.Has("radiosity")) return parent_region;
+    const std::string where = element + (node.name.empty() ? "" : " '" + node.name + "'") + ".extras.radiosity";
+    const tinygltf::Value& params = node.extras.Get("radiosity");
+    if (!params.IsObject()) fail(where, "must be an object {\"tolerance\": T, \"basis\": NAME, \"bake\": BOOL}");
+    Region region = scene_.regions[parent_region];
+    region.node = node.name.empty() ? element : node.name;
+    for (const std::string& key : params.Keys()) readRegionKey(region, key, params.Get(key), where + "." + key);
+    scene_.regions.push_back(std::move(region));
+    return static_cast<uint32_t>(scene_.regions.size() - 1);
+  }
+
+  void readRegionKey(Region& region, const std::string& key, const tinygltf::Value& v, const std::string& where) const {
+    if (key == "tolerance") {
+      if (!v.IsNumber()) fail(where, "expected a number");
+      const double tolerance = v.GetNumberAsDouble();
+      if (!std::isfinite(tolerance) || tolerance <= 0.0) fail(where, "must be a positive finite number");
+      region.tolerance = tolerance;
+    } else if (key == "basis") {
+      if (!v.IsString()) fail(where, "expected a string (available: " + joinedNames(componentNames("basis")) + ")");
+      try {
+        region.basis = basisNamed(v.Get<std::string>());
+      } catch (const OptionValueError& e) {
+        fail(where, e.what());
+      }
+    } else if (key == "bake") {
+      if (!v.IsBool()) fail(where, "expected true or false");
+      region.bake = v.Get<bool>();
+    } else {
+      fail(where, "unknown key (valid: tolerance, basis, bake)");
+    }
+  }
+
+  void importNodeContent(int index, const tinygltf::Node& node, const Mat4& world, const std::string& element,
+                         uint32_t region) {
     if (node.mesh >= 0) {
       if (static_cast<size_t>(node.mesh) >= model_.meshes.size()) fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
       const auto& mesh = model_.meshes[static_cast<size_t>(node.mesh)];
-      for (size_t p = 0; p < mesh.primitives.size(); ++p) importPrimitive(index, node.mesh, static_cast<int>(p), world);
+      for (size_t p = 0; p < mesh.primitives.size(); ++p)
+        importPrimitive(index, node.mesh, static_cast<int>(p), world, region);
     }
     if (node.camera >= 0) importCamera(node.camera, world, element);
     const auto light = node.extensions.find("KHR_lights_punctual");
@@ -747,7 +793,7 @@ class Importer {
         fail(element, "attribute " + name + " has a different count than POSITION");
   }
 
-  void importPrimitive(int node, int mesh, int primitive, const Mat4& world) {
+  void importPrimitive(int node, int mesh, int primitive, const Mat4& world, uint32_t region) {
     const tinygltf::Primitive& prim = model_.meshes[static_cast<size_t>(mesh)].primitives[static_cast<size_t>(primitive)];
     const std::string element = indexed("meshes", static_cast<size_t>(mesh)) + "." +
                                 indexed("primitives", static_cast<size_t>(primitive));
@@ -802,6 +848,7 @@ class Importer {
       if (isDegenerate(t)) continue;
       t.material = source.material_id;
       t.source = sourceIndex;
+      t.region = region;
       scene_.triangles.push_back(t);
     }
     source.triangle_count = static_cast<uint32_t>(scene_.triangles.size()) - source.first_triangle;

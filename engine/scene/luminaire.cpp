@@ -121,4 +121,16 @@ OvercastSky overcastSky(double lux) {
   return sky;
 }
 
+bool lightCanReachSide(const PunctualLight& light, const Frame& f, const Vec3& normal) {
+  if (light.type == LightType::directional) return glm::dot(light.direction, normal) < 0.0;
+  // The light must be in front of the receiving side.
+  if (glm::dot(normal, light.position - f.origin) <= 0.0) return false;
+  const Vec3 centre = f.point(0.5, 0.5);
+  // The frame's farthest corner from its centre: the diagonals are u + v and u − v.
+  const double radius = 0.5 * std::max(glm::length(f.u + f.v), glm::length(f.u - f.v));
+  const double distance = glm::length(centre - light.position);
+  if (light.range > 0.0 && distance - radius > light.range) return false;
+  return lightConeReaches(light, centre, radius);
+}
+
 }  // namespace rad

@@ -2,6 +2,7 @@
 // Luminaires: what a light sends towards a direction, where it can reach, and photometric
 // files attached to scene nodes (EXT_lights_ies, `--light NODE=FILE`, the job spec's `lights`).
 #include "engine/options.h"
+#include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 
 #include <filesystem>
@@ -18,6 +19,12 @@ Rgb lightIntensityToward(const PunctualLight& light, const Vec3& to_receiver);
 // False only when no direction from the light into the sphere (centre, radius) carries light:
 // the spot cone, or the cone of the distribution's nonzero directions about its nadir.
 bool lightConeReaches(const PunctualLight& light, const Vec3& centre, double radius);
+
+// False when the light cannot reach the side of a polygon whose frame is `frame` and whose
+// receiving normal is `normal`: the side faces away, lies beyond the range or outside the cone.
+// Conservative: true may still mean no light arrives. The direct pass culls per surface with it
+// and the plan drops luminaires it rules out for every surface.
+bool lightCanReachSide(const PunctualLight& light, const Frame& frame, const Vec3& normal);
 
 // A photometric light at a node: position and frame from the node's world transform (nadir −Z,
 // C0 +X), intensity = colour × multiplier × the TILT factor at the node's tilt (the angle

@@ -144,7 +144,7 @@ class PolygonGrower {
         for (auto it = std::lower_bound(edges_.begin(), edges_.end(), key);
              it != edges_.end() && it->a == key.a && it->b == key.b; ++it) {
           const uint32_t c = it->triangle;
-          if (assigned_[c] || !fits(c, s.material, plane)) continue;
+          if (assigned_[c] || !fits(c, s, plane)) continue;
           assigned_[c] = true;
           members.push_back(c);
           frontier.push(c);
@@ -156,9 +156,10 @@ class PolygonGrower {
   }
 
  private:
-  bool fits(uint32_t candidate, uint32_t material, const Plane& plane) const {
+  bool fits(uint32_t candidate, const Triangle& seed, const Plane& plane) const {
     const Triangle& t = scene_.triangles[candidate];
-    if (t.material != material) return false;
+    // Regions differ in tolerance, basis or lightmap: a polygon must lie in one.
+    if (t.material != seed.material || t.region != seed.region) return false;
     if (1.0 - glm::dot(t.normal(), plane.normal) > angle_tol_) return false;  // also rejects the back face
     return std::all_of(t.p.begin(), t.p.end(),
                        [&](const Vec3& p) { return std::abs(glm::dot(plane.normal, p) - plane.d) <= distance_; });
@@ -311,6 +312,7 @@ Polygon buildPolygon(const Scene& scene, std::vector<uint32_t> members, const st
                      const std::vector<Vec3>& welded) {
   Polygon poly;
   poly.material = scene.triangles[members.front()].material;
+  poly.region = scene.triangles[members.front()].region;
   // Area-weighted mean normal and centroid: the best plane through all members.
   Vec3 weighted(0.0), centroid(0.0);
   for (const uint32_t t : members) {

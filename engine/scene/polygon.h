@@ -24,6 +24,7 @@ struct Frame {
 
 struct Polygon {
   uint32_t material = 0;
+  uint32_t region = 0;         // index into Scene::regions: every triangle's
   Vec3 normal{0.0, 0.0, 1.0};  // front side
   double plane_d = 0.0;        // normal · x = plane_d
   Frame frame;
@@ -38,7 +39,7 @@ struct MergeOptions {
   double distance_tolerance = 1e-6;  // × scene diagonal: off-plane distance still coplanar
 };
 
-// Merges adjacent coplanar triangles of one material (and one facing) into polygons.
+// Merges adjacent coplanar triangles of one material, one region (and one facing) into polygons.
 std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options = {});
 
 }  // namespace rad

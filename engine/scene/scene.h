@@ -2,6 +2,7 @@
 // The imported scene: world-space triangles with their materials, lights and cameras.
 // Immutable after import; every later stage reads it.
 #include "engine/core/types.h"
+#include "engine/options.h"
 #include "engine/photometry/distribution.h"
 
 #include <array>
@@ -35,6 +36,16 @@ struct SourcePrimitive {
   bool has_texcoord0 = false;
 };
 
+// Region parameters of a glTF node's extras {"radiosity": {...}}, inherited down the node
+// tree with nearer nodes overriding (the seed's property nodes). Region 0 is the default: no
+// node set anything.
+struct Region {
+  std::string node;                 // the node that set them, for reports ("" for region 0)
+  std::optional<double> tolerance;  // the oracle tolerance of receivers here (else the bake's)
+  std::optional<BasisKind> basis;   // the basis of surfaces here (else the bake's)
+  bool bake = true;                 // false: solved, lit and lighting, but given no lightmap
+};
+
 struct Triangle {
   std::array<Vec3, 3> p;        // world space, counter-clockwise seen from the front
   std::array<Vec3, 3> p_local;  // the node's local space, in the same vertex order
@@ -42,6 +53,7 @@ struct Triangle {
   std::array<Vec2, 3> uv0{};       // TEXCOORD_0 when present
   uint32_t material = 0;        // index into Scene::materials
   uint32_t source = 0;          // index into Scene::primitives
+  uint32_t region = 0;          // index into Scene::regions
   Vec3 normal() const { return glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0])); }
   double area() const { return 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0])); }
 };
@@ -105,6 +117,7 @@ struct Scene {
   std::optional<OvercastSky> sky;
   std::vector<SceneNode> nodes;  // every node of the imported scene, by glTF index
   std::vector<Camera> cameras;
+  std::vector<Region> regions{Region{}};  // [0] the default; one more per node with region extras
   std::vector<std::string> warnings;
   uint64_t input_triangles = 0;  // before degenerate triangles were dropped
 

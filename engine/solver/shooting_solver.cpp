@@ -251,6 +251,10 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
       s.normal = side == 1 ? -p.normal : p.normal;
       s.reflectance = m.reflectance;
       s.exitance = std::numbers::pi * m.luminance;
+      const Region& region = scene.regions.at(p.region);
+      s.basis = region.basis.value_or(options.basis);
+      s.lightmap = region.bake;
+      s.tolerance = region.tolerance.value_or(options.oracle_tolerance);
       solution_.surface_of[pi][side] = static_cast<int32_t>(solution_.surfaces.size());
       solution_.surfaces.push_back(s);
       SurfaceHierarchy h = makeHierarchy(p);
@@ -282,17 +286,7 @@ void ShootingSolver::loadHierarchies() {
 
 bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface) const {
   const Surface& s = solution_.surfaces[surface];
-  const Frame& f = polygons_[s.polygon].frame;
-  const Vec3 corners[4] = {f.point(0, 0), f.point(1, 0), f.point(0, 1), f.point(1, 1)};
-  if (light.type == LightType::directional) return glm::dot(light.direction, s.normal) < 0.0;
-  // The light must be in front of the receiving side.
-  if (glm::dot(s.normal, light.position - corners[0]) <= 0.0) return false;
-  const Vec3 centre = f.point(0.5, 0.5);
-  // The frame's farthest corner from its centre: the diagonals are u + v and u − v.
-  const double radius = 0.5 * std::max(glm::length(f.u + f.v), glm::length(f.u - f.v));
-  const double distance = glm::length(centre - light.position);
-  if (light.range > 0.0 && distance - radius > light.range) return false;
-  return lightConeReaches(light, centre, radius);
+  return lightCanReachSide(light, polygons_[s.polygon].frame, s.normal);
 }
 
 void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Pieces& pieces,
@@ -362,13 +356,13 @@ size_t ShootingSolver::directPass() {
         pairs.fetch_add(1, std::memory_order_relaxed);
         // Direct light is most of what a lightmap shows and needs no links: it gets a
         // tenth of the shooting tolerance.
-        const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
+        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * lightFlux(light, scene_area);
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
         touched = true;
       }
       // The sky reaches every surface that does not face straight down (through openings).
       if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
-        const double eps = kDirectTolerance * options_.oracle_tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
+        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
         touched = true;
       }
@@ -527,7 +521,7 @@ double gatheredFlux(const SurfaceHierarchy& h, const Frame& f) {
   return flux;
 }
 
-void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
+void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& stats) {
   const std::vector<uint32_t>& links = linksOf(shooter);
   shooter_surface_ = shooter;
   const Surface& ss = solution_.surfaces[shooter];
@@ -542,6 +536,8 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
     size_t local = 0;
     for (size_t li = range.begin(); li != range.end(); ++li) {
       const uint32_t r = links[li];
+      // The receiver's region sets how finely this transfer is resolved on it.
+      const double eps = solution_.surfaces[r].tolerance * injected_flux;
       refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, local, false);
       received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
     }
@@ -638,7 +634,6 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   stats.direct_s += secondsSince(t_direct);
   injected_ = totalUnshot();
   stats.injected_flux_lm = injected_;
-  const double eps = options_.oracle_tolerance * injected_;
   const auto record = [&](double unshot, bool last) {
     ConvergencePoint p;
     p.t_s = secondsSince(t0);
@@ -655,6 +650,11 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   };
   const auto t_shoot = Clock::now();
   double unshot_before_shot = injected_;
+  if (!options_.interreflection) {
+    record(0.0, true);
+    stats.converged = true;
+    return;
+  }
   while (true) {
     double unshot = 0.0;
     const int32_t shooter = selectShooter(unshot);
@@ -673,7 +673,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       break;
     }
     unshot_before_shot = unshot;
-    shoot(static_cast<uint32_t>(shooter), eps, stats);
+    shoot(static_cast<uint32_t>(shooter), injected_, stats);
     ++stats.shots;
   }
   stats.shooting_s += secondsSince(t_shoot);

@@ -80,7 +80,8 @@ class ShootingSolver {
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;
-  void shoot(uint32_t shooter, double eps, SolveStats& stats);
+  // Refines each receiver to its surface's tolerance × `injected_flux`.
+  void shoot(uint32_t shooter, double injected_flux, SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
               double eps, int depth, size_t& interactions, bool unoccluded);
   // The surface with the most unshot flux (-1 when none has any); also sums all of it.

@@ -23,6 +23,11 @@ struct Surface {
   // The multiwavelet basis of this surface's hierarchy: the bake's, unless the glTF node's
   // region parameters ask for another.
   BasisKind basis = BasisKind::haar;
+  // The region's `bake`: false surfaces are solved but get no lightmap chart.
+  bool lightmap = true;
+  // The oracle tolerance (fraction of the injected power) of transfers this surface receives:
+  // its region's, else the bake's.
+  double tolerance = 2e-4;
 };
 
 // A node of a surface's quadtree over frame coordinates [s0, s1] × [t0, t1]. The leaves

@@ -3,7 +3,6 @@
 //
 //   { "version": 1,
 //     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
-//     "oracle": {"tolerance": 2e-4, "min_element_size": 0.01},
 //     "residual": 0.01, "time_limit_s": 600, "threads": 0, "texel_size": 0.05,
 //     "oracle_tolerance": 2e-4, "min_element_size": 0.01, "link_rays": 2048, "passes": 4,
 //     "points": "grid.csv",
@@ -16,8 +15,9 @@
 // A component (basis, visibility, links, solver, oracle, spectral) is a name or an object
 // {"type": NAME, PARAMETER: NUMBER, ...}; engine/components.cpp lists the names and their
 // parameters, which set the same options as the flat keys ("solver": {"residual": 0.01} is
-// "residual": 0.01; one option given both ways is an error). Every key is optional; README.md ("Job spec") is the reference. `points`, the spectrum files
-// and the `lights` files are relative to the spec file's folder. `lights` gives the glTF nodes of
+// "residual": 0.01; one option given both ways is an error). Every key is optional; README.md
+// ("Job spec") is the reference. `points`, the spectrum files and the `lights` files are
+// relative to the spec file's folder. `lights` gives the glTF nodes of
 // each name a photometric file (.ies or .ldt); `sky` adds the CIE standard overcast sky of that
 // unobstructed horizontal illuminance. `limits` are enforced by the job runner (the bake is
 // killed past them), not by the engine. The same option names and checks serve the command line

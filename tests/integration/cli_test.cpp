@@ -356,6 +356,27 @@ TEST(Cli, BadConfigFailsNamingTheFileAndKey) {
   EXPECT_TRUE(contains(result.err, "colour: unknown key")) << result.err;
 }
 
+TEST(Cli, ConfigComponentsWithParametersReachTheBakeAndUnknownOnesAreRefused) {
+  const fs::path dir = test::freshTempDir("cli_config_components");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso100.ies", isotropicIes(100.0));
+  const fs::path spec = writeFile(dir / "job.json", R"({"lights": {"lamp": "iso100.ies"},
+      "solver": {"type": "shooting", "residual": 0.05, "passes": 2},
+      "oracle": {"tolerance": 1e-3, "min_element_size": 0.05}})");
+  const CliResult ok = runCli({"bake", scene.string(), "--out", (dir / "a").string(), "--config", spec.string()}, dir);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  const nlohmann::json report = nlohmann::json::parse(readText(dir / "a" / "report.json"));
+  EXPECT_DOUBLE_EQ(report["options"]["residual"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(report["options"]["oracle_tolerance"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(report["plan"]["chosen"]["oracle"]["parameters"]["min_element_size"].get<double>(), 0.05);
+
+  const fs::path bad = writeFile(dir / "bad.json", R"({"visibility": {"type": "embree", "voxelsize": 0.05}})");
+  const CliResult refused = runCli({"bake", scene.string(), "--out", (dir / "b").string(), "--config", bad.string()}, dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  expectOneLineNaming(refused, bad.string());
+  EXPECT_TRUE(contains(refused.err, "visibility: unknown parameter 'voxelsize' (valid: none")) << refused.err;
+}
+
 TEST(Cli, BadPointsFileFailsBeforeBaking) {
   const fs::path dir = test::freshTempDir("cli_bad_points");
   const fs::path scene = writeFile(dir / "quads.gltf", unlitQuadsGltf());

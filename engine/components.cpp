@@ -199,6 +199,8 @@ void setNumberOption(BakeOptions& options, std::string_view key, double value) {
 
 double numberOption(const BakeOptions& options, std::string_view key) { return numberRule(key).get(options); }
 
+bool isWholeNumberOption(std::string_view key) { return numberRule(key).whole; }
+
 std::vector<std::string_view> componentKinds() {
   std::vector<std::string_view> keys;
   for (const auto& kind : kKinds) keys.push_back(kind.key);

@@ -34,6 +34,8 @@ std::vector<std::string_view> numberOptionKeys();
 void setNumberOption(BakeOptions& options, std::string_view key, double value);
 // The option's value in `options`. Throws std::invalid_argument for an unknown key.
 double numberOption(const BakeOptions& options, std::string_view key);
+// Whether the option counts something (threads, link_rays, passes, bands): a whole number.
+bool isWholeNumberOption(std::string_view key);
 
 // ---- components -----------------------------------------------------------------------------
 

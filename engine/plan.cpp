@@ -136,7 +136,10 @@ json componentJson(const BakeOptions& options, std::string_view kind) {
   json parameters = json::object();
   for (const auto& p : componentParameters(kind, name)) {
     const double value = numberOption(options, p.option);
-    parameters[std::string(p.name)] = std::isfinite(value) ? json(value) : json(nullptr);  // no limit: null
+    json& out = parameters[std::string(p.name)];
+    if (!std::isfinite(value)) out = nullptr;  // no limit
+    else if (isWholeNumberOption(p.option)) out = static_cast<int64_t>(value);
+    else out = value;
   }
   return {{"type", name}, {"parameters", parameters}, {"how", howOf(kind, name)}};
 }

@@ -24,7 +24,7 @@ void writeIlluminanceCsv(std::ostream& out, const std::vector<IlluminancePoint>&
                          const std::vector<double>& lux);
 
 struct Progress {
-  std::string phase;     // import, merge, visibility_build, solve, lightmaps, ...
+  std::string phase;     // import, merge, visibility_build, plan, solve, lightmaps, ...
   double t_s = 0.0;      // solve: seconds since the solve began; 0 when a phase starts
   double unshot_fraction = 1.0;
   size_t elements = 0;

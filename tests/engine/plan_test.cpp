@@ -152,6 +152,30 @@ TEST(Plan, AllBlackSceneSkipsShootingAndItsDirectLightFollowsTheInverseSquareLaw
   EXPECT_GT(leaves, 4u) << "the oracle refined under the lamp";
 }
 
+TEST(Plan, ABlackSceneWithAnEmitterShootsEachEmitterOnce) {
+  // Zero reflectance but an emissive ceiling: shooting is the emitter's direct light, so it stays;
+  // the emitter shoots once and no receiver has anything to shoot back.
+  Scene scene;
+  const uint32_t black = test::addMaterial(scene, 0.0);
+  const uint32_t glowing = test::addMaterial(scene, 0.0, 10.0);
+  test::addQuad(scene, Vec3(-1, 0, -1), Vec3(-1, 0, 1), Vec3(1, 0, 1), Vec3(1, 0, -1), black);    // floor, +Y
+  test::addQuad(scene, Vec3(-1, 1, -1), Vec3(1, 1, -1), Vec3(1, 1, 1), Vec3(-1, 1, 1), glowing);  // ceiling, −Y
+  const auto polygons = mergeCoplanarTriangles(scene);
+  BakeOptions options = quickOptions();
+  const BakePlan plan = planBake(scene, polygons, options, spectral::planSpectra(scene, options));
+  EXPECT_TRUE(plan.interreflection);
+  const auto kept = std::find_if(plan.left_out.begin(), plan.left_out.end(),
+                                 [](const Omission& o) { return o.what == "interreflection"; });
+  ASSERT_NE(kept, plan.left_out.end());
+  EXPECT_TRUE(contains(kept->reason, "shot from the emitters once")) << kept->reason;
+  applyPlan(plan, scene, options);
+  EXPECT_TRUE(options.interreflection);
+  storage::MemoryStore store;
+  const EmbreeScene vis(scene, polygons);
+  ShootingSolver solver(scene, polygons, vis, store, options);
+  EXPECT_EQ(solver.solve().shots, 1u);
+}
+
 TEST(Plan, ALuminaireThatReachesNothingIsDroppedByName) {
   GltfBuilder b;
   setMaterials(b, {0.5});

@@ -5,7 +5,10 @@
 // spec, the command line and the glTF region extras all read it, so each accepts the same
 // names and refuses the same values with the same words.
 //
-// A name is one line of its kind's table in components.cpp (kBases, kVisibilities, ...).
+// A name is one line of its kind's table in components.cpp (kBases, kVisibilities, ...). A name
+// with parameters points at an array of them; each parameter sets a numeric option of
+// kNumberRules (which holds its range), so a new parameter is a BakeOptions field, a rule and
+// an array entry.
 #include "engine/options.h"
 
 #include <span>

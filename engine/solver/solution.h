@@ -27,7 +27,7 @@ struct Surface {
   bool lightmap = true;
   // The oracle tolerance (fraction of the injected power) of transfers this surface receives:
   // its region's, else the bake's.
-  double tolerance = 2e-4;
+  double tolerance = BakeOptions{}.oracle_tolerance;
 };
 
 // A node of a surface's quadtree over frame coordinates [s0, s1] × [t0, t1]. The leaves

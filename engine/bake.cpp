@@ -6,6 +6,7 @@
 #include "engine/lightmap/gltf_export.h"
 #include "engine/output/convergence_svg.h"
 #include "engine/output/preview.h"
+#include "engine/plan.h"
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
@@ -99,33 +100,6 @@ bool hasEmitters(const Scene& scene) {
   return false;
 }
 
-json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::ChannelSolveStats* channels) {
-  json inputs = json::array();
-  for (const auto& in : plan.inputs)
-    inputs.push_back({{"spectrum", in.assignment.key()},
-                      {"file", in.assignment.file.string()},
-                      {"column", in.assignment.column},
-                      {"four_sample_luminance_error", in.four_sample.luminance},
-                      {"four_sample_xyz_error", in.four_sample.xyz},
-                      {"four_sample_reflected_luminance_error", in.four_sample_reflected},
-                      {"four_sample_reflected_light", in.reflected_light},
-                      {"bands_luminance_error", in.bands.luminance},
-                      {"bands_xyz_error", in.bands.xyz}});
-  json out = {{"representation", plan.basis.name()},
-              {"basis", plan.basis.describe()},
-              {"channels", plan.basis.channels()},
-              {"reason", plan.reason},
-              {"four_sample_threshold", spectral::kFourSampleThreshold},
-              {"inputs", inputs}};
-  if (channels)
-    out["solves"] = {{"luminance_solve", "RGB projection of the scene: refines the mesh and finds the links"},
-                     {"channel_group_solves", channels->group_solves},
-                     {"channel_groups_without_light", channels->groups_skipped},
-                     {"how", "three channels per solve on the frozen mesh of the luminance solve; "
-                             "lightmaps are the Rec.709 sum over the channels"}};
-  return out;
-}
-
 const char* solverName(const BakeOptions& o) { return o.solver == SolverKind::gathering ? "gathering" : "shooting"; }
 
 // The links the solve kept: gathering keeps all of them whatever --links says.
@@ -144,84 +118,28 @@ size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
   return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
 }
 
-json solverPlan(const BakeOptions& o, const SolveStats& stats) {
-  if (o.solver == SolverKind::gathering)
-    return {{"name", "gathering"},
-            {"how", "hierarchical gathering (Gauss-Seidel) over stored links refined by the oracle, weighted by "
-                    "each source's radiosity; rounds of refinement and sweeps until a round grows the mesh by < 1%"},
-            {"iterations", stats.iterations},
-            {"rounds", stats.passes},
-            {"limits", "haar basis and RGB only (others are refused); at most max_links = " +
-                           std::to_string(o.max_links) + " links"}};
-  return {{"name", "shooting"}, {"how", "progressive shooting (Southwell)"}, {"shots", stats.shots},
-          {"passes", stats.passes}};
-}
-
-json linksPlan(const BakeOptions& o, const SolveStats& stats) {
-  json links = {{"name", linkPolicyName(o)},
-                {"top_level_links", stats.top_level_links},
-                {"stored_links", stats.stored_links},
-                {"stored_link_bytes", stats.stored_link_bytes}};
+// The plan's solver and links entries with what the solve did: counts, and what gathering
+// does to the link policy.
+json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats) {
+  json& solver = plan["chosen"]["solver"];
+  json& links = plan["chosen"]["links"];
   if (o.solver == SolverKind::gathering) {
+    solver["iterations"] = stats.iterations;
+    solver["rounds"] = stats.passes;
+    solver["limits"] = "haar basis and RGB only (others are refused); at most max_links = " +
+                       std::to_string(o.max_links) + " links";
+    links["type"] = "all";
     links["how"] = "gathering keeps every refined link (receiver element, source element, kernel with its "
                    "visibility), whatever --links says; the top-level links find the pairs";
-  } else if (o.links == LinkPolicy::none) {
-    links["how"] = "nothing kept: a surface casts rays to find what it sees at every shot";
-  } else if (o.links == LinkPolicy::all) {
-    links["how"] = "top-level links, and each surface's refined interactions kept after its first shot of a "
-                   "pass and reused when it shoots again (no rays, no form factors)";
-    links["reused_shots"] = stats.reused_shots;
   } else {
-    links["how"] = "top-level links only; refined interactions recomputed and discarded";
+    solver["shots"] = stats.shots;
+    solver["passes"] = stats.passes;
   }
-  return links;
-}
-
-json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution, const SolveStats& stats,
-                   const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
-  json chosen = {
-      {"input_geometry", o.input_geometry == InputGeometry::polygons
-                             ? "complex planar polygons merged from coplanar triangles"
-                             : "triangles, each its own polygon (no merging)"},
-      {"basis", "haar (M1)"},
-      {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
-                     std::to_string(o.receiver_quadrature) +
-                     " on the receiver, Lambert closed form on the emitter element"},
-      {"visibility", "embree (shadow rays per quadrature pair)"},
-      {"solver", solverPlan(o, stats)},
-      {"links", linksPlan(o, stats)},
-      {"spectral", spectralPlanJson(spectra, channels)},
-      {"element_store", o.checkpoint_interval_s > 0.0
-                            ? "SQLite file checkpoint.sqlite (WAL), the solver's state committed every " +
-                                  std::to_string(o.checkpoint_interval_s) + " s; `radiosity resume` continues it"
-                            : "in memory (checkpoints off)"},
-  };
-  size_t photometric = 0;
-  for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
-  chosen["direct"] = "per receiver quadrature point with shadow rays, projected with the oracle; " +
-                     std::to_string(p.scene.lights.size()) + " lights (" + std::to_string(photometric) +
-                     " photometric: IES/EULUMDAT distributions, bilinear in both angles), culled per surface by facing, range and lit cone";
-  json left_out = json::array();
-  if (p.scene.sky) {
-    const int n = p.scene.sky->samples_per_axis;
-    chosen["sky"] = "CIE standard overcast sky, E_h " + std::to_string(p.scene.sky->horizontalIlluminance()) +
-                    " lx (L_z " + std::to_string(p.scene.sky->zenith_luminance) + " cd/m2), " + std::to_string(n * n) +
-                    " stratified cosine-weighted occlusion rays per receiver point";
-  } else {
-    left_out.push_back({{"what", "sky"}, {"reason", "no sky in the job spec"}});
-  }
-  if (p.scene.lights.empty())
-    left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
-  if (!hasEmitters(p.scene))
-    left_out.push_back({{"what", "emission from surfaces"}, {"reason", "no material emits"}});
-  size_t single_sided = 0;
-  for (const auto& sides : solution.surface_of) single_sided += sides[1] < 0 ? 1 : 0;
-  if (single_sided > 0)
-    left_out.push_back({{"what", "back sides of " + std::to_string(single_sided) + " single-sided polygons"},
-                        {"reason", "their material is not doubleSided: the back blocks light and receives none"}});
-  if (spectra.basis.representation() != spectral::Representation::bands)
-    left_out.push_back({{"what", "many-band spectra"}, {"reason", spectra.reason}});
-  return {{"chosen", chosen}, {"left_out", left_out}};
+  links["top_level_links"] = stats.top_level_links;
+  links["stored_links"] = stats.stored_links;
+  links["stored_link_bytes"] = stats.stored_link_bytes;
+  if (o.solver == SolverKind::shooting && o.links == LinkPolicy::all) links["reused_shots"] = stats.reused_shots;
+  return plan;
 }
 
 // The element store of a bake: the checkpoint file in the output folder, or memory when
@@ -318,13 +236,21 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (spectral_solve && p.scene.sky)
     throw InputError(scene_path.filename().string() +
                      ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
+  // The plan culls luminaires, so it comes before anything indexes the scene's lights.
+  const size_t imported_lights = p.scene.lights.size();
+  clock.start("plan");
+  const BakePlan plan = planBake(p.scene, p.polygons, options, spectra);
+  BakeOptions solve_options = options;
+  applyPlan(plan, p.scene, solve_options);
+  clock.stop();
   std::optional<spectral::SpectralScene> spectral_scene;
   if (spectral_solve) spectral_scene = spectral::spectralScene(p.scene, spectra);
+
 
   std::filesystem::create_directories(out_dir / "lightmaps");
   const CheckpointStore checkpoints = openCheckpointStore(out_dir, options, summary.warnings);
   storage::ElementStore& store = *checkpoints.store;
-  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
+  ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
   const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
     if (progress) progress({"solve", c.t_s, c.unshot_fraction, c.elements, shots});
   };
@@ -348,7 +274,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   std::optional<spectral::ChannelSolveStats> channels;
   if (spectral_solve) {
     clock.start("spectral_solve");
-    channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, options, *spectral_scene,
+    channels = spectral::solveChannels(p.scene, p.polygons, *p.visibility, store, solve_options, *spectral_scene,
                                        solver.solution(), stats.convergence.back().t_s, report_channel_progress);
     clock.stop();
     // One series and one count: the channel solves' passes continue the luminance solve's.
@@ -421,11 +347,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"polygons", p.polygons.size()},
                  {"surfaces", solution.surfaces.size()},
                  {"materials", p.scene.materials.size()},
-                 {"lights", p.scene.lights.size()},
+                 {"lights", imported_lights},
+                 {"lights_culled", plan.culled_lights.size()},
                  {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
                  {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", componentPlan(p, options, solution, stats, spectra, channels ? &*channels : nullptr)},
+      {"plan", withSolveNumbers(planReport(plan, p.scene, options, spectra, channels ? &*channels : nullptr), options, stats)},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},

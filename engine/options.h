@@ -15,12 +15,13 @@ struct LightFile {
   std::filesystem::path file;  // .ies or .ldt
 };
 
-// The components of a bake (issue 3). Each value is a named choice of the job spec; job_spec.cpp
-// lists the names a build accepts.
+// The components of a bake (issue 3). Each value is a named choice of the job spec;
+// engine/components.cpp lists the names a build accepts and their parameters.
 enum class BasisKind { haar, linear, quadratic };       // M1 (1 function), M2 (4), M3 (9)
 enum class VisibilityKind { embree, voxel, hybrid };     // exact rays, OpenVDB grid, both
 enum class LinkPolicy { none, top, all };                // links kept between shots
 enum class SolverKind { shooting, gathering };           // Southwell, Gauss–Seidel
+enum class OracleKind { transfer_error };                // refine on estimated transfer error
 enum class SpectralChoice { automatic, rgb, four_sample, bands };
 
 // `--spectrum material:NAME=FILE[#COLUMN]` or `light:NAME=...`: NAME is a glTF material's name, or
@@ -45,6 +46,7 @@ struct BakeOptions {
   VisibilityKind visibility = VisibilityKind::embree;
   LinkPolicy links = LinkPolicy::top;
   SolverKind solver = SolverKind::shooting;
+  OracleKind oracle = OracleKind::transfer_error;
 
   double residual = 0.01;  // stop when the unshot fraction of the injected power is below
   double time_limit_s = std::numeric_limits<double>::infinity();
@@ -69,6 +71,9 @@ struct BakeOptions {
   // false: elements are never split, the mesh stays as constructed or loaded (the spectral
   // channel solves run on the mesh the luminance solve refined).
   bool refine_mesh = true;
+  // false: the direct pass only, no shooting. The plan (engine/plan.h) sets it when nothing
+  // reflects and nothing emits, so there is no interreflection phase to run.
+  bool interreflection = true;
 
   // Spectra (engine/spectral): input spectra for materials and lights, and the representation
   // light is carried in (automatic: rgb without spectra, else chosen by projection error).

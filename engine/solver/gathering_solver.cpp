@@ -81,13 +81,13 @@ void GatheringSolver::inheritDirect(const std::vector<size_t>& sizes_before) {
   }
 }
 
-size_t GatheringSolver::buildLinks(double eps, SolveStats& stats) {
+size_t GatheringSolver::buildLinks(double injected_flux, SolveStats& stats) {
   const Solution& solution = mesh_.solution();
   links_.assign(solution.surfaces.size(), {});
   size_t count = 0;
   for (uint32_t source = 0; source < solution.surfaces.size(); ++source) {
     if (!canGiveLight(solution.surfaces[source])) continue;
-    for (const ReceiverLinks& r : mesh_.linksFrom(source, eps, stats)) {
+    for (const ReceiverLinks& r : mesh_.linksFrom(source, injected_flux, stats)) {
       for (const StoredLink& l : r.links)
         links_[r.receiver].push_back({l.receiver_element, source, l.source_element, static_cast<float>(l.kernel)});
       count += r.links.size();
@@ -144,7 +144,6 @@ SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoin
   const double injected = totalFlux(solution, polygons_);
   for (auto& h : solution.hierarchies) clearUnshot(h);
   stats.injected_flux_lm = injected;
-  const double eps = options_.oracle_tolerance * injected;
   const double stop = options_.residual * injected;
   const auto t_solve = Clock::now();
   const auto record = [&](double change, bool last) {
@@ -161,7 +160,7 @@ SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoin
     std::vector<size_t> sizes;
     for (const auto& h : solution.hierarchies) sizes.push_back(h.elements.size());
     const size_t before = elementCount(solution);
-    const size_t links = buildLinks(eps, stats);
+    const size_t links = buildLinks(injected, stats);
     stats.stored_links = std::max(stats.stored_links, links);
     stats.stored_link_bytes = std::max(stats.stored_link_bytes, links * sizeof(GatherLink) +
                                                                      links_.size() * sizeof(links_[0]));

@@ -40,7 +40,7 @@ class GatheringSolver {
  private:
   void keepDirectIrradiance();
   void inheritDirect(const std::vector<size_t>& sizes_before);
-  size_t buildLinks(double eps, SolveStats& stats);
+  size_t buildLinks(double injected_flux, SolveStats& stats);
   double gatherInto(uint32_t receiver);
   double sweep();
 

@@ -255,6 +255,10 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
       s.normal = side == 1 ? -p.normal : p.normal;
       s.reflectance = m.reflectance;
       s.exitance = std::numbers::pi * m.luminance;
+      const Region& region = scene.regions.at(p.region);
+      s.basis = region.basis.value_or(options.basis);
+      s.lightmap = region.bake;
+      s.tolerance = region.tolerance.value_or(options.oracle_tolerance);
       solution_.surface_of[pi][side] = static_cast<int32_t>(solution_.surfaces.size());
       solution_.surfaces.push_back(s);
       SurfaceHierarchy h = makeHierarchy(p);
@@ -289,17 +293,7 @@ void ShootingSolver::loadHierarchies() {
 
 bool ShootingSolver::lightCanReach(const PunctualLight& light, uint32_t surface) const {
   const Surface& s = solution_.surfaces[surface];
-  const Frame& f = polygons_[s.polygon].frame;
-  const Vec3 corners[4] = {f.point(0, 0), f.point(1, 0), f.point(0, 1), f.point(1, 1)};
-  if (light.type == LightType::directional) return glm::dot(light.direction, s.normal) < 0.0;
-  // The light must be in front of the receiving side.
-  if (glm::dot(s.normal, light.position - corners[0]) <= 0.0) return false;
-  const Vec3 centre = f.point(0.5, 0.5);
-  // The frame's farthest corner from its centre: the diagonals are u + v and u − v.
-  const double radius = 0.5 * std::max(glm::length(f.u + f.v), glm::length(f.u - f.v));
-  const double distance = glm::length(centre - light.position);
-  if (light.range > 0.0 && distance - radius > light.range) return false;
-  return lightConeReaches(light, centre, radius);
+  return lightCanReachSide(light, polygons_[s.polygon].frame, s.normal);
 }
 
 void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Pieces& pieces,
@@ -369,13 +363,13 @@ size_t ShootingSolver::directPass() {
         pairs.fetch_add(1, std::memory_order_relaxed);
         // Direct light is most of what a lightmap shows and needs no links: it gets a
         // tenth of the shooting tolerance.
-        const double eps = kDirectTolerance * options_.oracle_tolerance * lightFlux(light, scene_area);
+        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * lightFlux(light, scene_area);
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
         touched = true;
       }
       // The sky reaches every surface that does not face straight down (through openings).
       if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
-        const double eps = kDirectTolerance * options_.oracle_tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
+        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
         directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
         touched = true;
       }
@@ -571,7 +565,7 @@ size_t linkCount(const std::vector<ReceiverLinks>& links) {
 
 }  // namespace
 
-double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double eps,
+double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double injected_flux,
                                 const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
                                 SolveStats& stats) {
   shooter_surface_ = shooter;
@@ -595,6 +589,8 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
         depositKept((*kept)[li], sh, solution_.hierarchies[r]);
       } else {
         Interactions counted{0, keep ? &(*keep)[li].links : nullptr};
+        // The receiver's region sets how finely this transfer is resolved on it.
+        const double eps = solution_.surfaces[r].tolerance * injected_flux;
         refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, counted, false);
         local += counted.count;
       }
@@ -626,7 +622,7 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
   return scale * form_factor_sum;
 }
 
-void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
+void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& stats) {
   const bool keep_all = options_.links == LinkPolicy::all;
   const bool reuse = keep_all && kept_known_[shooter];
   std::vector<uint32_t> receivers;
@@ -638,7 +634,7 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
     receivers = linksOf(shooter);
   }
   std::vector<ReceiverLinks> keep;
-  transfer(shooter, receivers, eps, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
+  transfer(shooter, receivers, injected_flux, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t li = range.begin(); li != range.end(); ++li) {
       pushPull(solution_.hierarchies[receivers[li]], solution_.surfaces[receivers[li]].reflectance);
@@ -659,12 +655,12 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   }
 }
 
-std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double eps, SolveStats& stats) {
+std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double injected_flux, SolveStats& stats) {
   // The oracle weighs a transfer by the radiosity the shooter has not shot: here all it has.
   for (Element& e : solution_.hierarchies[source].elements) e.unshot = e.radiosity;
   const std::vector<uint32_t> receivers = linksOf(source);
   std::vector<ReceiverLinks> links;
-  transfer(source, receivers, eps, nullptr, &links, stats);
+  transfer(source, receivers, injected_flux, nullptr, &links, stats);
   for (uint32_t r : receivers)
     for (Element& e : solution_.hierarchies[r].elements) e.gathered = Rgb(0.0);
   clearUnshot(solution_.hierarchies[source]);
@@ -777,7 +773,6 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     injected_ = totalUnshot();
     stats.injected_flux_lm = injected_;
   }
-  const double eps = options_.oracle_tolerance * injected_;
   const auto record = [&](double unshot, bool last) {
     ConvergencePoint p;
     p.t_s = secondsSince(t0);
@@ -794,6 +789,11 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   };
   const auto t_shoot = Clock::now();
   double unshot_before_shot = injected_;
+  if (!options_.interreflection) {
+    record(0.0, true);
+    stats.converged = true;
+    return;
+  }
   while (true) {
     double unshot = 0.0;
     const int32_t shooter = selectShooter(unshot);
@@ -812,7 +812,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       break;
     }
     unshot_before_shot = unshot;
-    shoot(static_cast<uint32_t>(shooter), eps, stats);
+    shoot(static_cast<uint32_t>(shooter), injected_, stats);
     ++stats.shots;
     if (options_.checkpoint_interval_s > 0.0 && secondsSince(last_checkpoint_) >= options_.checkpoint_interval_s) {
       SolveStats so_far = stats;

@@ -101,10 +101,11 @@ class ShootingSolver {
   // pairs.
   size_t startFromEmission();
   // The refined interactions of `source` with the surfaces it sees, as the oracle picks them
-  // for the radiosity it has now (weighted by it, with tolerance `eps` in lm), their kernels
+  // for the radiosity it has now (weighted by it, each receiver refined to its tolerance ×
+  // `injected_flux`), their kernels
   // scaled so that its form-factor sum is at most 1. May split receiver elements; leaves every
   // element value as it was. Records the form-factor sums in `stats`.
-  std::vector<ReceiverLinks> linksFrom(uint32_t source, double eps, SolveStats& stats);
+  std::vector<ReceiverLinks> linksFrom(uint32_t source, double injected_flux, SolveStats& stats);
   // Writes every surface's hierarchy to the store and checkpoints it.
   void storeHierarchies();
   size_t topLevelLinks() const { return total_links_; }
@@ -133,12 +134,13 @@ class ShootingSolver {
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;
-  void shoot(uint32_t shooter, double eps, SolveStats& stats);
+  // Refines each receiver to its surface's tolerance × `injected_flux`.
+  void shoot(uint32_t shooter, double injected_flux, SolveStats& stats);
   struct Interactions;
   // Deposits the shooter's unshot radiosity on `receivers` (refined by the oracle, or from
   // `kept` when given) into their elements' `gathered`; keeps the refined interactions in
   // `keep` when given. Returns the shot's form-factor sum, after scaling the deposits to at most 1.
-  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double eps,
+  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double injected_flux,
                   const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
                   SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,

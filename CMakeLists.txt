@@ -33,6 +33,7 @@ find_package(SQLite3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenVDB REQUIRED)  # Debian ships FindOpenVDB.cmake only: the module path above
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 

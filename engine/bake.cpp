@@ -12,7 +12,7 @@
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 #include "storage/memory_store.h"
 #include "storage/snapshot.h"
 
@@ -22,6 +22,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -70,7 +71,7 @@ class PhaseClock {
 struct PreparedScene {
   Scene scene;
   std::vector<Polygon> polygons;
-  std::unique_ptr<EmbreeScene> visibility;
+  std::unique_ptr<Visibility> visibility;
 };
 
 PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& options, PhaseClock* clock) {
@@ -84,7 +85,7 @@ PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& opti
   p.polygons = mergeCoplanarTriangles(p.scene);
   if (clock) clock->stop();
   if (clock) clock->start("visibility_build");
-  p.visibility = std::make_unique<EmbreeScene>(p.scene, p.polygons);
+  p.visibility = makeVisibility(options.visibility, p.scene, p.polygons, options.voxel_size);
   if (clock) clock->stop();
   return p;
 }
@@ -122,6 +123,27 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   return out;
 }
 
+json visibilityPlanJson(const VisibilityReport& r) {
+  static const std::map<std::string, std::string> how = {
+      {"embree", "Embree rays: every shadow query (per quadrature pair, light, sky sample) exact"},
+      {"voxel", "OpenVDB occupancy grid walked by its DDA: blocked when an occupied cell lies on the "
+                "segment beyond the cells of its ends; approximate near surfaces"},
+      {"hybrid", "OpenVDB grid decides what it is sure of (clear: every occupied cell crossed holds one "
+                 "plane the segment stays clear of; blocked: the segment crosses a triangle spanning a "
+                 "whole cell), Embree rays answer the rest; the answers are Embree's"}};
+  json out = {{"component", r.component},
+              {"how", how.at(r.component)},
+              {"first_hit_queries", "embree (link discovery, the preview)"},
+              {"shadow_queries", r.shadow_queries},
+              {"embree_rays", r.embree_rays}};
+  if (r.has_grid) {
+    out["grid"] = {{"voxel_size_m", r.voxel_size_m}, {"active_voxels", r.active_voxels}, {"memory_bytes", r.grid_bytes}};
+    out["grid_decided"] = {{"clear", r.grid_clear}, {"blocked", r.grid_blocked}};
+    if (r.component == "hybrid") out["embree_decided"] = r.shadow_queries - r.grid_clear - r.grid_blocked;
+  }
+  return out;
+}
+
 json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
                    const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
@@ -130,12 +152,13 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
       {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
                      std::to_string(o.receiver_quadrature) +
                      " on the receiver, Lambert closed form on the emitter element"},
-      {"visibility", "embree (shadow rays per quadrature pair)"},
+      {"visibility", visibilityPlanJson(p.visibility->report())},
       {"solver", "progressive shooting (Southwell)"},
       {"links", "top-level links only; refined interactions recomputed and discarded"},
       {"spectral", spectralPlanJson(spectra, channels)},
       {"element_store", "in-memory"},
   };
+  const VisibilityReport vis = p.visibility->report();
   size_t photometric = 0;
   for (const auto& l : p.scene.lights) photometric += l.type == LightType::photometric ? 1 : 0;
   chosen["direct"] = "per receiver quadrature point with shadow rays, projected with the oracle; " +
@@ -150,6 +173,10 @@ json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution&
   } else {
     left_out.push_back({{"what", "sky"}, {"reason", "no sky in the job spec"}});
   }
+  if (!vis.has_grid)
+    left_out.push_back({{"what", "voxel grid"},
+                        {"reason", "the embree component answers every shadow query with an exact ray; "
+                                   "the grid is built for --visibility voxel or hybrid"}});
   if (p.scene.lights.empty())
     left_out.push_back({{"what", "direct pass"}, {"reason", "the scene has no punctual lights"}});
   if (!hasEmitters(p.scene))

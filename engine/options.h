@@ -38,6 +38,8 @@ struct SpectrumAssignment {
 struct BakeOptions {
   BasisKind basis = BasisKind::haar;
   VisibilityKind visibility = VisibilityKind::embree;
+  // Cell edge of the voxel and hybrid components' grid (metres); 0 picks one from the scene.
+  double voxel_size = 0.0;
   LinkPolicy links = LinkPolicy::top;
   SolverKind solver = SolverKind::shooting;
 

@@ -25,7 +25,9 @@ struct Named {
 };
 
 constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
-constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
+constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree},
+                                   Named<VisibilityKind>{"voxel", VisibilityKind::voxel},
+                                   Named<VisibilityKind>{"hybrid", VisibilityKind::hybrid}};
 constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
 constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic},
@@ -84,6 +86,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.oracle_tolerance = v; }},
     NumberRule{"min_element_size", Range::non_negative, false, kUnbounded,
                [](BakeOptions& o, double v) { o.min_element_size = v; }},
+    NumberRule{"voxel_size", Range::non_negative, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.voxel_size = v; }},
     NumberRule{"link_rays", Range::positive, true, 16777216.0,
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
     NumberRule{"passes", Range::positive, true, 16.0,

@@ -67,12 +67,13 @@ constexpr std::string_view kBakeUsage =
     "  --out DIR              output folder (created if missing)\n"
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, passes, points, spectra,\n"
-    "                         spectral, bands, lights, sky, limits, version)\n"
+    "                         min_element_size, voxel_size, link_rays, passes, points,\n"
+    "                         spectra, spectral, bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
     "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
     "  --basis NAME           element basis (available: haar)\n"
-    "  --visibility NAME      visibility (available: embree)\n"
+    "  --visibility NAME      shadow-ray visibility (available: embree, voxel, hybrid)\n"
+    "  --voxel-size M         cell edge of the voxel/hybrid grid in metres, 0 from the scene (0)\n"
     "  --links NAME           link policy (available: top)\n"
     "  --solver NAME          solver (available: shooting)\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
@@ -128,6 +129,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
+    SharedOption{"--voxel-size", "voxel_size"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

@@ -33,11 +33,11 @@ Bounds sceneBounds(const Scene& scene) {
   return b;
 }
 
-bool enclosedFrom(const Vec3& centre, const EmbreeScene& embree) {
+bool enclosedFrom(const Vec3& centre, const Visibility& vis) {
   const std::array<Vec3, 6> axes{Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0),
                                  Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
   return std::all_of(axes.begin(), axes.end(), [&](const Vec3& d) {
-    return embree.intersect(centre, d, 0.0, std::numeric_limits<double>::infinity()).has_value();
+    return vis.intersect(centre, d, 0.0, std::numeric_limits<double>::infinity()).has_value();
   });
 }
 
@@ -84,7 +84,7 @@ uint8_t srgb8(double linear) {
 
 }  // namespace
 
-Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree) {
+Camera choosePreviewCamera(const Scene& scene, const Visibility& vis) {
   if (!scene.cameras.empty()) return scene.cameras.front();
   const Bounds b = sceneBounds(scene);
   const Vec3 centre = b.centre(), extent = b.extent();
@@ -92,7 +92,7 @@ Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree) {
   cam.name = "auto";
   cam.up = Vec3(0.0, 1.0, 0.0);
   cam.yfov = 0.9;
-  if (enclosedFrom(centre, embree)) {
+  if (enclosedFrom(centre, vis)) {
     const bool along_x = extent.x > extent.z;
     const Vec3 axis = along_x ? Vec3(1, 0, 0) : Vec3(0, 0, 1);
     const double length = along_x ? extent.x : extent.z;
@@ -108,7 +108,7 @@ Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree) {
 }
 
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
-                            const Solution& solution, const EmbreeScene& embree,
+                            const Solution& solution, const Visibility& vis,
                             const Camera& camera, int width, int height) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("preview size must be positive");
   PreviewImage image{width, height, std::vector<Rgb>(size_t(width) * height, Rgb(0.0))};
@@ -124,7 +124,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
       const double px = (2.0 * (x + 0.5) / width - 1.0) * tan_half * aspect;
       const double py = (1.0 - 2.0 * (y + 0.5) / height) * tan_half;
       const Vec3 dir = glm::normalize(forward + px * right + py * up);
-      const auto hit = embree.intersect(camera.position, dir, 0.0,
+      const auto hit = vis.intersect(camera.position, dir, 0.0,
                                         std::numeric_limits<double>::infinity());
       if (hit) image.radiance[size_t(y) * width + x] = shade(scene, polygons, solution, *hit);
     }
@@ -133,11 +133,11 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
 }
 
 void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
-                   const Solution& solution, const EmbreeScene& embree,
+                   const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
                    const std::filesystem::path& path) {
-  const Camera cam = camera ? *camera : choosePreviewCamera(scene, embree);
-  const PreviewImage image = renderRadiance(scene, polygons, solution, embree, cam, width, height);
+  const Camera cam = camera ? *camera : choosePreviewCamera(scene, vis);
+  const PreviewImage image = renderRadiance(scene, polygons, solution, vis, cam, width, height);
   const double scale = exposureScale(image);
   std::vector<uint8_t> pixels;
   pixels.reserve(image.radiance.size() * 3);

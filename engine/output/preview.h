@@ -5,7 +5,7 @@
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 #include "engine/solver/solution.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 
 #include <filesystem>
 #include <optional>
@@ -17,7 +17,7 @@ namespace rad {
 // box's centre hit something in all six axis directions) from inside, at the centre moved
 // back by 0.45 of the extent along the longest horizontal axis, looking along it; otherwise
 // from outside the bounding box towards its centre.
-Camera choosePreviewCamera(const Scene& scene, const EmbreeScene& embree);
+Camera choosePreviewCamera(const Scene& scene, const Visibility& vis);
 
 struct PreviewImage {
   int width = 0, height = 0;
@@ -26,13 +26,13 @@ struct PreviewImage {
 
 // Linear radiance per pixel (black where the ray hits nothing).
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
-                            const Solution& solution, const EmbreeScene& embree,
+                            const Solution& solution, const Visibility& vis,
                             const Camera& camera, int width, int height);
 
 // Renders from `camera`, or from choosePreviewCamera when it is empty, and writes an 8-bit
 // sRGB PNG. Throws std::runtime_error naming the file when it cannot be written.
 void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
-                   const Solution& solution, const EmbreeScene& embree,
+                   const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
                    const std::filesystem::path& path);
 

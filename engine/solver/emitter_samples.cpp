@@ -26,7 +26,7 @@ std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Piece
   return samples;
 }
 
-double visibleFraction(const EmbreeScene& vis, const Vec3& from, const Vec3& n,
+double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
                        const std::vector<Vec3>& samples) {
   int counted = 0, visible = 0;
   for (const Vec3& y : samples) {

@@ -2,7 +2,7 @@
 // The points that stand for an emitter element in shadow rays, and the share of them a
 // receiver point sees. The solver's transfers and the point gather use the same ones.
 #include "engine/solver/hierarchy.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 
 #include <vector>
 
@@ -15,7 +15,7 @@ std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Piece
 
 // Share of `samples` above the horizon of (from, n) that `from` sees. With none above the
 // horizon the closed-form factor is all there is to go by, so it counts as visible.
-double visibleFraction(const EmbreeScene& vis, const Vec3& from, const Vec3& n,
+double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
                        const std::vector<Vec3>& samples);
 
 }  // namespace rad

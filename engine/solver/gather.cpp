@@ -16,7 +16,7 @@ namespace {
 constexpr int kExtraVisibilityLevels = 3;
 
 struct GatherContext {
-  const EmbreeScene& vis;
+  const Visibility& vis;
   const Frame& frame;
   const Vec3& emitter_normal;
   const Vec3& x;
@@ -74,7 +74,7 @@ bool facesPoint(const Frame& f, const Vec3& emitter_normal, const Vec3& x, const
 }  // namespace
 
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
-                     const Solution& solution, const EmbreeScene& vis, const Vec3& x,
+                     const Solution& solution, const Visibility& vis, const Vec3& x,
                      const Vec3& n, bool include_lights) {
   Rgb total(0.0);
   for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
@@ -94,7 +94,7 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
 }
 
 double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
-                        const Solution& solution, const EmbreeScene& vis, size_t samples) {
+                        const Solution& solution, const Visibility& vis, size_t samples) {
   struct Leaf {
     uint32_t surface;
     int32_t element;

@@ -117,14 +117,14 @@ Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const V
   return lightIntensityToward(light, dir) * (rangeWindow(light, dist) * cos_r / d2);
 }
 
-Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
+Rgb punctualIrradiance(const PunctualLight& light, const Visibility& vis, const Vec3& x,
                        const Vec3& n) {
   const Rgb e = lightIrradianceUnshadowed(light, x, n);
   if (e == Rgb(0.0)) return e;
   const Vec3 from = x + vis.epsilon() * n;
-  const Vec3 to = light.type == LightType::directional ? from - light.direction * vis.farDistance()
-                                                       : light.position;
-  return vis.occluded(from, to) ? Rgb(0.0) : e;
+  const bool shadowed = light.type == LightType::directional ? vis.occludedToward(from, -light.direction)
+                                                             : vis.occluded(from, light.position);
+  return shadowed ? Rgb(0.0) : e;
 }
 
 // One source of the direct pass: a punctual light or the sky.
@@ -141,7 +141,7 @@ struct DirectSample {
   bool shadowed = false;  // the source would reach it but is blocked (all of the sky)
 };
 
-DirectSample sampleDirect(const DirectSource& source, const EmbreeScene& vis, const Vec3& x, const Vec3& n) {
+DirectSample sampleDirect(const DirectSource& source, const Visibility& vis, const Vec3& x, const Vec3& n) {
   if (source.sky) {
     const SkySample s = skyIrradiance(*source.sky, vis, x, n);
     return {s.irradiance, s.any_above_horizon && s.visible_fraction >= 1.0,
@@ -155,7 +155,7 @@ DirectSample sampleDirect(const DirectSource& source, const EmbreeScene& vis, co
 
 // True when a grid of shadow rays over the rectangle finds the punctual light blocked at some
 // point it would reach and clear at another (partial visibility inside the element).
-bool probesPartialShadow(const PunctualLight& light, const EmbreeScene& vis, const Frame& f, const FrameRect& r,
+bool probesPartialShadow(const PunctualLight& light, const Visibility& vis, const Frame& f, const FrameRect& r,
                          const Vec3& n, double spacing) {
   auto count = [&](double edge) {
     return std::clamp(static_cast<int>(std::ceil(edge / spacing)), kMinShadowProbes, kMaxShadowProbes);
@@ -236,7 +236,7 @@ double unshotSpread(const ShooterNode& node, const SurfaceHierarchy& h) {
 }  // namespace
 
 ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
-                               const EmbreeScene& visibility, storage::ElementStore& store,
+                               const Visibility& visibility, storage::ElementStore& store,
                                const BakeOptions& options)
     : scene_(scene), polygons_(polygons), vis_(visibility), store_(store), options_(options) {
   min_size_ = options.min_element_size > 0.0 ? options.min_element_size : scene.diagonal() / 400.0;

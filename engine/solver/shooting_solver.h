@@ -5,7 +5,7 @@
 #include "engine/scene/scene.h"
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/solution.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 #include "storage/element_store.h"
 
 #include <chrono>
@@ -56,7 +56,7 @@ struct DirectSource;
 class ShootingSolver {
  public:
   ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
-                 const EmbreeScene& visibility, storage::ElementStore& store,
+                 const Visibility& visibility, storage::ElementStore& store,
                  const BakeOptions& options);
 
   // Direct light of the punctual lights, then shooting until the residual or time limit.
@@ -89,7 +89,7 @@ class ShootingSolver {
 
   const Scene& scene_;
   const std::vector<Polygon>& polygons_;
-  const EmbreeScene& vis_;
+  const Visibility& vis_;
   storage::ElementStore& store_;
   BakeOptions options_;
   Solution solution_;
@@ -108,15 +108,15 @@ size_t elementCount(const Solution& solution);
 // Irradiance (lux, RGB) at a point from every surface's radiosity and from the punctual
 // lights: the `illuminance` query and the residual estimate share it.
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
-                     const Solution& solution, const EmbreeScene& vis, const Vec3& x,
+                     const Solution& solution, const Visibility& vis, const Vec3& x,
                      const Vec3& n, bool include_lights = true);
 
 Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const Vec3& n);
-Rgb punctualIrradiance(const PunctualLight& light, const EmbreeScene& vis, const Vec3& x,
+Rgb punctualIrradiance(const PunctualLight& light, const Visibility& vis, const Vec3& x,
                        const Vec3& n);
 
 // ‖B − E − KB‖ / ‖B‖ estimated on a deterministic sample of leaves.
 double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
-                        const Solution& solution, const EmbreeScene& vis, size_t samples = 64);
+                        const Solution& solution, const Visibility& vis, size_t samples = 64);
 
 }  // namespace rad

@@ -12,7 +12,7 @@ double skyLuminance(const OvercastSky& sky, const Vec3& towards_sky) {
   return sky.zenith_luminance * (1.0 + 2.0 * sin_elevation) / 3.0;
 }
 
-SkySample skyIrradiance(const OvercastSky& sky, const EmbreeScene& vis, const Vec3& x, const Vec3& n) {
+SkySample skyIrradiance(const OvercastSky& sky, const Visibility& vis, const Vec3& x, const Vec3& n) {
   const Vec3 a = glm::normalize(std::abs(n.x) > 0.9 ? glm::cross(n, Vec3(0, 1, 0)) : glm::cross(n, Vec3(1, 0, 0)));
   const Vec3 b = glm::cross(n, a);
   const int m = std::max(1, sky.samples_per_axis);
@@ -29,7 +29,7 @@ SkySample skyIrradiance(const OvercastSky& sky, const EmbreeScene& vis, const Ve
       const double l = skyLuminance(sky, d);
       if (l <= 0.0) continue;
       ++above;
-      if (vis.occluded(from, from + d * vis.farDistance())) continue;
+      if (vis.occludedToward(from, d)) continue;
       ++visible;
       sum += l;
     }

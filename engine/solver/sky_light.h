@@ -2,7 +2,7 @@
 // Daylight from the CIE standard overcast sky, entering through whatever openings the scene has:
 // stratified directions over the receiver's hemisphere, each with an occlusion ray.
 #include "engine/scene/scene.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 
 namespace rad {
 
@@ -19,6 +19,6 @@ struct SkySample {
 // grid of samples_per_axis² directions about n (midpoints of equal-solid-angle-×-cosine cells),
 // so E = π/N Σ L(dᵢ) V(dᵢ); for an open horizontal point that is the (7/9) π L_z integral by a
 // midpoint rule of 16 cells in sin² of the zenith angle, well within 0.1%.
-SkySample skyIrradiance(const OvercastSky& sky, const EmbreeScene& vis, const Vec3& x, const Vec3& n);
+SkySample skyIrradiance(const OvercastSky& sky, const Visibility& vis, const Vec3& x, const Vec3& n);
 
 }  // namespace rad

@@ -105,7 +105,7 @@ void storeHierarchies(storage::ElementStore& store, const Solution& solution) {
 
 }  // namespace
 
-ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& polygons, const EmbreeScene& vis,
+ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
                                 storage::ElementStore& store, const BakeOptions& options,
                                 const SpectralScene& spectral, Solution& solution, double elapsed_s,
                                 const std::function<void(const ConvergencePoint&, size_t)>& progress) {

@@ -28,7 +28,7 @@ struct ChannelSolveStats {
 
 // Replaces `solution`'s element values (the luminance solve's, whose mesh every group reuses)
 // with the Rec.709 sum over the channels of `spectral`, and stores them in `store`.
-ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& polygons, const EmbreeScene& vis,
+ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
                                 storage::ElementStore& store, const BakeOptions& options,
                                 const SpectralScene& spectral, Solution& solution, double elapsed_s,
                                 const std::function<void(const ConvergencePoint&, size_t shots)>& progress = {});

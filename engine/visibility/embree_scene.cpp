@@ -15,6 +15,7 @@ struct EmbreeScene::Impl {
   std::vector<uint32_t> polygon_of_primitive;
   std::vector<Vec3> polygon_normals;
   mutable std::atomic<uint64_t> rays{0};
+  mutable std::atomic<uint64_t> shadow_queries{0};
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -93,6 +94,7 @@ EmbreeScene::EmbreeScene(const Scene& scene, const std::vector<Polygon>& polygon
 EmbreeScene::~EmbreeScene() = default;
 
 bool EmbreeScene::occluded(const Vec3& a, const Vec3& b) const {
+  impl_->shadow_queries.fetch_add(1, std::memory_order_relaxed);
   const Vec3 d = b - a;
   const double length = glm::length(d);
   if (!(length > 2.0 * epsilon_)) return false;
@@ -126,5 +128,13 @@ std::optional<RayHit> EmbreeScene::intersect(const Vec3& origin, const Vec3& dir
 }
 
 uint64_t EmbreeScene::raysCast() const { return impl_->rays.load(std::memory_order_relaxed); }
+
+VisibilityReport EmbreeScene::report() const {
+  VisibilityReport r;
+  r.component = "embree";
+  r.shadow_queries = impl_->shadow_queries.load(std::memory_order_relaxed);
+  r.embree_rays = raysCast();
+  return r;
+}
 
 }  // namespace rad

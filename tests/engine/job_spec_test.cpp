@@ -214,7 +214,7 @@ TEST(OptionChecks, SetNumberOptionRefusesNonFiniteValues) {
 
 TEST(OptionChecks, AvailableChoicesAreWhatTheEngineSupports) {
   EXPECT_EQ(availableChoices("basis"), std::vector<std::string_view>{"haar"});
-  EXPECT_EQ(availableChoices("visibility"), std::vector<std::string_view>{"embree"});
+  EXPECT_EQ(availableChoices("visibility"), (std::vector<std::string_view>{"embree", "voxel", "hybrid"}));
   EXPECT_EQ(availableChoices("links"), std::vector<std::string_view>{"top"});
   EXPECT_EQ(availableChoices("solver"), std::vector<std::string_view>{"shooting"});
 }

@@ -1,4 +1,5 @@
 #include "engine/output/preview.h"
+#include "engine/visibility/embree_scene.h"
 
 #include "tests/engine/lightmap_test_scene.h"
 #include "tests/test_paths.h"

@@ -13,7 +13,7 @@ namespace rad::test {
 struct SolvedScene {
   Scene scene;
   std::vector<Polygon> polygons;
-  std::unique_ptr<EmbreeScene> vis;
+  std::unique_ptr<Visibility> vis;
   storage::MemoryStore store;
   std::unique_ptr<ShootingSolver> solver;
   SolveStats stats;
@@ -29,7 +29,7 @@ std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
   auto s = std::make_unique<S>();
   s->scene = std::move(scene);
   s->polygons = mergeCoplanarTriangles(s->scene);
-  s->vis = std::make_unique<EmbreeScene>(s->scene, s->polygons);
+  s->vis = makeVisibility(options.visibility, s->scene, s->polygons, options.voxel_size);
   s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
   s->stats = s->solver->solve();
   return s;

@@ -17,8 +17,14 @@ using RayT = openvdb::math::Ray<double>;
 using OwnerGrid = openvdb::Int32Grid;
 using openvdb::Coord;
 
-// A cell touched by the triangles of more than one polygon.
-constexpr int32_t kMixed = -2;
+// Accessors that do not register with the tree: registration takes a lock per query, and the
+// trees are never changed once built.
+using ConstAccessor = openvdb::tree::ValueAccessor<const OwnerGrid::TreeType, false>;
+
+// Owner values: the polygon index, or kMixed for a cell touched by the triangles of more than one
+// polygon; kSpanned is or-ed in where a triangle spans the cell (its index is in the spanning grid).
+constexpr int32_t kMixed = 0x3fffffff;
+constexpr int32_t kSpanned = 0x40000000;
 
 openvdb::Vec3d toVdb(const Vec3& v) { return {v.x, v.y, v.z}; }
 
@@ -153,7 +159,7 @@ struct VoxelGrid::Impl {
     Vec3 dir;
     double length;
     double block_lo, block_hi;
-    OwnerGrid::ConstAccessor spanning;
+    ConstAccessor spanning;
   };
   CellWalk cellWalk(const Vec3& a, const Vec3& b) const;
   CellVerdict judgeCell(const CellWalk& w, const Coord& ijk, int32_t owner, double t_enter, double t_exit) const;
@@ -168,14 +174,28 @@ void VoxelGrid::Impl::walkOccupiedCells(const Vec3& origin, const Vec3& dir, dou
   if (!(t1 > t0)) return;
   // Cell space: cell i spans [i, i+1), as the DDA counts; t stays in metres.
   const RayT ray(toVdb(origin / h), toVdb(dir / h), t0, t1);
-  auto acc = owner->getConstAccessor();
+  ConstAccessor acc(owner->tree());
   openvdb::math::DDA<RayT, OwnerGrid::TreeType::LeafNodeType::LOG2DIM> block(ray, t0, t1);
+  constexpr int32_t kLeafMask = ~static_cast<int32_t>(OwnerGrid::TreeType::LeafNodeType::DIM - 1);
   do {
-    if (!acc.probeConstLeaf(block.voxel())) continue;
+    const auto* leaf = acc.probeConstLeaf(block.voxel());
+    if (!leaf) continue;
+    const auto& mask = leaf->getValueMask();
+    const int32_t* values = leaf->buffer().data();
     openvdb::math::DDA<RayT, 0> cell(ray, block.time(), block.next());
     do {
+      const Coord& ijk = cell.voxel();
       int32_t value = 0;
-      if (acc.probeValue(cell.voxel(), value) && !visit(cell.voxel(), value, cell.time(), cell.next())) return;
+      // The leaf answers directly; a cell just outside it (rounding at the block's face) asks the tree.
+      bool on = false;
+      if ((ijk & kLeafMask) == leaf->origin()) {
+        const openvdb::Index offset = OwnerGrid::TreeType::LeafNodeType::coordToOffset(ijk);
+        on = mask.isOn(offset);
+        if (on) value = values[offset];
+      } else {
+        on = acc.probeValue(ijk, value);
+      }
+      if (on && !visit(ijk, value, cell.time(), cell.next())) return;
     } while (cell.step());
   } while (block.step());
 }
@@ -198,6 +218,8 @@ VoxelGrid::VoxelGrid(const Scene& scene, const std::vector<Polygon>& polygons, d
 
   g.triangles.resize(scene.triangles.size());
   for (size_t i = 0; i < scene.triangles.size(); ++i) g.triangles[i] = triangleData(scene.triangles[i]);
+  if (polygons.size() >= static_cast<size_t>(kMixed))
+    throw InputError("voxel grid: " + std::to_string(polygons.size()) + " polygons are more than its cells can name");
   g.planes.reserve(polygons.size());
   for (const auto& poly : polygons) {
     double off = 0.0;
@@ -222,10 +244,13 @@ VoxelGrid::VoxelGrid(const Scene& scene, const std::vector<Polygon>& polygons, d
       const TriangleData& t = g.triangles[ti];
       forEachTouchedCell(t, g.h, g.pad, [&](const Coord& ijk, const Vec3& corner) {
         int32_t value = 0;
-        if (!owner.probeValue(ijk, value)) owner.setValueOn(ijk, static_cast<int32_t>(pi));
-        else if (value != static_cast<int32_t>(pi)) owner.setValue(ijk, kMixed);
-        if (!spanning.isValueOn(ijk) && spansBox(t, corner - g.pad, corner + g.h + g.pad, g.pad))
+        if (!owner.probeValue(ijk, value)) value = static_cast<int32_t>(pi);
+        else if ((value & ~kSpanned) != static_cast<int32_t>(pi)) value = kMixed | (value & kSpanned);
+        if (!(value & kSpanned) && spansBox(t, corner - g.pad, corner + g.h + g.pad, g.pad)) {
           spanning.setValueOn(ijk, static_cast<int32_t>(ti));
+          value |= kSpanned;
+        }
+        owner.setValueOn(ijk, value);
       });
     }
 }
@@ -237,14 +262,15 @@ CellVerdict VoxelGrid::Impl::judgeCell(const CellWalk& w, const Coord& ijk, int3
   const double t0 = t_enter - tau, t1 = t_exit + tau;
   const Vec3 p0 = w.a + t0 * w.dir, p1 = w.a + t1 * w.dir;
   int32_t tri = 0;
-  if (t0 >= w.block_lo && t1 <= w.block_hi && w.spanning.probeValue(ijk, tri)) {
+  if ((owner & kSpanned) && t0 >= w.block_lo && t1 <= w.block_hi && w.spanning.probeValue(ijk, tri)) {
     const TriangleData& t = triangles[static_cast<size_t>(tri)];
     const double s0 = glm::dot(t.n, p0) - t.d, s1 = glm::dot(t.n, p1) - t.d;
     const double m = 2.0 * slack;
     if ((s0 > m && s1 < -m) || (s0 < -m && s1 > m)) return CellVerdict::blocked;
   }
-  if (owner == kMixed) return CellVerdict::mixed;
-  const Plane& plane = planes[static_cast<size_t>(owner)];
+  const int32_t polygon = owner & ~kSpanned;
+  if (polygon == kMixed) return CellVerdict::mixed;
+  const Plane& plane = planes[static_cast<size_t>(polygon)];
   const double s0 = glm::dot(plane.n, p0) - plane.d, s1 = glm::dot(plane.n, p1) - plane.d;
   const bool one_side = std::min(s0, s1) > plane.margin || std::max(s0, s1) < -plane.margin;
   return one_side ? CellVerdict::clear : CellVerdict::crossed;
@@ -259,7 +285,7 @@ VoxelGrid::Impl::CellWalk VoxelGrid::Impl::cellWalk(const Vec3& a, const Vec3& b
           length,
           epsilon + tau + slack,
           length - epsilon - tau - slack,
-          spanning->getConstAccessor()};
+          ConstAccessor(spanning->tree())};
 }
 
 VoxelGrid::Verdict VoxelGrid::classify(const Vec3& a, const Vec3& b) const {
@@ -274,7 +300,9 @@ VoxelGrid::Verdict VoxelGrid::classify(const Vec3& a, const Vec3& b) const {
     const CellVerdict v = g.judgeCell(w, ijk, owner, t_enter, t_exit);
     blocked = v == CellVerdict::blocked;
     uncertain = uncertain || v != CellVerdict::clear;
-    return !blocked;  // an uncertain segment may still meet a certain block farther on
+    // Stop at the first uncertain cell too: a certain block farther on would spare the Embree
+    // ray, but walking on costs more than the ray (measured on the classroom, visibility_bench).
+    return !blocked && !uncertain;
   });
   if (blocked) return Verdict::blocked;
   return uncertain ? Verdict::uncertain : Verdict::clear;

@@ -126,8 +126,9 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
 json visibilityPlanJson(const VisibilityReport& r) {
   static const std::map<std::string, std::string> how = {
       {"embree", "Embree rays: every shadow query (per quadrature pair, light, sky sample) exact"},
-      {"voxel", "OpenVDB occupancy grid walked by its DDA: blocked when an occupied cell lies on the "
-                "segment beyond the cells of its ends; approximate near surfaces"},
+      {"voxel", "OpenVDB grid walked by its DDA, no shadow ray cast: exact where the hybrid's grid is "
+                "sure, otherwise blocked by a cell whose one polygon's plane the segment crosses or by a "
+                "cell several polygons share away from the ends; approximate near edges and corners"},
       {"hybrid", "OpenVDB grid decides what it is sure of (clear: every occupied cell crossed holds one "
                  "plane the segment stays clear of; blocked: the segment crosses a triangle spanning a "
                  "whole cell), Embree rays answer the rest; the answers are Embree's"}};
@@ -320,7 +321,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                                     {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
-                                    {"receiver_quadrature", options.receiver_quadrature}});
+                                    {"receiver_quadrature", options.receiver_quadrature},
+                                    {"visibility", p.visibility->report().component},
+                                    {"voxel_size_m", p.visibility->report().voxel_size_m}});
 
   summary.input_triangles = p.scene.input_triangles;
   summary.polygons = p.polygons.size();
@@ -404,6 +407,12 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
     for (const auto& f : meta.value("light_files", json::array()))
       lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
     lighting.sky_horizontal_illuminance_lux = meta.value("sky_horizontal_illuminance_lux", 0.0);
+    // The points are read with the visibility the bake used (bakes before it was recorded: embree).
+    const std::string visibility = meta.value("visibility", std::string("embree"));
+    if (visibility == "voxel") lighting.visibility = VisibilityKind::voxel;
+    else if (visibility == "hybrid") lighting.visibility = VisibilityKind::hybrid;
+    else if (visibility != "embree") throw InputError(bake_file.string() + ": visibility: unknown component '" + visibility + "'");
+    lighting.voxel_size = meta.value("voxel_size_m", 0.0);
   } catch (const json::exception& e) {
     throw InputError(bake_file.string() + ": light_files: " + e.what());
   }

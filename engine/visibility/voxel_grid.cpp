@@ -26,6 +26,9 @@ using ConstAccessor = openvdb::tree::ValueAccessor<const OwnerGrid::TreeType, fa
 constexpr int32_t kMixed = 0x3fffffff;
 constexpr int32_t kSpanned = 0x40000000;
 
+// About 4 GiB of cells: 2^28 cells in 8³ leaves of 4-byte values, twice.
+constexpr double kMaxCells = 268435456.0;
+
 openvdb::Vec3d toVdb(const Vec3& v) { return {v.x, v.y, v.z}; }
 
 // n·x = d; `margin` bounds how far the polygon's triangles (as Embree stores them, in float) lie
@@ -149,9 +152,15 @@ struct VoxelGrid::Impl {
   std::vector<TriangleData> triangles;  // per scene triangle
   OwnerGrid::Ptr owner;                 // active: occupied; value: polygon index or kMixed
   OwnerGrid::Ptr spanning;              // active: a triangle spans the cell; value: its index
+  // One cell per leaf of `owner` (8³ cells): the polygon all its occupied cells share, or kMixed.
+  OwnerGrid::Ptr leaf_owner;
 
-  template <class Visit>
-  void walkOccupiedCells(const Vec3& origin, const Vec3& dir, double t0, double t1, Visit&& visit) const;
+  template <class SkipLeaf, class Visit>
+  void walkOccupiedCells(const Vec3& origin, const Vec3& dir, double t0, double t1, SkipLeaf&& skip_leaf,
+                         Visit&& visit) const;
+  // True when the stretch [t_enter, t_exit] stays on one side of the polygon's plane, clear of its
+  // triangles (and of the triangles' float copies in Embree).
+  bool clearOfPolygon(const Vec3& a, const Vec3& dir, int32_t polygon, double t_enter, double t_exit) const;
 
   // One segment's walk: its ends, and the stretch where a certain block may be claimed.
   struct CellWalk {
@@ -167,19 +176,25 @@ struct VoxelGrid::Impl {
 
 // Calls visit(ijk, owner, t_enter, t_exit) for each occupied cell the ray origin + t·dir crosses
 // for t in [t0, t1], in order, until visit returns false. Two OpenVDB DDAs: one over the tree's
-// leaf nodes skips empty space, one over the cells of each leaf that exists.
-template <class Visit>
+// leaf nodes skips empty space and the leaves skip_leaf(leaf owner, t_enter, t_exit) passes over,
+// one over the cells of each other leaf.
+template <class SkipLeaf, class Visit>
 void VoxelGrid::Impl::walkOccupiedCells(const Vec3& origin, const Vec3& dir, double t0, double t1,
-                                        Visit&& visit) const {
+                                        SkipLeaf&& skip_leaf, Visit&& visit) const {
   if (!(t1 > t0)) return;
   // Cell space: cell i spans [i, i+1), as the DDA counts; t stays in metres.
   const RayT ray(toVdb(origin / h), toVdb(dir / h), t0, t1);
   ConstAccessor acc(owner->tree());
+  ConstAccessor leaf_acc(leaf_owner->tree());
   openvdb::math::DDA<RayT, OwnerGrid::TreeType::LeafNodeType::LOG2DIM> block(ray, t0, t1);
   constexpr int32_t kLeafMask = ~static_cast<int32_t>(OwnerGrid::TreeType::LeafNodeType::DIM - 1);
   do {
     const auto* leaf = acc.probeConstLeaf(block.voxel());
     if (!leaf) continue;
+    const Coord& o = leaf->origin();
+    constexpr int kLog2 = OwnerGrid::TreeType::LeafNodeType::LOG2DIM;
+    if (skip_leaf(leaf_acc.getValue(Coord(o.x() >> kLog2, o.y() >> kLog2, o.z() >> kLog2)), block.time(), block.next()))
+      continue;
     const auto& mask = leaf->getValueMask();
     const int32_t* values = leaf->buffer().data();
     openvdb::math::DDA<RayT, 0> cell(ray, block.time(), block.next());
@@ -204,6 +219,14 @@ VoxelGrid::VoxelGrid(const Scene& scene, const std::vector<Polygon>& polygons, d
     : impl_(std::make_unique<Impl>()) {
   if (!(voxel_size > 0.0) || !std::isfinite(voxel_size))
     throw InputError("voxel_size: " + std::to_string(voxel_size) + " m is not a positive length");
+  double area = 0.0;
+  for (const auto& poly : polygons) area += poly.area;
+  // Each square h × h of surface touches about two cells: refuse a size that would fill memory.
+  const double cells = 2.0 * area / (voxel_size * voxel_size);
+  if (cells > kMaxCells)
+    throw InputError("voxel_size: " + std::to_string(voxel_size) + " m gives about " + std::to_string(cells) +
+                     " cells over the scene's " + std::to_string(area) + " m² of surface (at most " +
+                     std::to_string(kMaxCells) + ")");
   openvdb::initialize();
   Impl& g = *impl_;
   g.h = voxel_size;
@@ -253,6 +276,18 @@ VoxelGrid::VoxelGrid(const Scene& scene, const std::vector<Polygon>& polygons, d
         owner.setValueOn(ijk, value);
       });
     }
+  g.leaf_owner = OwnerGrid::create(kMixed);
+  auto leaf_owner = g.leaf_owner->getAccessor();
+  constexpr int kLog2 = OwnerGrid::TreeType::LeafNodeType::LOG2DIM;
+  for (auto leaf = g.owner->tree().cbeginLeaf(); leaf; ++leaf) {
+    int32_t common = -1;
+    for (auto v = leaf->cbeginValueOn(); v; ++v) {
+      const int32_t polygon = *v & ~kSpanned;
+      common = common == -1 || common == polygon ? polygon : kMixed;
+    }
+    const Coord& o = leaf->origin();
+    leaf_owner.setValueOn(Coord(o.x() >> kLog2, o.y() >> kLog2, o.z() >> kLog2), common);
+  }
 }
 
 VoxelGrid::~VoxelGrid() = default;
@@ -270,10 +305,15 @@ CellVerdict VoxelGrid::Impl::judgeCell(const CellWalk& w, const Coord& ijk, int3
   }
   const int32_t polygon = owner & ~kSpanned;
   if (polygon == kMixed) return CellVerdict::mixed;
+  return clearOfPolygon(w.a, w.dir, polygon, t_enter, t_exit) ? CellVerdict::clear : CellVerdict::crossed;
+}
+
+bool VoxelGrid::Impl::clearOfPolygon(const Vec3& a, const Vec3& dir, int32_t polygon, double t_enter,
+                                     double t_exit) const {
   const Plane& plane = planes[static_cast<size_t>(polygon)];
-  const double s0 = glm::dot(plane.n, p0) - plane.d, s1 = glm::dot(plane.n, p1) - plane.d;
-  const bool one_side = std::min(s0, s1) > plane.margin || std::max(s0, s1) < -plane.margin;
-  return one_side ? CellVerdict::clear : CellVerdict::crossed;
+  const double s0 = glm::dot(plane.n, a + (t_enter - tau) * dir) - plane.d;
+  const double s1 = glm::dot(plane.n, a + (t_exit + tau) * dir) - plane.d;
+  return std::min(s0, s1) > plane.margin || std::max(s0, s1) < -plane.margin;
 }
 
 VoxelGrid::Impl::CellWalk VoxelGrid::Impl::cellWalk(const Vec3& a, const Vec3& b) const {
@@ -293,9 +333,13 @@ VoxelGrid::Verdict VoxelGrid::classify(const Vec3& a, const Vec3& b) const {
   const Impl& g = *impl_;
   if (!(glm::length(b - a) > 2.0 * g.epsilon)) return Verdict::clear;  // EmbreeScene::occluded's answer
   const Impl::CellWalk w = g.cellWalk(a, b);
+  // A leaf of one polygon whose plane the segment stays clear of holds only clear cells.
+  const auto skipClearLeaf = [&](int32_t polygon, double t_enter, double t_exit) {
+    return polygon != kMixed && g.clearOfPolygon(a, w.dir, polygon, t_enter, t_exit);
+  };
   bool uncertain = false;
   bool blocked = false;
-  g.walkOccupiedCells(a, w.dir, 0.5 * g.epsilon, w.length - 0.5 * g.epsilon,
+  g.walkOccupiedCells(a, w.dir, 0.5 * g.epsilon, w.length - 0.5 * g.epsilon, skipClearLeaf,
                       [&](const Coord& ijk, int32_t owner, double t_enter, double t_exit) {
     const CellVerdict v = g.judgeCell(w, ijk, owner, t_enter, t_exit);
     blocked = v == CellVerdict::blocked;
@@ -312,8 +356,12 @@ bool VoxelGrid::estimateBlocked(const Vec3& a, const Vec3& b, double skip) const
   const Impl& g = *impl_;
   if (!(glm::length(b - a) > 2.0 * g.epsilon)) return false;
   const Impl::CellWalk w = g.cellWalk(a, b);
+  // A leaf of one polygon whose plane the segment stays clear of holds only clear cells.
+  const auto skipClearLeaf = [&](int32_t polygon, double t_enter, double t_exit) {
+    return polygon != kMixed && g.clearOfPolygon(a, w.dir, polygon, t_enter, t_exit);
+  };
   bool blocked = false;
-  g.walkOccupiedCells(a, w.dir, 0.5 * g.epsilon, w.length - 0.5 * g.epsilon,
+  g.walkOccupiedCells(a, w.dir, 0.5 * g.epsilon, w.length - 0.5 * g.epsilon, skipClearLeaf,
                       [&](const Coord& ijk, int32_t owner, double t_enter, double t_exit) {
     switch (g.judgeCell(w, ijk, owner, t_enter, t_exit)) {
       case CellVerdict::clear:

@@ -1,8 +1,8 @@
 // The channel solves reuse the luminance solve's mesh: a solver with refine_mesh = false that
 // loads the hierarchies from the store must keep the mesh exactly and still reach the physics.
 #include "engine/scene/polygon.h"
-#include "engine/visibility/embree_scene.h"
 #include "engine/solver/shooting_solver.h"
+#include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
 

@@ -8,10 +8,10 @@
 // The bake's own choice (the plan) must meet it within 2%; the test prints how far the RGB
 // and four-sample representations are off.
 #include "engine/scene/polygon.h"
-#include "engine/visibility/embree_scene.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
+#include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/spectral_reference.h"

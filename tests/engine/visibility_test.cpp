@@ -210,6 +210,7 @@ TEST(Visibility, BadVoxelSizeIsRefused) {
   const Scene s = boxesAndThinWalls();
   const auto polys = mergeCoplanarTriangles(s);
   EXPECT_THROW(VoxelGrid(s, polys, -1.0, 1e-4), InputError);
+  EXPECT_THROW(VoxelGrid(s, polys, 1e-5, 1e-4), InputError);  // 10^12 cells
 }
 
 }  // namespace

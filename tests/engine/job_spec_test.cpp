@@ -55,6 +55,15 @@ TEST(JobSpec, ReadsEveryKey) {
   EXPECT_EQ(*spec.points, path.parent_path() / "grid/points.csv") << "relative to the spec file";
 }
 
+TEST(JobSpec, ReadsTheVisibilityComponentAndItsVoxelSize) {
+  const JobSpec spec = readJobSpecFile(writeSpec("visibility", R"({"visibility": "hybrid", "voxel_size": 0.05})"));
+  EXPECT_EQ(spec.options.visibility, VisibilityKind::hybrid);
+  EXPECT_DOUBLE_EQ(spec.options.voxel_size, 0.05);
+  EXPECT_EQ(readJobSpecFile(writeSpec("voxel", R"({"visibility": "voxel"})")).options.visibility, VisibilityKind::voxel);
+  EXPECT_NE(errorOf("bad_voxel_size", R"({"voxel_size": -1})").find("voxel_size"), std::string::npos);
+  EXPECT_NE(errorOf("bad_visibility", R"({"visibility": "zbuffer"})").find("embree, voxel, hybrid"), std::string::npos);
+}
+
 TEST(JobSpec, ReadsLightsAndSky) {
   const fs::path path = writeSpec("lights_sky", R"({
     "lights": {"Lamp.001": "ies/downlight.IES", "Wall washer": "/abs/washer.ldt"},

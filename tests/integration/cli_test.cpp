@@ -310,12 +310,22 @@ TEST(Cli, UnavailableBasisIsBadUsageListingTheAvailableOnes) {
             "radiosity bake: --basis: 'linear' is not available (available: haar)");
 }
 
+TEST(Cli, UnavailableVisibilityListsTheComponents) {
+  const fs::path dir = test::freshTempDir("cli_visibility");
+  const CliResult result =
+      runCli({"bake", (dir / "missing.gltf").string(), "--out", "o", "--visibility", "zbuffer"}, dir);
+  EXPECT_EQ(result.exit_code, 2);
+  ASSERT_EQ(linesOf(result.err).size(), 1u) << result.err;
+  EXPECT_EQ(linesOf(result.err)[0],
+            "radiosity bake: --visibility: 'zbuffer' is not available (available: embree, voxel, hybrid)");
+}
+
 TEST(Cli, BadNumbersAreBadUsage) {
   const fs::path dir = test::freshTempDir("cli_numbers");
   const std::vector<std::vector<std::string>> bad{
       {"--residual", "abc"}, {"--residual", "-0.1"}, {"--time-limit", "nan"},
       {"--time-limit", "0"}, {"--threads", "1.5"},   {"--texel-size", "inf"},
-      {"--texel-size", "-1"}};
+      {"--texel-size", "-1"}, {"--voxel-size", "-0.1"}};
   for (const auto& flag : bad) {
     const CliResult result =
         runCli({"bake", "scene.gltf", "--out", (dir / "o").string(), flag[0], flag[1]}, dir);

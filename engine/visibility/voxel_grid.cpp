@@ -154,6 +154,10 @@ struct VoxelGrid::Impl {
   OwnerGrid::Ptr spanning;              // active: a triangle spans the cell; value: its index
   // One cell per leaf of `owner` (8³ cells): the polygon all its occupied cells share, or kMixed.
   OwnerGrid::Ptr leaf_owner;
+  // The occupied cells' bounds in cell space, one cell wider on every side; walks are clipped to
+  // it (a ray towards the sky or the sun runs far past the scene).
+  openvdb::math::BBox<openvdb::Vec3d> bounds;
+  bool empty = true;
 
   template <class SkipLeaf, class Visit>
   void walkOccupiedCells(const Vec3& origin, const Vec3& dir, double t0, double t1, SkipLeaf&& skip_leaf,
@@ -181,9 +185,12 @@ struct VoxelGrid::Impl {
 template <class SkipLeaf, class Visit>
 void VoxelGrid::Impl::walkOccupiedCells(const Vec3& origin, const Vec3& dir, double t0, double t1,
                                         SkipLeaf&& skip_leaf, Visit&& visit) const {
-  if (!(t1 > t0)) return;
+  if (!(t1 > t0) || empty) return;
   // Cell space: cell i spans [i, i+1), as the DDA counts; t stays in metres.
-  const RayT ray(toVdb(origin / h), toVdb(dir / h), t0, t1);
+  RayT ray(toVdb(origin / h), toVdb(dir / h), t0, t1);
+  if (!ray.clip(bounds)) return;
+  t0 = ray.t0();
+  t1 = ray.t1();
   ConstAccessor acc(owner->tree());
   ConstAccessor leaf_acc(leaf_owner->tree());
   openvdb::math::DDA<RayT, OwnerGrid::TreeType::LeafNodeType::LOG2DIM> block(ray, t0, t1);
@@ -288,6 +295,9 @@ VoxelGrid::VoxelGrid(const Scene& scene, const std::vector<Polygon>& polygons, d
     const Coord& o = leaf->origin();
     leaf_owner.setValueOn(Coord(o.x() >> kLog2, o.y() >> kLog2, o.z() >> kLog2), common);
   }
+  const openvdb::CoordBBox occupied = g.owner->evalActiveVoxelBoundingBox();
+  g.empty = g.owner->activeVoxelCount() == 0;
+  g.bounds = {occupied.min().asVec3d() - 1.0, occupied.max().asVec3d() + 2.0};
 }
 
 VoxelGrid::~VoxelGrid() = default;

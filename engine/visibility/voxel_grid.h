@@ -1,7 +1,8 @@
 #pragma once
 // An OpenVDB grid of the cells the scene's triangles touch (conservative rasterisation), walked by
-// OpenVDB's DDA. It answers shadow queries approximately from occupancy alone (the counterpart of
-// the seed's z-buffer), and certainly where the cell's contents allow it (the hybrid's grid half).
+// OpenVDB's DDA. Each cell knows its one polygon (or that several share it) and a triangle that
+// spans it, if any: enough to answer a shadow query for certain in many cases (the hybrid's grid
+// half), and to estimate it in all (the voxel component, the counterpart of the seed's z-buffer).
 #include "engine/core/types.h"
 #include "engine/scene/polygon.h"
 

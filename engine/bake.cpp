@@ -14,7 +14,7 @@
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
-#include "engine/visibility/embree_scene.h"
+#include "engine/visibility/visibility.h"
 #include "storage/memory_store.h"
 #include "storage/sqlite_store.h"
 #include "storage/snapshot.h"
@@ -25,6 +25,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -73,7 +74,7 @@ class PhaseClock {
 struct PreparedScene {
   Scene scene;
   std::vector<Polygon> polygons;
-  std::unique_ptr<EmbreeScene> visibility;
+  std::unique_ptr<Visibility> visibility;
 };
 
 PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& options, PhaseClock* clock) {
@@ -89,7 +90,7 @@ PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& opti
   p.polygons = mergeCoplanarTriangles(p.scene, merge);
   if (clock) clock->stop();
   if (clock) clock->start("visibility_build");
-  p.visibility = std::make_unique<EmbreeScene>(p.scene, p.polygons);
+  p.visibility = makeVisibility(options.visibility, p.scene, p.polygons, options.voxel_size);
   if (clock) clock->stop();
   return p;
 }
@@ -113,14 +114,37 @@ const char* linkPolicyName(const BakeOptions& o) {
   return "top";
 }
 
+json visibilityPlanJson(const VisibilityReport& r) {
+  static const std::map<std::string, std::string> how = {
+      {"embree", "Embree rays: every shadow query (per quadrature pair, light, sky sample) exact"},
+      {"voxel", "OpenVDB grid walked by its DDA, no shadow ray cast: exact where the hybrid's grid is "
+                "sure, otherwise blocked by a cell whose one polygon's plane the segment crosses or by a "
+                "cell several polygons share away from the ends; approximate near edges and corners"},
+      {"hybrid", "OpenVDB grid decides what it is sure of (clear: every occupied cell crossed holds one "
+                 "plane the segment stays clear of; blocked: the segment crosses a triangle spanning a "
+                 "whole cell), Embree rays answer the rest; the answers are Embree's"}};
+  json out = {{"component", r.component},
+              {"how", how.at(r.component)},
+              {"first_hit_queries", "embree (link discovery, the preview)"},
+              {"shadow_queries", r.shadow_queries},
+              {"embree_rays", r.embree_rays}};
+  if (r.has_grid) {
+    out["grid"] = {{"voxel_size_m", r.voxel_size_m}, {"active_voxels", r.active_voxels}, {"memory_bytes", r.grid_bytes}};
+    out["grid_decided"] = {{"clear", r.grid_clear}, {"blocked", r.grid_blocked}};
+    if (r.component == "hybrid") out["embree_decided"] = r.shadow_queries - r.grid_clear - r.grid_blocked;
+  }
+  return out;
+}
+
 // Refined interactions computed and not kept for reuse.
 size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
   return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
 }
 
-// The plan's solver and links entries with what the solve did: counts, and what gathering
-// does to the link policy.
-json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats) {
+// The plan's visibility, solver and links entries with what the solve did: the grid and who
+// answered the shadow queries, counts, and what gathering does to the link policy.
+json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, const VisibilityReport& vis) {
+  plan["chosen"]["visibility"].update(visibilityPlanJson(vis));
   json& solver = plan["chosen"]["solver"];
   json& links = plan["chosen"]["links"];
   if (o.solver == SolverKind::gathering) {
@@ -323,7 +347,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                                     {"input_geometry", options.input_geometry == InputGeometry::polygons ? "polygons" : "triangles"},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
-                                    {"receiver_quadrature", options.receiver_quadrature}});
+                                    {"receiver_quadrature", options.receiver_quadrature},
+                                    {"visibility", p.visibility->report().component},
+                                    {"voxel_size_m", p.visibility->report().voxel_size_m}});
 
   summary.input_triangles = p.scene.input_triangles;
   summary.polygons = p.polygons.size();
@@ -352,7 +378,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  {"photometric_lights", [&] { size_t n = 0; for (const auto& l : p.scene.lights) n += l.type == LightType::photometric; return n; }()},
                  {"sky", p.scene.sky ? json({{"type", "cie_overcast"}, {"horizontal_illuminance_lux", p.scene.sky->horizontalIlluminance()}}) : json(nullptr)},
                  {"cameras", p.scene.cameras.size()}}},
-      {"plan", withSolveNumbers(planReport(plan, p.scene, options, spectra, channels ? &*channels : nullptr), options, stats)},
+      {"plan", withSolveNumbers(planReport(plan, p.scene, options, spectra, channels ? &*channels : nullptr), options,
+                                stats, p.visibility->report())},
       {"options", {{"residual", options.residual},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},
@@ -425,6 +452,12 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
     lighting.sky_horizontal_illuminance_lux = meta.value("sky_horizontal_illuminance_lux", 0.0);
     if (meta.value("input_geometry", std::string("polygons")) == "triangles")
       lighting.input_geometry = InputGeometry::triangles;
+    // The points are read with the visibility the bake used (bakes before it was recorded: embree).
+    const std::string visibility = meta.value("visibility", std::string("embree"));
+    if (visibility == "voxel") lighting.visibility = VisibilityKind::voxel;
+    else if (visibility == "hybrid") lighting.visibility = VisibilityKind::hybrid;
+    else if (visibility != "embree") throw InputError(bake_file.string() + ": visibility: unknown component '" + visibility + "'");
+    lighting.voxel_size = meta.value("voxel_size_m", 0.0);
   } catch (const json::exception& e) {
     throw InputError(bake_file.string() + ": light_files: " + e.what());
   }

@@ -40,6 +40,8 @@ const std::array kNumberRules{
     NumberRule{"min_element_size", Range::non_negative, false, kUnbounded,
                [](BakeOptions& o, double v) { o.min_element_size = v; },
                [](const BakeOptions& o) { return o.min_element_size; }},
+    NumberRule{"voxel_size", Range::non_negative, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.voxel_size = v; }, [](const BakeOptions& o) { return o.voxel_size; }},
     NumberRule{"link_rays", Range::positive, true, 16777216.0,
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); },
                [](const BakeOptions& o) { return static_cast<double>(o.link_rays); }},
@@ -123,7 +125,10 @@ constexpr std::array kBandParameters{ComponentParameter{"bands", "bands"}};
 
 // One line per name a build implements.
 constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
-constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
+constexpr std::array kVoxelParameters{ComponentParameter{"voxel_size", "voxel_size"}};
+constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree},
+                                   Named<VisibilityKind>{"voxel", VisibilityKind::voxel, kVoxelParameters},
+                                   Named<VisibilityKind>{"hybrid", VisibilityKind::hybrid, kVoxelParameters}};
 constexpr std::array kLinkPolicies{Named<LinkPolicy>{"none", LinkPolicy::none, kLinkParameters},
                                    Named<LinkPolicy>{"top", LinkPolicy::top, kLinkParameters},
                                    Named<LinkPolicy>{"all", LinkPolicy::all, kLinkParameters}};

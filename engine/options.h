@@ -44,6 +44,8 @@ struct BakeOptions {
   InputGeometry input_geometry = InputGeometry::polygons;
   BasisKind basis = BasisKind::haar;
   VisibilityKind visibility = VisibilityKind::embree;
+  // Cell edge of the voxel and hybrid components' grid (metres); 0 picks one from the scene.
+  double voxel_size = 0.0;
   LinkPolicy links = LinkPolicy::top;
   SolverKind solver = SolverKind::shooting;
   OracleKind oracle = OracleKind::transfer_error;

@@ -74,13 +74,14 @@ constexpr std::string_view kBakeUsage =
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, oracle,\n"
     "                         spectral: a name or {\"type\": NAME, PARAMETER: NUMBER};\n"
     "                         residual, time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, passes, max_links,\n"
+    "                         min_element_size, voxel_size, link_rays, passes, max_links,\n"
     "                         checkpoint_interval_s, input_geometry, points, spectra,\n"
     "                         bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
     "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
     "  --basis NAME           element basis (available: {basis})\n"
-    "  --visibility NAME      visibility (available: {visibility})\n"
+    "  --visibility NAME      shadow-ray visibility (available: {visibility})\n"
+    "  --voxel-size M         cell edge of the voxel/hybrid grid in metres, 0 from the scene (0)\n"
     "  --links NAME           link policy (available: {links})\n"
     "  --solver NAME          solver (available: {solver})\n"
     "  --resume               continue DIR's checkpoint when this same command (same\n"
@@ -166,6 +167,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
     SharedOption{"--input-geometry", "input_geometry"},
     SharedOption{"--checkpoint-interval", "checkpoint_interval_s"},
+    SharedOption{"--voxel-size", "voxel_size"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

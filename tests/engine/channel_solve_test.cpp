@@ -2,6 +2,7 @@
 // loads the hierarchies from the store must keep the mesh exactly and still reach the physics.
 #include "engine/scene/polygon.h"
 #include "engine/solver/shooting_solver.h"
+#include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
 

@@ -7,6 +7,7 @@
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/spectral_plan.h"
+#include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "tests/engine/gltf_builder.h"
 #include "tests/engine/scene_fixtures.h"

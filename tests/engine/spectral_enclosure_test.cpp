@@ -11,6 +11,7 @@
 #include "engine/solver/shooting_solver.h"
 #include "engine/spectral/channel_solve.h"
 #include "engine/spectral/spectral_plan.h"
+#include "engine/visibility/embree_scene.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/spectral_reference.h"

@@ -21,6 +21,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -122,14 +123,29 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   return out;
 }
 
+json basisPlanJson(const BakeOptions& o) {
+  static const char* const kSeedNames[] = {"M1", "M2", "M3"};
+  const int order = basisOrder(o.basis);
+  const double aspect = o.strip_aspect;
+  return {{"name", basisName(o.basis)},
+          {"seed_name", kSeedNames[order - 1]},
+          {"functions", basisSize(o.basis)},
+          {"receiver_quadrature", basisQuadratureOrder(o.basis, o.receiver_quadrature)},
+          {"shooter_subcells", order},
+          {"transfer_quadrature", 3},
+          {"strip_aspect", aspect > 0.0 && std::isfinite(aspect) ? json(aspect) : json("quadtree only")}};
+}
+
 json componentPlan(const PreparedScene& p, const BakeOptions& o, const Solution& solution,
                    const spectral::SpectralPlan& spectra, const spectral::ChannelSolveStats* channels) {
   json chosen = {
       {"input_geometry", "complex planar polygons merged from coplanar triangles"},
-      {"basis", "haar (M1)"},
-      {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(o.receiver_quadrature) + "x" +
-                     std::to_string(o.receiver_quadrature) +
-                     " on the receiver, Lambert closed form on the emitter element"},
+      {"basis", basisPlanJson(o)},
+      {"kernel", "Galerkin: Gauss-Legendre " + std::to_string(basisQuadratureOrder(o.basis, o.receiver_quadrature)) + "x" +
+                     std::to_string(basisQuadratureOrder(o.basis, o.receiver_quadrature)) +
+                     " on the receiver, Lambert closed form on the emitter element" +
+                     (o.basis == BasisKind::haar ? std::string()
+                                                 : " (on each of its Gauss sub-cells where its radiosity varies)")},
       {"visibility", "embree (shadow rays per quadrature pair)"},
       {"solver", "progressive shooting (Southwell)"},
       {"links", "top-level links only; refined interactions recomputed and discarded"},
@@ -293,7 +309,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                                     {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
                                     {"polygons", p.polygons.size()},
                                     {"surfaces", solution.surfaces.size()},
-                                    {"receiver_quadrature", options.receiver_quadrature}});
+                                    {"receiver_quadrature", options.receiver_quadrature},
+                                    {"basis", basisName(options.basis)}});
 
   summary.input_triangles = p.scene.input_triangles;
   summary.polygons = p.polygons.size();
@@ -391,6 +408,11 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
   }
   BakeOptions options;
   options.receiver_quadrature = meta.value("receiver_quadrature", options.receiver_quadrature);
+  // The store's records are in the bake's basis; a bake from before the bases is Haar.
+  const std::string basis = meta.value("basis", std::string("haar"));
+  const auto kind = basisFromName(basis);
+  if (!kind) throw InputError(bake_file.string() + ": basis: unknown basis '" + basis + "'");
+  options.basis = *kind;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
   solver.loadHierarchies();
   return illuminanceAt(p, solver.solution(), points);

@@ -55,7 +55,12 @@ struct BakeOptions {
   // subdivided its receiver stays spread evenly over the pieces (the order effect of
   // progressive hierarchical radiosity).
   int passes = 4;
-  int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element
+  int receiver_quadrature = 3;  // Gauss–Legendre points per axis on a receiver element (at least
+                                // the basis order + 1 for M2/M3)
+  // Non-standard decomposition: an element more than this many times longer than wide is cut
+  // into four strips across its length instead of into quadrants; 0 or infinity: always
+  // quadrants.
+  double strip_aspect = 4.0;
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
 
   // false: elements are never split, the mesh stays as constructed or loaded (the spectral

@@ -24,7 +24,10 @@ struct Named {
   Enum value;
 };
 
-constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
+// m1, m2, m3: the seed's names for the same bases.
+constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar},     Named<BasisKind>{"linear", BasisKind::linear},
+                            Named<BasisKind>{"quadratic", BasisKind::quadratic}, Named<BasisKind>{"m1", BasisKind::haar},
+                            Named<BasisKind>{"m2", BasisKind::linear},     Named<BasisKind>{"m3", BasisKind::quadratic}};
 constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree}};
 constexpr std::array kLinkPolicies{Named<LinkPolicy>{"top", LinkPolicy::top}};
 constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting}};
@@ -59,7 +62,7 @@ Enum lookUp(const std::array<Named<Enum>, N>& table, std::string_view value) {
 
 // ---- numeric options ------------------------------------------------------------------------
 
-enum class Range { positive, non_negative, unit_interval, at_least_two };
+enum class Range { positive, non_negative, unit_interval, at_least_two, zero_or_at_least_one };
 
 struct NumberRule {
   std::string_view key;
@@ -88,6 +91,8 @@ const std::array kNumberRules{
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); }},
     NumberRule{"passes", Range::positive, true, 16.0,
                [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); }},
+    NumberRule{"strip_aspect", Range::zero_or_at_least_one, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.strip_aspect = v; }},
     NumberRule{"bands", Range::at_least_two, true, 1000.0,
                [](BakeOptions& o, double v) { o.bands = static_cast<int>(v); }},
 };
@@ -119,6 +124,9 @@ void checkNumber(const NumberRule& rule, double value) {
       break;
     case Range::at_least_two:
       if (value < 2.0) throw OptionValueError("must be at least 2" + got);
+      break;
+    case Range::zero_or_at_least_one:
+      if (value != 0.0 && value < 1.0) throw OptionValueError("must be 0 (quadtree only) or at least 1" + got);
       break;
   }
   if (value > rule.max) throw OptionValueError("must be at most " + shortNumber(rule.max) + got);

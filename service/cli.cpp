@@ -67,11 +67,14 @@ constexpr std::string_view kBakeUsage =
     "  --out DIR              output folder (created if missing)\n"
     "  --config JOB.json      job spec (keys: basis, visibility, links, solver, residual,\n"
     "                         time_limit_s, threads, texel_size, oracle_tolerance,\n"
-    "                         min_element_size, link_rays, passes, points, spectra,\n"
-    "                         spectral, bands, lights, sky, limits, version)\n"
+    "                         min_element_size, link_rays, passes, strip_aspect, points,\n"
+    "                         spectra, spectral, bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
     "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
-    "  --basis NAME           element basis (available: haar)\n"
+    "  --basis NAME           element basis: haar, linear (bilinear, 4 functions) or\n"
+    "                         quadratic (biquadratic, 9); m1, m2, m3 name the same (haar)\n"
+    "  --strip-aspect A       cut an element longer than A times its width into four strips\n"
+    "                         across its length; 0: always quadrants (4)\n"
     "  --visibility NAME      visibility (available: embree)\n"
     "  --links NAME           link policy (available: top)\n"
     "  --solver NAME          solver (available: shooting)\n"
@@ -128,6 +131,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--residual", "residual"},   SharedOption{"--time-limit", "time_limit_s"},
     SharedOption{"--threads", "threads"},     SharedOption{"--texel-size", "texel_size"},
     SharedOption{"--spectral", "spectral"},   SharedOption{"--bands", "bands"},
+    SharedOption{"--strip-aspect", "strip_aspect"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

@@ -2,6 +2,7 @@
 // residual estimate. Each surface's leaves are integrated in closed form (Lambert) with
 // shadow rays; leaves close to the point are subdivided for visibility only.
 #include "engine/kernel/form_factor.h"
+#include "engine/kernel/gauss_legendre.h"
 #include "engine/solver/emitter_samples.h"
 #include "engine/solver/hierarchy.h"
 #include "engine/solver/shooting_solver.h"
@@ -14,6 +15,8 @@ namespace rad {
 namespace {
 
 constexpr int kExtraVisibilityLevels = 3;
+// The subdivision for visibility alone: any cut serves, the default decomposition is used.
+const double kVisibilityStripAspect = BakeOptions{}.strip_aspect;
 
 struct GatherContext {
   const EmbreeScene& vis;
@@ -38,7 +41,7 @@ double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Piece
   const double diameter = glm::length((r.s1 - r.s0) * c.frame.u + (r.t1 - r.t0) * c.frame.v);
   if (level < kExtraVisibilityLevels && glm::length(centre - c.x) < 2.0 * diameter) {
     double sum = 0.0;
-    for (const FrameRect& child : childRects(r, c.frame)) {
+    for (const FrameRect& child : childRects(r, c.frame, kVisibilityStripAspect)) {
       const Pieces p = clipPieces(pieces, child.s0, child.t0, child.s1, child.t1);
       if (!p.empty()) sum += visibleFormFactor(c, child, p, level + 1);
     }
@@ -46,6 +49,29 @@ double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Piece
   }
   return f * visibleFraction(c.vis, c.ray_origin, c.n,
                              emitterSamples(c.frame, r, pieces, c.emitter_normal, c.vis.epsilon()));
+}
+
+// A leaf whose radiosity is a polynomial: its Gauss sub-cells (widths the Gauss weights), each
+// with the polynomial's value at its Gauss point, as the shooter integrates it.
+Rgb polynomialGather(const GatherContext& c, const SurfaceHierarchy& h, int32_t index, const Pieces& pieces) {
+  const FrameRect r = rectOf(h.elements[index]);
+  const Coeffs b = h.coeffs(index, Field::radiosity);
+  const int order = basisOrder(h.basis);
+  const GaussRule g = gaussLegendre(order);
+  double edge[kMaxBasisOrder + 1] = {0.0};
+  for (int i = 0; i < order; ++i) edge[i + 1] = edge[i] + g.weights[i];
+  edge[order] = 1.0;
+  Rgb sum(0.0);
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      const Rgb value = glm::max(evaluate(h.basis, b, g.nodes[i], g.nodes[j]), Rgb(0.0));
+      if (value == Rgb(0.0)) continue;
+      const FrameRect cell{r.s0 + edge[i] * (r.s1 - r.s0), r.t0 + edge[j] * (r.t1 - r.t0),
+                           r.s0 + edge[i + 1] * (r.s1 - r.s0), r.t0 + edge[j + 1] * (r.t1 - r.t0)};
+      const Pieces p = clipPieces(pieces, cell.s0, cell.t0, cell.s1, cell.t1);
+      if (!p.empty()) sum += value * visibleFormFactor(c, cell, p, 0);
+    }
+  return sum;
 }
 
 Rgb gatherFrom(const GatherContext& c, const SurfaceHierarchy& h, int32_t index, const Pieces& pieces) {
@@ -61,7 +87,8 @@ Rgb gatherFrom(const GatherContext& c, const SurfaceHierarchy& h, int32_t index,
     return sum;
   }
   if (e.radiosity == Rgb(0.0)) return Rgb(0.0);
-  return e.radiosity * visibleFormFactor(c, rectOf(e), pieces, 0);
+  if (h.basis == BasisKind::haar) return e.radiosity * visibleFormFactor(c, rectOf(e), pieces, 0);
+  return polynomialGather(c, h, index, pieces);
 }
 
 bool facesPoint(const Frame& f, const Vec3& emitter_normal, const Vec3& x, const Vec3& n, double eps) {
@@ -112,10 +139,12 @@ double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons
     const Surface& s = solution.surfaces[leaves[i].surface];
     const Frame& f = polygons[s.polygon].frame;
     const Element& e = solution.hierarchies[leaves[i].surface].elements[leaves[i].element];
-    const Vec3 centre = f.point(0.5 * (e.s0 + e.s1), 0.5 * (e.t0 + e.t1));
+    const double sc = 0.5 * (e.s0 + e.s1), tc = 0.5 * (e.t0 + e.t1);
+    const Vec3 centre = f.point(sc, tc);
     const Rgb gathered = gatherIrradiance(scene, polygons, solution, vis, centre, s.normal);
     const double area = elementArea(f, e);
-    residual += area * std::abs(luminance(s.reflectance * (gathered - e.irradiance)));
+    const Rgb held = solution.irradianceAt(leaves[i].surface, sc, tc);
+    residual += area * std::abs(luminance(s.reflectance * (gathered - held)));
     norm += area * luminance(e.radiosity);
   }
   return norm > 0.0 ? residual / norm : 0.0;

@@ -1,8 +1,13 @@
 #pragma once
-// Operations on one surface's Haar element hierarchy.
+// Operations on one surface's element hierarchy, in any of the bases of basis.h.
 #include "engine/kernel/clip.h"
 #include "engine/scene/polygon.h"
+#include "engine/solver/basis.h"
 #include "engine/solver/solution.h"
+
+#include <cstddef>
+#include <span>
+#include <string>
 
 #include <vector>
 
@@ -24,32 +29,48 @@ inline double elementArea(const Frame& f, const Element& e) {
   return (e.s1 - e.s0) * (e.t1 - e.t0) * f.area();
 }
 
-struct FrameRect {
-  double s0, t0, s1, t1;
-};
-// Where an element's children go: four quadrants, or two strips across a thin element
-// (the non-standard decomposition), decided by the element's shape in metres.
-std::vector<FrameRect> childRects(const FrameRect& r, const Frame& frame);
+// Where an element's children go: four quadrants, or, when the element is more than
+// `strip_aspect` times longer than wide (in metres), four strips cut across its length (the
+// seed's non-standard decomposition, 5.1). strip_aspect 0 or infinite: always quadrants.
+std::vector<FrameRect> childRects(const FrameRect& r, const Frame& frame, double strip_aspect);
 inline FrameRect rectOf(const Element& e) { return {e.s0, e.t0, e.s1, e.t1}; }
 
-// The root element of a polygon's hierarchy, with all values zero.
-SurfaceHierarchy makeHierarchy(const Polygon& polygon);
+// (1/|rect|)·∫ over the pieces of each basis function of the rectangle.
+BasisValues coveredMoments(BasisKind kind, const FrameRect& rect, const Pieces& pieces);
 
-// Splits a leaf into four (or two across a thin element: the non-standard decomposition);
-// the children inherit the leaf's values, so the represented function is unchanged.
-// `pieces` are the leaf's pieces; returns the children's, in child order.
+// The root element of a polygon's hierarchy in the given basis, with all values zero.
+SurfaceHierarchy makeHierarchy(const Polygon& polygon, BasisKind basis = BasisKind::haar);
+
+// Splits a leaf by childRects; the children inherit the leaf's function (pushed onto their
+// bases), so the represented function is unchanged. `pieces` are the leaf's pieces; returns
+// the children's, in child order.
 std::vector<Pieces> splitElement(SurfaceHierarchy& h, int32_t index, const Frame& frame,
-                                 const Pieces& pieces);
+                                 const Pieces& pieces, double strip_aspect);
 // The pieces of each child of an inner element.
 std::vector<Pieces> childPieces(const SurfaceHierarchy& h, int32_t index, const Pieces& pieces);
 
 // Adds the irradiance gathered at each level to the leaves below it (and ρ× it to their
-// radiosity and unshot radiosity), then recomputes every inner node as the average of its
-// children weighted by the area inside the polygon.
+// radiosity and unshot radiosity), then recomputes every inner node from its children: for
+// Haar the average weighted by the area inside the polygon, for M2/M3 the L2 projection of
+// the children's polynomials over the rectangle (the function extended over the frame).
 void pushPull(SurfaceHierarchy& h, const Rgb& reflectance);
 
-// Unshot flux (lm, RGB) of the whole surface.
+// Unshot flux (lm, RGB) of the whole surface: on the real polygon only.
 Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame);
+// Flux (lm, luminance) gathered during the current shot, over every level, on the polygon.
+double gatheredFlux(const SurfaceHierarchy& h, const Frame& frame);
 void clearUnshot(SurfaceHierarchy& h);
+void scaleGathered(SurfaceHierarchy& h, double scale);
+// Every element back to the emission alone: radiosity and unshot the (constant) exitance.
+void resetToEmission(SurfaceHierarchy& h, const Rgb& exitance);
+
+// The element store's record of a hierarchy: a header naming the basis, then the elements and
+// the side arrays.
+std::vector<std::byte> hierarchyRecord(const SurfaceHierarchy& h);
+// Reads a record back; `expected` is the basis the surface is solved in. Throws
+// std::runtime_error naming `what` when the record is malformed or of another basis. A bare
+// element array (the record of builds before the bases) reads as Haar.
+SurfaceHierarchy readHierarchyRecord(std::span<const std::byte> bytes, BasisKind expected,
+                                     const std::string& what);
 
 }  // namespace rad

@@ -174,31 +174,77 @@ bool probesPartialShadow(const PunctualLight& light, const EmbreeScene& vis, con
 
 }  // namespace
 
+// A Gauss sub-cell of a shooter whose unshot radiosity varies over it: the polynomial's value
+// at the cell's Gauss point, emitted uniformly from the cell's part of the polygon. The cells'
+// widths are the Gauss weights, so a constant kernel receives exactly the polynomial's mean.
+struct ShooterCell {
+  Rgb value{0.0};
+  std::vector<std::vector<Vec3>> world;
+};
+
 struct ShooterNode {
   FrameRect rect;
   int32_t element = -1;  // the real element, or -1 below the hierarchy's leaves
-  Rgb unshot{0.0};
+  Rgb unshot{0.0};       // the mean
+  Coeffs coeffs{};       // the unshot polynomial in the shooter's basis
   Pieces pieces;
   std::vector<std::vector<Vec3>> world;
   std::vector<Vec3> samples;
+  std::vector<ShooterCell> cells;  // empty: the node emits its mean uniformly
 };
 
 namespace {
 
-ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect,
-                            int32_t element, const Rgb& unshot, Pieces pieces) {
+// Higher coefficients below this fraction of the mean leave a shooter uniform (the emission).
+constexpr double kUniformShooter = 1e-9;
+
+bool varies(BasisKind basis, const Coeffs& c) {
+  const double mean = std::max({std::abs(c[0].r), std::abs(c[0].g), std::abs(c[0].b)});
+  for (int k = 1; k < basisSize(basis); ++k)
+    if (std::max({std::abs(c[k].r), std::abs(c[k].g), std::abs(c[k].b)}) > kUniformShooter * mean) return true;
+  return false;
+}
+
+std::vector<ShooterCell> shooterCells(const Frame& f, const FrameRect& rect, const Pieces& pieces, BasisKind basis,
+                                      const Coeffs& c) {
+  std::vector<ShooterCell> cells;
+  const int order = basisOrder(basis);
+  const GaussRule g = gaussLegendre(order);
+  std::array<double, kMaxBasisOrder + 1> edge{};
+  for (int i = 0; i < order; ++i) edge[i + 1] = edge[i] + g.weights[i];
+  edge[order] = 1.0;
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      const FrameRect r{rect.s0 + edge[i] * (rect.s1 - rect.s0), rect.t0 + edge[j] * (rect.t1 - rect.t0),
+                        rect.s0 + edge[i + 1] * (rect.s1 - rect.s0), rect.t0 + edge[j + 1] * (rect.t1 - rect.t0)};
+      const Pieces p = clipPieces(pieces, r.s0, r.t0, r.s1, r.t1);
+      if (p.empty()) continue;
+      ShooterCell cell;
+      // A projection can undershoot below zero near a sharp edge; negative light is not shot.
+      cell.value = glm::max(evaluate(basis, c, g.nodes[i], g.nodes[j]), Rgb(0.0));
+      for (const auto& piece : p) cell.world.push_back(toWorld(f, piece));
+      cells.push_back(std::move(cell));
+    }
+  return cells;
+}
+
+ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect, int32_t element,
+                            BasisKind basis, const Coeffs& coeffs, Pieces pieces) {
   ShooterNode node;
   node.rect = rect;
   node.element = element;
-  node.unshot = unshot;
+  node.unshot = coeffs[0];
+  node.coeffs = coeffs;
   node.pieces = std::move(pieces);
   for (const auto& p : node.pieces) node.world.push_back(toWorld(f, p));
   node.samples = emitterSamples(f, rect, node.pieces, normal, eps);
+  if (basis != BasisKind::haar && varies(basis, coeffs))
+    node.cells = shooterCells(f, rect, node.pieces, basis, coeffs);
   return node;
 }
 
-std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h,
-                                         const Frame& f, const Vec3& normal, double eps) {
+std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h, const Frame& f,
+                                         const Vec3& normal, double eps, double strip_aspect) {
   std::vector<ShooterNode> children;
   if (node.element >= 0 && !h.elements[node.element].isLeaf()) {
     const Element& e = h.elements[node.element];
@@ -206,15 +252,16 @@ std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceH
       const Element& child = h.elements[e.first_child + c];
       Pieces p = clipPieces(node.pieces, child.s0, child.t0, child.s1, child.t1);
       if (p.empty() || luminance(child.unshot) <= 0.0) continue;
-      children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c,
-                                         child.unshot, std::move(p)));
+      children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c, h.basis,
+                                         h.coeffs(e.first_child + c, Field::unshot), std::move(p)));
     }
     return children;
   }
-  for (const FrameRect& r : childRects(node.rect, f)) {
+  for (const FrameRect& r : childRects(node.rect, f, strip_aspect)) {
     Pieces p = clipPieces(node.pieces, r.s0, r.t0, r.s1, r.t1);
     if (p.empty()) continue;
-    children.push_back(makeShooterNode(f, normal, eps, r, -1, node.unshot, std::move(p)));
+    const Coeffs c = h.basis == BasisKind::haar ? node.coeffs : Transfer(h.basis, node.rect, r).push(node.coeffs);
+    children.push_back(makeShooterNode(f, normal, eps, r, -1, h.basis, c, std::move(p)));
   }
   return children;
 }
@@ -251,11 +298,11 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
       s.normal = side == 1 ? -p.normal : p.normal;
       s.reflectance = m.reflectance;
       s.exitance = std::numbers::pi * m.luminance;
+      s.basis = options.basis;
       solution_.surface_of[pi][side] = static_cast<int32_t>(solution_.surfaces.size());
       solution_.surfaces.push_back(s);
-      SurfaceHierarchy h = makeHierarchy(p);
-      h.elements[0].radiosity = s.exitance;
-      h.elements[0].unshot = s.exitance;
+      SurfaceHierarchy h = makeHierarchy(p, s.basis);
+      rad::resetToEmission(h, s.exitance);
       solution_.hierarchies.push_back(std::move(h));
     }
     root_pieces_.push_back(polygonPieces(p));
@@ -264,14 +311,21 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   links_known_.assign(solution_.surfaces.size(), false);
 }
 
+void ShootingSolver::setSurfaceBasis(uint32_t surface, BasisKind basis) {
+  Surface& s = solution_.surfaces[surface];
+  s.basis = basis;
+  SurfaceHierarchy h = makeHierarchy(polygons_[s.polygon], basis);
+  rad::resetToEmission(h, s.exitance);
+  solution_.hierarchies[surface] = std::move(h);
+}
+
 void ShootingSolver::loadHierarchies() {
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const std::string what = "element store: surface " + std::to_string(s);
     const auto bytes = store_.get({storage::RecordKind::hierarchy, s});
-    if (!bytes || bytes->empty() || bytes->size() % sizeof(Element) != 0)
-      throw std::runtime_error("element store: surface " + std::to_string(s) + " has no valid hierarchy");
-    auto& elements = solution_.hierarchies[s].elements;
-    elements.resize(bytes->size() / sizeof(Element));
-    std::memcpy(elements.data(), bytes->data(), bytes->size());
+    if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
+    solution_.hierarchies[s] = readHierarchyRecord(*bytes, solution_.surfaces[s].basis, what);
+    const auto& elements = solution_.hierarchies[s].elements;
     for (const Element& e : elements)
       if (e.first_child >= static_cast<int32_t>(elements.size()) ||
           e.first_child + e.child_count > static_cast<int32_t>(elements.size()))
@@ -301,10 +355,13 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const Frame& f = polygons_[s.polygon].frame;
   SurfaceHierarchy& h = solution_.hierarchies[surface];
   const FrameRect rect = rectOf(h.elements[element]);
-  const auto points = receiverPoints(f, rect, options_.receiver_quadrature);
+  const int order = basisQuadratureOrder(h.basis, options_.receiver_quadrature);
+  const auto points = receiverPoints(f, rect, order);
   Rgb mean(0.0);
   std::vector<double> values;
+  std::vector<Rgb> irradiance;
   values.reserve(points.size());
+  irradiance.reserve(points.size());
   bool lit = false, shadowed = false;
   for (const auto& q : points) {
     const DirectSample d = sampleDirect(source, vis_, q.x, s.normal);
@@ -312,11 +369,18 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
     shadowed = shadowed || d.shadowed;
     mean += q.w * d.e;
     values.push_back(luminance(d.e));
+    irradiance.push_back(d.e);
   }
-  double variance = 0.0;
-  for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
+  double spread = 0.0;
+  if (h.basis == BasisKind::haar) {
+    double variance = 0.0;
+    for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
+    spread = std::sqrt(variance);
+  } else {
+    spread = projectionError(h.basis, order, values, projectSamples(h.basis, order, values));
+  }
   const double area = rectArea(f, rect);
-  double error = area * std::sqrt(variance);
+  double error = area * spread;
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
   // A frozen mesh (refine_mesh false) still descends into the children it has.
   const bool can_split = (options_.refine_mesh || !h.elements[element].isLeaf()) &&
@@ -326,16 +390,19 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
       probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_))
     error = std::max(error, area * luminance(mean));
   if ((error > eps && can_split) ||
-      (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
+      (!h.elements[element].isLeaf() && spread > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
-                                             ? splitElement(h, element, f, pieces)
+                                             ? splitElement(h, element, f, pieces, options_.strip_aspect)
                                              : childPieces(h, element, pieces);
     const int32_t first = h.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
       directRefine(surface, first + static_cast<int32_t>(c), children[c], source, eps, depth + 1);
     return;
   }
-  h.elements[element].gathered += mean;
+  if (h.basis == BasisKind::haar)
+    h.elements[element].gathered += mean;
+  else
+    h.addCoeffs(element, Field::gathered, projectSamples(h.basis, order, irradiance));
 }
 
 double lightFlux(const PunctualLight& light, double scene_area) {
@@ -448,14 +515,30 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                       sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
                                                0.5 * (shooter.rect.t0 + shooter.rect.t1))) <
                           0.5 * (rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect));
-  const int order = near_field ? std::max(options_.receiver_quadrature, kNearFieldQuadrature)
-                               : options_.receiver_quadrature;
+  const int basic_order = basisQuadratureOrder(rs.basis, options_.receiver_quadrature);
+  const int order = near_field ? std::max(basic_order, kNearFieldQuadrature) : basic_order;
   const auto points = receiverPoints(rf, rect, order);
+  const double b = luminance(shooter.unshot);
+  if (!(b > 0.0)) return;
+  const bool cells = !shooter.cells.empty();
   double mean = 0.0;
+  // g: the received irradiance per unit of the shooter's mean unshot luminance; e: the received
+  // irradiance itself where a varying shooter makes it more than unshot × g.
   std::vector<double> g(points.size());
+  std::vector<Rgb> e(cells ? points.size() : 0);
   bool any_visible = false, any_blocked = false;
   for (size_t q = 0; q < points.size(); ++q) {
-    const double f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
+    double f = 0.0;
+    Rgb received(0.0);
+    if (!cells) {
+      f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
+    } else {
+      for (const ShooterCell& cell : shooter.cells) {
+        const double fc = formFactorToPieces(points[q].x, rs.normal, cell.world, ss.normal);
+        received += fc * cell.value;
+        f += fc * luminance(cell.value) / b;
+      }
+    }
     double v = 1.0;
     if (f > 0.0 && !unoccluded) {
       v = visibleFraction(vis_, points[q].x + vis_.epsilon() * rs.normal, rs.normal, shooter.samples);
@@ -463,15 +546,19 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
       if (v < 1.0) any_blocked = true;
     }
     g[q] = f * v;
+    if (cells) e[q] = received * v;
     mean += points[q].w * g[q];
   }
   if (mean <= 0.0 && !any_visible && !any_blocked) return;  // nothing reaches this element
-  double variance = 0.0;
-  for (size_t q = 0; q < points.size(); ++q) variance += points[q].w * (g[q] - mean) * (g[q] - mean);
-  const double b = luminance(shooter.unshot);
+  // The Galerkin projection of the received function onto the receiver's basis, and the L2
+  // error it leaves (for Haar: the spread about the mean).
+  BasisValues projected{};
+  projected[0] = mean;
+  if (rs.basis != BasisKind::haar) projected = projectSamples(rs.basis, order, g);
+  const double residual = projectionError(rs.basis, order, g, projected);
   const double area = rectArea(rf, rect);
   // The oracle: L2 projection error of the received energy, weighted by the power carried.
-  const double error_receiver = b * area * std::sqrt(variance);
+  const double error_receiver = b * area * residual;
   const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
 
@@ -486,12 +573,12 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   // visibility term only sees what the rays saw).
   const bool clear = unoccluded || (any_visible && !any_blocked);
   auto refineShooter = [&] {
-    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon()))
+    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon(), options_.strip_aspect))
       refine(child, receiver, element, pieces, eps, depth + 1, interactions, clear);
   };
   auto refineReceiver = [&] {
     const std::vector<Pieces> children = rh.elements[element].isLeaf()
-                                             ? splitElement(rh, element, rf, pieces)
+                                             ? splitElement(rh, element, rf, pieces, options_.strip_aspect)
                                              : childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
@@ -509,22 +596,29 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   // transfer varies across the element, evaluate it on those children instead of spreading
   // the average: every shooter then deposits on the same quadrature points, so the
   // transfers into a leaf sum to what the kernel gives there (exactly 1 in a closed room).
-  if (!rh.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * mean) {
+  if (!rh.elements[element].isLeaf() && residual > kDepositSpread * mean) {
     const std::vector<Pieces> children = childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
       refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
     return;
   }
-  rh.elements[element].gathered += shooter.unshot * mean;
+  deposit(rh, element, order, shooter.unshot, projected, e);
 }
 
-// Flux (lm) deposited on a receiver during the current shot: gathered irradiance times the
-// area inside the polygon, over every level of its hierarchy.
-double gatheredFlux(const SurfaceHierarchy& h, const Frame& f) {
-  double flux = 0.0;
-  for (const Element& e : h.elements) flux += luminance(e.gathered) * elementArea(f, e) * e.coverage;
-  return flux;
+void ShootingSolver::deposit(SurfaceHierarchy& h, int32_t element, int order, const Rgb& unshot,
+                             const BasisValues& projected, const std::vector<Rgb>& received) {
+  if (!received.empty()) {
+    h.addCoeffs(element, Field::gathered, projectSamples(h.basis, order, received));
+    return;
+  }
+  if (h.basis == BasisKind::haar) {
+    h.elements[element].gathered += unshot * projected[0];
+    return;
+  }
+  Coeffs c{};
+  for (int k = 0; k < h.functions(); ++k) c[k] = unshot * projected[k];
+  h.addCoeffs(element, Field::gathered, c);
 }
 
 void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
@@ -534,8 +628,8 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   const Frame& sf = polygons_[ss.polygon].frame;
   const SurfaceHierarchy& sh = solution_.hierarchies[shooter];
   const double shot_flux = luminance(unshotFlux(sh, sf));
-  const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0,
-                                           sh.elements[0].unshot, root_pieces_[ss.polygon]);
+  const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0, sh.basis,
+                                           sh.coeffs(0, Field::unshot), root_pieces_[ss.polygon]);
   std::atomic<size_t> interactions{0};
   std::vector<double> received(links.size(), 0.0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
@@ -560,8 +654,7 @@ void ShootingSolver::shoot(uint32_t shooter, double eps, SolveStats& stats) {
   tbb::parallel_for(tbb::blocked_range<size_t>(0, links.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t li = range.begin(); li != range.end(); ++li) {
       SurfaceHierarchy& h = solution_.hierarchies[links[li]];
-      if (scale < 1.0)
-        for (Element& e : h.elements) e.gathered *= scale;
+      if (scale < 1.0) scaleGathered(h, scale);
       pushPull(h, solution_.surfaces[links[li]].reflectance);
     }
   });
@@ -599,12 +692,7 @@ size_t elementCount(const Solution& solution) {
 
 void ShootingSolver::resetToEmission() {
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
-    for (Element& e : solution_.hierarchies[s].elements) {
-      e.irradiance = Rgb(0.0);
-      e.radiosity = solution_.surfaces[s].exitance;
-      e.unshot = solution_.surfaces[s].exitance;
-      e.gathered = Rgb(0.0);
-    }
+    rad::resetToEmission(solution_.hierarchies[s], solution_.surfaces[s].exitance);
 }
 
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
@@ -622,10 +710,8 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
-  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    const auto& e = solution_.hierarchies[s].elements;
-    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
-  }
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s)
+    store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution_.hierarchies[s]));
   store_.checkpoint();
   return stats;
 }

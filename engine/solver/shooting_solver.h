@@ -1,5 +1,5 @@
 #pragma once
-// Progressive (Southwell) shooting over Haar hierarchies with top-level links only.
+// Progressive (Southwell) shooting over M1/M2/M3 hierarchies with top-level links only.
 #include "engine/options.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
@@ -65,6 +65,8 @@ class ShootingSolver {
   // Reads every surface's hierarchy back from the store (a finished or checkpointed bake).
   // Throws std::runtime_error when a record is missing or does not fit.
   void loadHierarchies();
+  // Solves one surface in another basis than the bake's (before solve; a glTF region's choice).
+  void setSurfaceBasis(uint32_t surface, BasisKind basis);
 
   const Solution& solution() const { return solution_; }
   Solution& solution() { return solution_; }
@@ -77,6 +79,10 @@ class ShootingSolver {
   size_t directPass();  // returns the (surface, light) pairs the culling let through
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source,
                     double eps, int depth);
+  // Adds a transfer's Galerkin projection to an element's gathered irradiance: unshot × the
+  // projected kernel, or the projection of `received` where the shooter varied.
+  static void deposit(SurfaceHierarchy& h, int32_t element, int order, const Rgb& unshot,
+                      const BasisValues& projected, const std::vector<Rgb>& received);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;

@@ -1,9 +1,10 @@
 #pragma once
-// The solved radiosity: one surface per lit side of each polygon, each with its Haar (M1)
-// element hierarchy over the polygon's frame.
+// The solved radiosity: one surface per lit side of each polygon, each with its element
+// hierarchy over the polygon's frame in the surface's multiwavelet basis (M1, M2 or M3).
 #include "engine/core/types.h"
 #include "engine/options.h"
 #include "engine/scene/polygon.h"
+#include "engine/solver/basis.h"
 
 #include <array>
 #include <cstdint>
@@ -26,12 +27,14 @@ struct Surface {
 };
 
 // A node of a surface's quadtree over frame coordinates [s0, s1] × [t0, t1]. The leaves
-// hold the function; inner nodes hold the average over their leaves, weighted by the area
-// inside the polygon.
+// hold the function; inner nodes hold its projection onto their own basis (for Haar: the
+// average over their leaves, weighted by the area inside the polygon). The Rgb fields are
+// coefficient 0 (the mean) of each function; the higher coefficients of M2/M3 live in the
+// hierarchy's side array, so the record stays trivially copyable and Haar pays nothing.
 struct Element {
   double s0 = 0.0, t0 = 0.0, s1 = 1.0, t1 = 1.0;
   int32_t first_child = -1;  // children are consecutive; -1 for a leaf
-  int32_t child_count = 0;   // 4 (quadtree) or 2 (a strip cut across a thin element)
+  int32_t child_count = 0;   // 4 (quadtree or widthwise strips)
   double coverage = 1.0;     // fraction of the rectangle inside the polygon
   Rgb irradiance{0.0};       // E received, direct and indirect, lux (emission excluded)
   Rgb radiosity{0.0};        // B = π·L_e + ρ·E
@@ -44,11 +47,44 @@ struct Element {
 
 static_assert(std::is_trivially_copyable_v<Element>, "elements are stored as raw bytes");
 
+// The four functions an element carries.
+enum class Field : int { irradiance = 0, radiosity = 1, unshot = 2, gathered = 3 };
+constexpr int kFieldCount = 4;
+
+inline Rgb& fieldOf(Element& e, Field f) {
+  switch (f) {
+    case Field::irradiance: return e.irradiance;
+    case Field::radiosity: return e.radiosity;
+    case Field::unshot: return e.unshot;
+    case Field::gathered: break;
+  }
+  return e.gathered;
+}
+inline const Rgb& fieldOf(const Element& e, Field f) { return fieldOf(const_cast<Element&>(e), f); }
+
 struct SurfaceHierarchy {
   std::vector<Element> elements;  // elements[0] is the root
+  BasisKind basis = BasisKind::haar;
+  // Coefficients 1..n−1 of each element's four fields: (n − 1)·kFieldCount per element, field
+  // by field. Empty for Haar.
+  std::vector<Rgb> higher;
+  // (1/|rect|)·∫ over the part of the rectangle inside the polygon of φ_k, k < n, per element:
+  // what turns coefficients into flux on the real polygon. Empty for Haar (coverage is φ_0's).
+  std::vector<double> moments;
+
+  int functions() const { return basisSize(basis); }
+  Coeffs coeffs(int32_t element, Field f) const;
+  void setCoeffs(int32_t element, Field f, const Coeffs& c);
+  void addCoeffs(int32_t element, Field f, const Coeffs& c);
+  BasisValues momentsOf(int32_t element) const;
+  // Appends the side data of a new element (zero coefficients, the given moments).
+  void appendSide(const BasisValues& element_moments);
 
   // The leaf holding frame point (s, t), clamped into the frame.
-  const Element& leafAt(double s, double t) const;
+  int32_t leafIndexAt(double s, double t) const;
+  const Element& leafAt(double s, double t) const { return elements[leafIndexAt(s, t)]; }
+  // A field's value at frame point (s, t): the leaf's polynomial there.
+  Rgb valueAt(Field f, double s, double t) const;
   size_t leafCount() const;
 };
 
@@ -60,7 +96,7 @@ struct Solution {
   std::vector<std::array<int32_t, 2>> surface_of;
 
   Rgb irradianceAt(uint32_t surface, double s, double t) const {
-    return hierarchies[surface].leafAt(s, t).irradiance;
+    return hierarchies[surface].valueAt(Field::irradiance, s, t);
   }
 };
 

@@ -1,5 +1,7 @@
 #include "engine/spectral/channel_solve.h"
 
+#include "engine/solver/hierarchy.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -63,43 +65,46 @@ bool groupHasLight(const std::vector<double>& scale, size_t first) {
   return false;
 }
 
-std::vector<std::vector<Element>> zeroedCopy(const Solution& solution) {
-  std::vector<std::vector<Element>> out;
+std::vector<SurfaceHierarchy> zeroedCopy(const Solution& solution) {
+  std::vector<SurfaceHierarchy> out;
   for (const auto& h : solution.hierarchies) {
-    std::vector<Element> elements = h.elements;
-    for (Element& e : elements) e.irradiance = e.radiosity = e.unshot = e.gathered = Rgb(0.0);
-    out.push_back(std::move(elements));
+    SurfaceHierarchy copy = h;
+    for (Element& e : copy.elements) e.irradiance = e.radiosity = e.unshot = e.gathered = Rgb(0.0);
+    std::fill(copy.higher.begin(), copy.higher.end(), Rgb(0.0));
+    out.push_back(std::move(copy));
   }
   return out;
 }
 
 // Adds one group's answer, back in real units and turned into Rec.709, to the sum.
-void accumulate(std::vector<std::vector<Element>>& sum, const Solution& group, const SpectralBasis& basis,
+// Every coefficient is linear in the emission, so the higher M2/M3 coefficients add up like
+// the means.
+void accumulate(std::vector<SurfaceHierarchy>& sum, const Solution& group, const SpectralBasis& basis,
                 size_t first, const std::vector<double>& scale) {
   for (size_t s = 0; s < sum.size(); ++s) {
-    const auto& elements = group.hierarchies[s].elements;
-    if (elements.size() != sum[s].size())
+    const SurfaceHierarchy& h = group.hierarchies[s];
+    const auto& elements = h.elements;
+    if (elements.size() != sum[s].elements.size() || h.higher.size() != sum[s].higher.size())
       throw std::logic_error("spectral solve: the mesh changed between channel groups (surface " + std::to_string(s) + ")");
-    for (size_t i = 0; i < elements.size(); ++i)
-      for (size_t j = 0; j < kSlots && first + j < scale.size(); ++j) {
-        const size_t k = first + j;
-        if (scale[k] <= 0.0) continue;
-        const Rgb unit = basis.channelRec709(k) / scale[k];
-        const int slot = static_cast<int>(j);
-        sum[s][i].irradiance += elements[i].irradiance[slot] * unit;
-        sum[s][i].radiosity += elements[i].radiosity[slot] * unit;
-        sum[s][i].unshot += elements[i].unshot[slot] * unit;
+    for (size_t j = 0; j < kSlots && first + j < scale.size(); ++j) {
+      const size_t k = first + j;
+      if (scale[k] <= 0.0) continue;
+      const Rgb unit = basis.channelRec709(k) / scale[k];
+      const int slot = static_cast<int>(j);
+      for (size_t i = 0; i < elements.size(); ++i) {
+        Element& out = sum[s].elements[i];
+        out.irradiance += elements[i].irradiance[slot] * unit;
+        out.radiosity += elements[i].radiosity[slot] * unit;
+        out.unshot += elements[i].unshot[slot] * unit;
       }
+      for (size_t i = 0; i < h.higher.size(); ++i) sum[s].higher[i] += h.higher[i][slot] * unit;
+    }
   }
 }
 
 void storeHierarchies(storage::ElementStore& store, const Solution& solution) {
-  for (uint32_t s = 0; s < solution.hierarchies.size(); ++s) {
-    const auto& e = solution.hierarchies[s].elements;
-    std::vector<std::byte> bytes(e.size() * sizeof(Element));
-    if (!bytes.empty()) std::memcpy(bytes.data(), e.data(), bytes.size());
-    store.put({storage::RecordKind::hierarchy, s}, std::move(bytes));
-  }
+  for (uint32_t s = 0; s < solution.hierarchies.size(); ++s)
+    store.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution.hierarchies[s]));
   store.checkpoint();
 }
 
@@ -112,7 +117,7 @@ ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const std::vector<double> scale = channelScale(spectral);
-  std::vector<std::vector<Element>> sum = zeroedCopy(solution);
+  std::vector<SurfaceHierarchy> sum = zeroedCopy(solution);
   ChannelSolveStats stats;
   stats.total.converged = true;
   BakeOptions group_options = options;
@@ -139,7 +144,7 @@ ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& 
     accumulateStats(stats.total, group, offset, stats.total.passes);
     ++stats.group_solves;
   }
-  for (size_t s = 0; s < sum.size(); ++s) solution.hierarchies[s].elements = std::move(sum[s]);
+  for (size_t s = 0; s < sum.size(); ++s) solution.hierarchies[s] = std::move(sum[s]);
   storeHierarchies(store, solution);
   return stats;
 }

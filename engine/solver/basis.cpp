@@ -1,0 +1,174 @@
+#include "engine/solver/basis.h"
+
+#include "engine/kernel/gauss_legendre.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rad {
+namespace {
+
+// Exact for the product of two polynomials of degree ≤ 2.
+constexpr int kTransferQuadrature = 3;
+
+std::array<double, kMaxBasisFunctions> spanMatrix(int order, double a, double b) {
+  std::array<double, kMaxBasisFunctions> m{};
+  const GaussRule g = gaussLegendre(kTransferQuadrature);
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      double sum = 0.0;
+      for (size_t q = 0; q < g.nodes.size(); ++q)
+        sum += g.weights[q] * legendre01(i, a + (b - a) * g.nodes[q]) * legendre01(j, g.nodes[q]);
+      m[static_cast<size_t>(i * order + j)] = sum;
+    }
+  return m;
+}
+
+template <class T>
+void projectGeneric(BasisKind kind, int order, std::span<const T> values, T zero,
+                    std::array<T, kMaxBasisFunctions>& out) {
+  const GaussRule g = gaussLegendre(order);
+  if (values.size() != static_cast<size_t>(order * order))
+    throw std::logic_error("projectSamples: expected order² samples");
+  out.fill(zero);
+  const int n = basisSize(kind);
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      const double w = g.weights[i] * g.weights[j];
+      const BasisValues phi = basisValues(kind, g.nodes[i], g.nodes[j]);
+      const T& value = values[static_cast<size_t>(i * order + j)];
+      for (int k = 0; k < n; ++k) out[k] += (w * phi[k]) * value;
+    }
+}
+
+}  // namespace
+
+int basisOrder(BasisKind kind) {
+  switch (kind) {
+    case BasisKind::haar: return 1;
+    case BasisKind::linear: return 2;
+    case BasisKind::quadratic: return 3;
+  }
+  return 1;
+}
+
+std::string basisName(BasisKind kind) {
+  switch (kind) {
+    case BasisKind::haar: return "haar";
+    case BasisKind::linear: return "linear";
+    case BasisKind::quadratic: return "quadratic";
+  }
+  return "haar";
+}
+
+std::optional<BasisKind> basisFromName(std::string_view name) {
+  if (name == "haar" || name == "m1") return BasisKind::haar;
+  if (name == "linear" || name == "m2") return BasisKind::linear;
+  if (name == "quadratic" || name == "m3") return BasisKind::quadratic;
+  return std::nullopt;
+}
+
+int basisQuadratureOrder(BasisKind kind, int requested) {
+  // The projection integrates (received function) × φ_k: one point more than the basis order
+  // per axis keeps a received polynomial one degree above the basis exact.
+  return kind == BasisKind::haar ? requested : std::max(requested, basisOrder(kind) + 1);
+}
+
+double legendre01(int degree, double x) {
+  const double y = 2.0 * x - 1.0;
+  switch (degree) {
+    case 0: return 1.0;
+    case 1: return std::sqrt(3.0) * y;
+    case 2: return std::sqrt(5.0) * 0.5 * (3.0 * y * y - 1.0);
+  }
+  throw std::logic_error("legendre01: degree above 2");
+}
+
+BasisValues basisValues(BasisKind kind, double u, double v) {
+  BasisValues phi{};
+  const int order = basisOrder(kind);
+  std::array<double, kMaxBasisOrder> pu{}, pv{};
+  for (int i = 0; i < order; ++i) {
+    pu[i] = legendre01(i, u);
+    pv[i] = legendre01(i, v);
+  }
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) phi[static_cast<size_t>(i * order + j)] = pu[i] * pv[j];
+  return phi;
+}
+
+Rgb evaluate(BasisKind kind, const Coeffs& c, double u, double v) {
+  if (kind == BasisKind::haar) return c[0];
+  const BasisValues phi = basisValues(kind, u, v);
+  Rgb sum(0.0);
+  for (int k = 0; k < basisSize(kind); ++k) sum += phi[k] * c[k];
+  return sum;
+}
+
+double evaluate(BasisKind kind, const BasisValues& c, double u, double v) {
+  if (kind == BasisKind::haar) return c[0];
+  const BasisValues phi = basisValues(kind, u, v);
+  double sum = 0.0;
+  for (int k = 0; k < basisSize(kind); ++k) sum += phi[k] * c[k];
+  return sum;
+}
+
+BasisValues projectSamples(BasisKind kind, int order, std::span<const double> values) {
+  BasisValues out{};
+  projectGeneric<double>(kind, order, values, 0.0, out);
+  return out;
+}
+
+Coeffs projectSamples(BasisKind kind, int order, std::span<const Rgb> values) {
+  Coeffs out{};
+  projectGeneric<Rgb>(kind, order, values, Rgb(0.0), out);
+  return out;
+}
+
+Transfer::Transfer(BasisKind kind, const FrameRect& parent, const FrameRect& child)
+    : order_(basisOrder(kind)),
+      area_ratio_(((child.s1 - child.s0) * (child.t1 - child.t0)) /
+                  ((parent.s1 - parent.s0) * (parent.t1 - parent.t0))),
+      mu_(spanMatrix(order_, localU(parent, child.s0), localU(parent, child.s1))),
+      mv_(spanMatrix(order_, localV(parent, child.t0), localV(parent, child.t1))) {}
+
+Coeffs Transfer::push(const Coeffs& parent) const {
+  Coeffs child{};
+  child.fill(Rgb(0.0));
+  const int p = order_;
+  for (int i = 0; i < p; ++i)
+    for (int k = 0; k < p; ++k) {
+      const Rgb& c = parent[static_cast<size_t>(i * p + k)];
+      for (int j = 0; j < p; ++j)
+        for (int l = 0; l < p; ++l) child[static_cast<size_t>(j * p + l)] += (mu_[i * p + j] * mv_[k * p + l]) * c;
+    }
+  return child;
+}
+
+void Transfer::pullAdd(const Coeffs& child, Coeffs& parent) const {
+  const int p = order_;
+  for (int i = 0; i < p; ++i)
+    for (int k = 0; k < p; ++k) {
+      Rgb sum(0.0);
+      for (int j = 0; j < p; ++j)
+        for (int l = 0; l < p; ++l) sum += (mu_[i * p + j] * mv_[k * p + l]) * child[static_cast<size_t>(j * p + l)];
+      parent[static_cast<size_t>(i * p + k)] += area_ratio_ * sum;
+    }
+}
+
+}  // namespace rad
+
+namespace rad {
+
+double projectionError(BasisKind kind, int order, std::span<const double> values, const BasisValues& c) {
+  const GaussRule g = gaussLegendre(order);
+  double sum = 0.0;
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      const double d = values[static_cast<size_t>(i * order + j)] - evaluate(kind, c, g.nodes[i], g.nodes[j]);
+      sum += g.weights[i] * g.weights[j] * d * d;
+    }
+  return std::sqrt(sum);
+}
+
+}  // namespace rad

@@ -69,9 +69,13 @@ std::optional<BasisKind> basisFromName(std::string_view name) {
 }
 
 int basisQuadratureOrder(BasisKind kind, int requested) {
-  // The projection integrates (received function) × φ_k: one point more than the basis order
-  // per axis keeps a received polynomial one degree above the basis exact.
-  return kind == BasisKind::haar ? requested : std::max(requested, basisOrder(kind) + 1);
+  // More points than functions per axis, or the projection interpolates the samples and the
+  // oracle's projection error is always zero; and an odd count, so the element's centre is
+  // sampled (an even rule misses a peak smaller than the element there: a point light over a
+  // large floor). M2: 3, M3: 5.
+  if (kind == BasisKind::haar) return requested;
+  const int order = std::max(requested, basisOrder(kind) + 1);
+  return order % 2 == 1 ? order : order + 1;
 }
 
 double legendre01(int degree, double x) {

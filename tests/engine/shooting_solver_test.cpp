@@ -12,7 +12,10 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <numbers>
+#include <string>
+#include <tuple>
 
 namespace rad {
 namespace {
@@ -47,7 +50,7 @@ std::unique_ptr<Solved> solve(Scene scene, const BakeOptions& options = {}) {
 
 // Two unit squares: an emitter of exitance 1 and a black receiver. The receiver's mean
 // irradiance is then its form factor to the emitter.
-double receiverFormFactor(const Vec3 (&emitter)[4], const Vec3 (&receiver)[4]) {
+double receiverFormFactor(const Vec3 (&emitter)[4], const Vec3 (&receiver)[4], BasisKind basis) {
   Scene scene;
   const uint32_t light = addMaterial(scene, 0.0, 1.0 / std::numbers::pi);
   const uint32_t black = addMaterial(scene, 0.0);
@@ -55,30 +58,43 @@ double receiverFormFactor(const Vec3 (&emitter)[4], const Vec3 (&receiver)[4]) {
   addQuad(scene, receiver[0], receiver[1], receiver[2], receiver[3], black);
   BakeOptions options;
   options.residual = 1e-9;
+  options.basis = basis;
   const auto s = solve(std::move(scene), options);
   const Solution& sol = s->solver->solution();
   const int32_t r = sol.surface_of[1][0];
   return luminance(sol.hierarchies[r].elements[0].irradiance);
 }
 
-TEST(ShootingSolver, DirectlyOpposedUnitSquares) {
+// Every closed form holds in each basis: M1 (Haar), M2 (bilinear), M3 (biquadratic).
+class Basis : public ::testing::TestWithParam<BasisKind> {
+ protected:
+  BakeOptions options() const {
+    BakeOptions o;
+    o.basis = GetParam();
+    return o;
+  }
+};
+
+std::string basisParamName(const ::testing::TestParamInfo<BasisKind>& info) { return basisName(info.param); }
+
+TEST_P(Basis, DirectlyOpposedUnitSquares) {
   const Vec3 emitter[4] = {{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}};  // facing −z
   const Vec3 receiver[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};  // facing +z
-  EXPECT_NEAR(receiverFormFactor(emitter, receiver) / 0.19982, 1.0, 5e-3);
+  EXPECT_NEAR(receiverFormFactor(emitter, receiver, GetParam()) / 0.19982, 1.0, 5e-3);
 }
 
-TEST(ShootingSolver, PerpendicularUnitSquaresSharingAnEdge) {
+TEST_P(Basis, PerpendicularUnitSquaresSharingAnEdge) {
   const Vec3 emitter[4] = {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // y = 0, facing +y
   const Vec3 receiver[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};  // z = 0, facing +z
-  EXPECT_NEAR(receiverFormFactor(emitter, receiver) / 0.20004, 1.0, 5e-3);
+  EXPECT_NEAR(receiverFormFactor(emitter, receiver, GetParam()) / 0.20004, 1.0, 5e-3);
 }
 
-TEST(ShootingSolver, PointLightAboveBlackFloorFollowsInverseSquare) {
+TEST_P(Basis, PointLightAboveBlackFloorFollowsInverseSquare) {
   Scene scene;
   const uint32_t black = addMaterial(scene, 0.0);
   addQuad(scene, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, black);
   scene.lights.push_back(test::pointLight({0, 2, 0}, 1000.0));
-  const auto s = solve(std::move(scene));
+  const auto s = solve(std::move(scene), options());
   for (const Vec3 x : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 1), Vec3(-3, 0, 4), Vec3(6, 0, -6)}) {
     const Vec3 d = Vec3(0, 2, 0) - x;
     const double expected = 1000.0 * (2.0 / glm::length(d)) / glm::dot(d, d);
@@ -94,14 +110,14 @@ TEST(ShootingSolver, PointLightAboveBlackFloorFollowsInverseSquare) {
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
-TEST(ShootingSolver, LambertianEmitterAboveBlackFloor) {
+TEST_P(Basis, LambertianEmitterAboveBlackFloor) {
   Scene scene;
   const double L = 1000.0;
   const uint32_t light = addMaterial(scene, 0.0, L);
   const uint32_t black = addMaterial(scene, 0.0);
   addQuad(scene, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}, light);  // y = 1, facing −y
   addQuad(scene, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, black);
-  const auto s = solve(std::move(scene));
+  const auto s = solve(std::move(scene), options());
   const double pi_l = std::numbers::pi * L;
   const struct {
     Vec3 x;
@@ -116,15 +132,25 @@ TEST(ShootingSolver, LambertianEmitterAboveBlackFloor) {
   }
 }
 
-class Furnace : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(Bases, Basis,
+                         ::testing::Values(BasisKind::haar, BasisKind::linear, BasisKind::quadratic),
+                         basisParamName);
+
+class Furnace : public ::testing::TestWithParam<std::tuple<double, BasisKind>> {};
+
+std::string reflectanceBasisName(const ::testing::TestParamInfo<std::tuple<double, BasisKind>>& info) {
+  return "rho" + std::to_string(static_cast<int>(std::round(100 * std::get<0>(info.param)))) + "_" +
+         basisName(std::get<1>(info.param));
+}
 
 TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
-  const double rho = GetParam();
+  const double rho = std::get<0>(GetParam());
   const double le = 100.0;
   Scene scene;
   addClosedBox(scene, {0, 0, 0}, {1, 1, 1}, addMaterial(scene, rho, le));
   BakeOptions options;
   options.residual = 1e-4;
+  options.basis = std::get<1>(GetParam());
   const auto s = solve(std::move(scene), options);
   ASSERT_TRUE(s->stats.converged);
   const double expected = std::numbers::pi * le / (1.0 - rho);
@@ -140,10 +166,15 @@ TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
   // Every element, the ones in the corners included.
   const Solution& sol = s->solver->solution();
   for (const auto& h : sol.hierarchies) {
-    for (const Element& e : h.elements) {
-      if (e.isLeaf()) {
-        ASSERT_NEAR(luminance(e.irradiance) / expected, 1.0, 0.01);
-      }
+    for (int32_t i = 0; i < static_cast<int32_t>(h.elements.size()); ++i) {
+      const Element& e = h.elements[i];
+      if (!e.isLeaf()) continue;
+      ASSERT_NEAR(luminance(e.irradiance) / expected, 1.0, 0.01);
+      // The polynomial, not only its mean, is the constant inside the element (its slope
+      // carries the quadrature error of the near-singular corners, hence 2%).
+      for (const double u : {0.25, 0.75})
+        for (const double v : {0.25, 0.75})
+          ASSERT_NEAR(luminance(evaluate(h.basis, h.coeffs(i, Field::irradiance), u, v)) / expected, 1.0, 0.02);
     }
   }
   EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
@@ -151,12 +182,16 @@ TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace, ::testing::Values(0.5, 0.9));
+const auto kReflectanceAndBasis =
+    ::testing::Combine(::testing::Values(0.5, 0.9),
+                       ::testing::Values(BasisKind::haar, BasisKind::linear, BasisKind::quadratic));
 
-class FluxBalance : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace, kReflectanceAndBasis, reflectanceBasisName);
+
+class FluxBalance : public ::testing::TestWithParam<std::tuple<double, BasisKind>> {};
 
 TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
-  const double rho = GetParam();
+  const double rho = std::get<0>(GetParam());
   const double flux = 1000.0;
   Scene scene;
   addClosedBox(scene, {0, 0, 0}, {4, 3, 5}, addMaterial(scene, rho));
@@ -167,6 +202,7 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   // coarse mesh and one pass answer it (and keep the sanitizer run short).
   options.oracle_tolerance = 2e-3;
   options.passes = 1;
+  options.basis = std::get<1>(GetParam());
   const auto s = solve(std::move(scene), options);
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   EXPECT_NEAR(s->meanLux() / (flux / (area * (1.0 - rho))), 1.0, 0.02);
@@ -175,7 +211,7 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Reflectance, FluxBalance, ::testing::Values(0.5, 0.9));
+INSTANTIATE_TEST_SUITE_P(Reflectance, FluxBalance, kReflectanceAndBasis, reflectanceBasisName);
 
 std::vector<double> cornellLeaves(int threads) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);

@@ -28,6 +28,9 @@ constexpr int kMaxDepth = 24;
 // element's existing children rather than deposited as one average.
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
+// Clear shadow rays let a pair's parts skip their own rays when the two elements' diameters add
+// up to less than this fraction of the distance between them.
+constexpr double kClearShaftRatio = 0.5;
 constexpr double kDirectTolerance = 0.1;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
 // between the points (a box's shadow on a floor element metres wide) would go unseen. At
@@ -527,6 +530,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   std::vector<double> g(points.size());
   std::vector<Rgb> e(cells ? points.size() : 0);
   bool any_visible = false, any_blocked = false;
+  double unoccluded_mean = 0.0;
   for (size_t q = 0; q < points.size(); ++q) {
     double f = 0.0;
     Rgb received(0.0);
@@ -548,6 +552,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
     g[q] = f * v;
     if (cells) e[q] = received * v;
     mean += points[q].w * g[q];
+    unoccluded_mean += points[q].w * f;
   }
   if (mean <= 0.0 && !any_visible && !any_blocked) return;  // nothing reaches this element
   // The Galerkin projection of the received function onto the receiver's basis, and the L2
@@ -559,7 +564,12 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   const double area = rectArea(rf, rect);
   // The oracle: L2 projection error of the received energy, weighted by the power carried.
   const double error_receiver = b * area * residual;
-  const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
+  // Partial visibility, or every ray blocked from a shooter larger than the receiver: its parts'
+  // own rays may see round the blocker (a penumbra that the parent's few samples call umbra).
+  const bool hidden = !any_visible && any_blocked && rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);
+  const double error_visibility = any_visible && any_blocked ? b * area * mean
+                                  : hidden                   ? b * area * unoccluded_mean
+                                                             : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
 
   const bool receiver_splittable = (options_.refine_mesh || !rh.elements[element].isLeaf()) &&
@@ -570,8 +580,14 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
 
   // Every shadow ray between the two was clear: the parts of this pair are taken as clear
   // too (a blocker smaller than the quadrature spacing can be missed; the oracle's
-  // visibility term only sees what the rays saw).
-  const bool clear = unoccluded || (any_visible && !any_blocked);
+  // visibility term only sees what the rays saw). Only for a pair far apart for its size: the
+  // rays between a large receiver and a close shooter fan out, and a blocker between them
+  // (a plate between a lamp and the floor) slips through and its penumbra is never seen.
+  const double separation = glm::length(rf.point(0.5 * (rect.s0 + rect.s1), 0.5 * (rect.t0 + rect.t1)) -
+                                        sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
+                                                 0.5 * (shooter.rect.t0 + shooter.rect.t1)));
+  const bool narrow = rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect) < kClearShaftRatio * separation;
+  const bool clear = unoccluded || (any_visible && !any_blocked && narrow);
   auto refineShooter = [&] {
     for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon(), options_.strip_aspect))
       refine(child, receiver, element, pieces, eps, depth + 1, interactions, clear);

@@ -13,6 +13,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
 #include <numbers>
 #include <random>
 
@@ -376,6 +378,54 @@ TEST(MixedBases, ConserveEnergyAndMatchTheSingleBasisAnswer) {
     const double r = luminance(haar->solver->solution().hierarchies[i].elements[0].irradiance);
     EXPECT_NEAR(m / r, 1.0, 0.02) << "surface " << i;
   }
+}
+
+// ---- the element store's record --------------------------------------------------------------
+
+TEST(HierarchyRecord, RoundTripsTheCoefficientsAndRefusesAnotherBasis) {
+  Scene scene;
+  addQuad(scene, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}, addMaterial(scene, 0.5));
+  const std::vector<Polygon> polygons = mergeCoplanarTriangles(scene);
+  SurfaceHierarchy h = makeHierarchy(polygons[0], BasisKind::quadratic);
+  splitElement(h, 0, polygons[0].frame, polygonPieces(polygons[0]), 4.0);
+  Coeffs c{};
+  for (int k = 0; k < 9; ++k) c[k] = Rgb(k + 1.0, -k, 0.5 * k);
+  h.setCoeffs(3, Field::radiosity, c);
+  const auto bytes = hierarchyRecord(h);
+  const SurfaceHierarchy back = readHierarchyRecord(bytes, BasisKind::quadratic, "surface 0");
+  ASSERT_EQ(back.elements.size(), h.elements.size());
+  EXPECT_EQ(back.basis, BasisKind::quadratic);
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(back.coeffs(3, Field::radiosity)[k], c[k]) << k;
+  EXPECT_EQ(back.moments, h.moments);
+  try {
+    readHierarchyRecord(bytes, BasisKind::linear, "store.bin: surface 0");
+    ADD_FAILURE() << "a quadratic record read as linear";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("store.bin: surface 0: stored in basis quadratic, but the surface is solved in linear"),
+              std::string::npos)
+        << message;
+  }
+  // Truncated: refused, not read past its end.
+  const std::vector<std::byte> cut(bytes.begin(), bytes.end() - 8);
+  EXPECT_THROW(readHierarchyRecord(cut, BasisKind::quadratic, "surface 0"), std::runtime_error);
+  // The bare element array of builds before the bases reads as Haar.
+  const SurfaceHierarchy haar = makeHierarchy(polygons[0]);
+  std::vector<std::byte> legacy(sizeof(Element));
+  std::memcpy(legacy.data(), haar.elements.data(), sizeof(Element));
+  EXPECT_EQ(readHierarchyRecord(legacy, BasisKind::haar, "surface 0").elements.size(), 1u);
+}
+
+// The covered moments of a triangle inside its rectangle, against the closed forms: the area
+// (φ_0) and the first moments ∫ P_1 = √3 (2·centroid − 1) × area.
+TEST(HierarchyRecord, CoveredMomentsOfATriangle) {
+  const FrameRect r{0.0, 0.0, 1.0, 1.0};
+  const Pieces tri{{{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}};
+  const BasisValues m = coveredMoments(BasisKind::quadratic, r, tri);
+  EXPECT_NEAR(m[0], 0.5, 1e-14);
+  const double centroid = 1.0 / 3.0;
+  EXPECT_NEAR(m[3], std::sqrt(3.0) * (2.0 * centroid - 1.0) * 0.5, 1e-14);  // P_1(s) P_0(t)
+  EXPECT_NEAR(m[1], std::sqrt(3.0) * (2.0 * centroid - 1.0) * 0.5, 1e-14);  // P_0(s) P_1(t)
 }
 
 }  // namespace

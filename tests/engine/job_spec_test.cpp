@@ -121,10 +121,31 @@ TEST(JobSpec, WrongTypeIsNamed) {
 }
 
 TEST(JobSpec, UnavailableChoiceListsTheAvailableOnes) {
-  const std::string message = errorOf("choice", R"({"basis": "linear"})");
-  EXPECT_NE(message.find("basis: 'linear' is not available (available: haar)"),
+  const std::string message = errorOf("choice", R"({"basis": "cubic"})");
+  EXPECT_NE(message.find("basis: 'cubic' is not available (available: haar, linear, quadratic, m1, m2, m3)"),
             std::string::npos)
       << message;
+}
+
+TEST(JobSpec, BasesByNameOrBySeedName) {
+  const struct {
+    const char* name;
+    BasisKind kind;
+  } cases[] = {{"haar", BasisKind::haar},   {"m1", BasisKind::haar},   {"linear", BasisKind::linear},
+               {"m2", BasisKind::linear},   {"quadratic", BasisKind::quadratic}, {"m3", BasisKind::quadratic}};
+  for (const auto& c : cases) {
+    const JobSpec spec = readJobSpecFile(writeSpec(std::string("basis_") + c.name,
+                                                   std::string(R"({"basis": ")") + c.name + R"("})"));
+    EXPECT_EQ(spec.options.basis, c.kind) << c.name;
+  }
+}
+
+TEST(JobSpec, StripAspectIsZeroOrAtLeastOne) {
+  EXPECT_DOUBLE_EQ(readJobSpecFile(writeSpec("strip_6", R"({"strip_aspect": 6})")).options.strip_aspect, 6.0);
+  EXPECT_DOUBLE_EQ(readJobSpecFile(writeSpec("strip_0", R"({"strip_aspect": 0})")).options.strip_aspect, 0.0);
+  EXPECT_DOUBLE_EQ(readJobSpecFile(writeSpec("strip_default", R"({})")).options.strip_aspect, 4.0);
+  EXPECT_NE(errorOf("strip_half", R"({"strip_aspect": 0.5})").find("strip_aspect: must be 0 (quadtree only) or at least 1"),
+            std::string::npos);
 }
 
 TEST(JobSpec, OutOfRangeNumbersAreRefused) {
@@ -213,7 +234,8 @@ TEST(OptionChecks, SetNumberOptionRefusesNonFiniteValues) {
 }
 
 TEST(OptionChecks, AvailableChoicesAreWhatTheEngineSupports) {
-  EXPECT_EQ(availableChoices("basis"), std::vector<std::string_view>{"haar"});
+  EXPECT_EQ(availableChoices("basis"),
+            (std::vector<std::string_view>{"haar", "linear", "quadratic", "m1", "m2", "m3"}));
   EXPECT_EQ(availableChoices("visibility"), std::vector<std::string_view>{"embree"});
   EXPECT_EQ(availableChoices("links"), std::vector<std::string_view>{"top"});
   EXPECT_EQ(availableChoices("solver"), std::vector<std::string_view>{"shooting"});

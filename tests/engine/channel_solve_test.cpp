@@ -12,7 +12,9 @@
 namespace rad {
 namespace {
 
-TEST(FrozenMesh, ReloadedHierarchiesKeepTheirMeshAndReachTheFurnace) {
+class FrozenMesh : public ::testing::TestWithParam<BasisKind> {};
+
+TEST_P(FrozenMesh, ReloadedHierarchiesKeepTheirMeshAndReachTheFurnace) {
   const double rho = 0.5, le = 100.0;
   Scene scene;
   test::addClosedBox(scene, {0, 0, 0}, {1, 1, 1}, test::addMaterial(scene, rho, le));
@@ -21,6 +23,7 @@ TEST(FrozenMesh, ReloadedHierarchiesKeepTheirMeshAndReachTheFurnace) {
   storage::MemoryStore store;
   BakeOptions options;
   options.residual = 1e-4;
+  options.basis = GetParam();
   ShootingSolver refining(scene, polygons, vis, store, options);
   refining.solve();
   const size_t elements = elementCount(refining.solution());
@@ -46,6 +49,9 @@ TEST(FrozenMesh, ReloadedHierarchiesKeepTheirMeshAndReachTheFurnace) {
         ASSERT_NEAR(luminance(e.irradiance) / expected, 1.0, 0.01);
       }
 }
+
+INSTANTIATE_TEST_SUITE_P(Bases, FrozenMesh, ::testing::Values(BasisKind::haar, BasisKind::linear, BasisKind::quadratic),
+                         [](const auto& info) { return basisName(info.param); });
 
 }  // namespace
 }  // namespace rad

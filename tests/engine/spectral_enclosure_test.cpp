@@ -52,7 +52,7 @@ struct EnclosureBake {
 
 // The bake's solve, as engine/bake.cpp runs it: plan, RGB projections, luminance solve, and
 // the channel solves when the plan is spectral.
-EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice) {
+EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice, BasisKind basis = BasisKind::haar) {
   Scene scene;
   const uint32_t m = rad::test::addMaterial(scene, 0.5);
   scene.materials[m].name = "patch";
@@ -67,6 +67,7 @@ EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice)
   options.oracle_tolerance = 2e-3;
   options.passes = 1;
   options.spectral = choice;
+  options.basis = basis;
   options.spectra = {{SpectrumAssignment::Target::material, "patch", spectrumFile("colorchecker_reflectance.csv"), kPatch},
                      {SpectrumAssignment::Target::light, "lamp", spectrumFile(lamp_file), ""}};
   const SpectralPlan plan = planSpectra(scene, options);
@@ -126,6 +127,16 @@ TEST_P(Enclosure, MeanIlluminanceMatchesTheSpectralIdentity) {
   } catch (const InputError& e) {
     std::cout << "enclosure " << lamp << ": four_sample cannot run: " << e.what() << "\n";
   }
+}
+
+// The channel solves reload the luminance solve's M3 hierarchies (coefficients and all) and add
+// up each group's polynomials: the identity holds in the quadratic basis too.
+TEST(EnclosureQuadratic, MeanIlluminanceMatchesTheSpectralIdentity) {
+  const std::string lamp = "lamp_low_pressure_sodium.csv";
+  const EnclosureBake planned = bakeEnclosure(lamp, SpectralChoice::automatic, BasisKind::quadratic);
+  report(lamp, planned.representation + "(plan, quadratic)", planned.mean_lux, referenceMeanLux(lamp));
+  EXPECT_GT(planned.group_solves, 0u);
+  EXPECT_NEAR(planned.mean_lux / referenceMeanLux(lamp), 1.0, 0.02);
 }
 
 INSTANTIATE_TEST_SUITE_P(Lamps, Enclosure, ::testing::Values("lamp_incandescent.csv", "lamp_low_pressure_sodium.csv"),

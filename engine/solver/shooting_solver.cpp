@@ -31,6 +31,9 @@ constexpr int kNearFieldQuadrature = 6;
 // Clear shadow rays let a pair's parts skip their own rays when the two elements' diameters add
 // up to less than this fraction of the distance between them.
 constexpr double kClearShaftRatio = 0.5;
+// A varying shooter emits from its Gauss sub-cells toward receivers closer than this many times
+// the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
+constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
 // between the points (a box's shadow on a floor element metres wide) would go unseen. At
@@ -523,7 +526,13 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   const auto points = receiverPoints(rf, rect, order);
   const double b = luminance(shooter.unshot);
   if (!(b > 0.0)) return;
-  const bool cells = !shooter.cells.empty();
+  // Far from the shooter the kernel is nearly constant over it, and the mean emitted uniformly
+  // delivers the polynomial's flux: the sub-cells matter only close by.
+  const double shooter_distance = glm::length(rf.point(0.5 * (rect.s0 + rect.s1), 0.5 * (rect.t0 + rect.t1)) -
+                                              sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
+                                                       0.5 * (shooter.rect.t0 + shooter.rect.t1)));
+  const bool cells = !shooter.cells.empty() &&
+                     shooter_distance < kSubCellDistance * (rectDiameter(sf, shooter.rect) + rectDiameter(rf, rect));
   double mean = 0.0;
   // g: the received irradiance per unit of the shooter's mean unshot luminance; e: the received
   // irradiance itself where a varying shooter makes it more than unshot × g.

@@ -201,8 +201,9 @@ struct ShooterNode {
 
 namespace {
 
-// Higher coefficients below this fraction of the mean leave a shooter uniform (the emission).
-constexpr double kUniformShooter = 1e-9;
+// Higher coefficients below this fraction of the mean leave a shooter uniform: the emission,
+// and variations whose weighting by the kernel changes a transfer by less than this fraction.
+constexpr double kUniformShooter = 1e-3;
 
 bool varies(BasisKind basis, const Coeffs& c) {
   const double mean = std::max({std::abs(c[0].r), std::abs(c[0].g), std::abs(c[0].b)});

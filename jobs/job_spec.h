@@ -63,7 +63,7 @@ std::optional<std::filesystem::path> resolveInside(const std::filesystem::path& 
                                                    const std::filesystem::path& name);
 
 // A value that an option does not accept. what() says what is wrong, without naming the option,
-// e.g. "'linear' is not available (available: haar)" or "must be positive, got -1".
+// e.g. "'cubic' is not available (available: haar, linear, ...)" or "must be positive, got -1".
 class OptionValueError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;

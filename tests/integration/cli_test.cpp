@@ -303,11 +303,11 @@ TEST(Cli, UnknownOptionIsBadUsage) {
 TEST(Cli, UnavailableBasisIsBadUsageListingTheAvailableOnes) {
   const fs::path dir = test::freshTempDir("cli_basis");
   const CliResult result =
-      runCli({"bake", (dir / "missing.gltf").string(), "--out", "o", "--basis", "linear"}, dir);
+      runCli({"bake", (dir / "missing.gltf").string(), "--out", "o", "--basis", "cubic"}, dir);
   EXPECT_EQ(result.exit_code, 2) << "usage is checked before the scene is read";
   ASSERT_EQ(linesOf(result.err).size(), 1u) << result.err;
   EXPECT_EQ(linesOf(result.err)[0],
-            "radiosity bake: --basis: 'linear' is not available (available: haar)");
+            "radiosity bake: --basis: 'cubic' is not available (available: haar, linear, quadratic, m1, m2, m3)");
 }
 
 TEST(Cli, BadNumbersAreBadUsage) {

@@ -60,7 +60,15 @@ inline Rgb& fieldOf(Element& e, Field f) {
   }
   return e.gathered;
 }
-inline const Rgb& fieldOf(const Element& e, Field f) { return fieldOf(const_cast<Element&>(e), f); }
+inline const Rgb& fieldOf(const Element& e, Field f) {
+  switch (f) {
+    case Field::irradiance: return e.irradiance;
+    case Field::radiosity: return e.radiosity;
+    case Field::unshot: return e.unshot;
+    case Field::gathered: break;
+  }
+  return e.gathered;
+}
 
 struct SurfaceHierarchy {
   std::vector<Element> elements;  // elements[0] is the root

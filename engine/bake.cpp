@@ -24,6 +24,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -136,15 +137,35 @@ json visibilityPlanJson(const VisibilityReport& r) {
   return out;
 }
 
+json basisPlanJson(const BakeOptions& o) {
+  static const char* const kSeedNames[] = {"M1", "M2", "M3"};
+  const int order = basisOrder(o.basis);
+  const double aspect = o.strip_aspect;
+  return {{"name", basisName(o.basis)},
+          {"seed_name", kSeedNames[order - 1]},
+          {"functions", basisSize(o.basis)},
+          {"receiver_quadrature", basisQuadratureOrder(o.basis, o.receiver_quadrature)},
+          {"shooter_subcells", order},
+          {"transfer_quadrature", 3},
+          {"strip_aspect", aspect > 0.0 && std::isfinite(aspect) ? json(aspect) : json("quadtree only")}};
+}
+
 // Refined interactions computed and not kept for reuse.
 size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
   return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
 }
 
-// The plan's visibility, solver and links entries with what the solve did: the grid and who
-// answered the shadow queries, counts, and what gathering does to the link policy.
+// The plan's basis, kernel, visibility, solver and links entries with what the solve did: the
+// basis's quadratures, the grid and who answered the shadow queries, counts, and what
+// gathering does to the link policy.
 json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, const VisibilityReport& vis) {
   plan["chosen"]["visibility"].update(visibilityPlanJson(vis));
+  plan["chosen"]["basis"].update(basisPlanJson(o));
+  const std::string order = std::to_string(basisQuadratureOrder(o.basis, o.receiver_quadrature));
+  plan["chosen"]["kernel"] = "Galerkin: Gauss-Legendre " + order + "x" + order +
+                             " on the receiver, Lambert closed form on the emitter element" +
+                             (o.basis == BasisKind::haar ? std::string()
+                                                         : " (on each of its Gauss sub-cells where its radiosity varies)");
   json& solver = plan["chosen"]["solver"];
   json& links = plan["chosen"]["links"];
   if (o.solver == SolverKind::gathering) {
@@ -349,7 +370,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                                     {"surfaces", solution.surfaces.size()},
                                     {"receiver_quadrature", options.receiver_quadrature},
                                     {"visibility", p.visibility->report().component},
-                                    {"voxel_size_m", p.visibility->report().voxel_size_m}});
+                                    {"voxel_size_m", p.visibility->report().voxel_size_m},
+                                    {"basis", basisName(options.basis)}});
 
   summary.input_triangles = p.scene.input_triangles;
   summary.polygons = p.polygons.size();
@@ -472,6 +494,11 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
   }
   BakeOptions options;
   options.receiver_quadrature = meta.value("receiver_quadrature", options.receiver_quadrature);
+  // The store's records are in the bake's basis; a bake from before the bases is Haar.
+  const std::string basis = meta.value("basis", std::string("haar"));
+  const auto kind = basisFromName(basis);
+  if (!kind) throw InputError(bake_file.string() + ": basis: unknown basis '" + basis + "'");
+  options.basis = *kind;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
   solver.loadHierarchies();
   return illuminanceAt(p, solver.solution(), points);

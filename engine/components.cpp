@@ -10,7 +10,7 @@ namespace {
 
 // ---- numeric options ------------------------------------------------------------------------
 
-enum class Range { positive, non_negative, unit_interval, at_least_two };
+enum class Range { positive, non_negative, unit_interval, at_least_two, zero_or_at_least_one };
 
 struct NumberRule {
   std::string_view key;
@@ -54,6 +54,8 @@ const std::array kNumberRules{
     NumberRule{"checkpoint_interval_s", Range::non_negative, false, kUnbounded,
                [](BakeOptions& o, double v) { o.checkpoint_interval_s = v; },
                [](const BakeOptions& o) { return o.checkpoint_interval_s; }},
+    NumberRule{"strip_aspect", Range::zero_or_at_least_one, false, kUnbounded,
+               [](BakeOptions& o, double v) { o.strip_aspect = v; }, [](const BakeOptions& o) { return o.strip_aspect; }},
     NumberRule{"bands", Range::at_least_two, true, 1000.0,
                [](BakeOptions& o, double v) { o.bands = static_cast<int>(v); },
                [](const BakeOptions& o) { return static_cast<double>(o.bands); }},
@@ -93,6 +95,9 @@ void checkNumber(const NumberRule& rule, double value) {
     case Range::at_least_two:
       if (value < 2.0) throw OptionValueError("must be at least 2" + got);
       break;
+    case Range::zero_or_at_least_one:
+      if (value != 0.0 && value < 1.0) throw OptionValueError("must be 0 (quadtree only) or at least 1" + got);
+      break;
   }
   if (value > rule.max) throw OptionValueError("must be at most " + shortNumber(rule.max) + got);
   if (rule.whole && std::floor(value) != value) throw OptionValueError("must be a whole number" + got);
@@ -124,7 +129,14 @@ constexpr std::array kOracleParameters{ComponentParameter{"tolerance", "oracle_t
 constexpr std::array kBandParameters{ComponentParameter{"bands", "bands"}};
 
 // One line per name a build implements.
-constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar}};
+constexpr std::array kStripParameters{ComponentParameter{"strip_aspect", "strip_aspect"}};
+// m1, m2, m3: the seed's names for the same bases.
+constexpr std::array kBases{Named<BasisKind>{"haar", BasisKind::haar, kStripParameters},
+                            Named<BasisKind>{"linear", BasisKind::linear, kStripParameters},
+                            Named<BasisKind>{"quadratic", BasisKind::quadratic, kStripParameters},
+                            Named<BasisKind>{"m1", BasisKind::haar, kStripParameters},
+                            Named<BasisKind>{"m2", BasisKind::linear, kStripParameters},
+                            Named<BasisKind>{"m3", BasisKind::quadratic, kStripParameters}};
 constexpr std::array kVoxelParameters{ComponentParameter{"voxel_size", "voxel_size"}};
 constexpr std::array kVisibilities{Named<VisibilityKind>{"embree", VisibilityKind::embree},
                                    Named<VisibilityKind>{"voxel", VisibilityKind::voxel, kVoxelParameters},
@@ -264,11 +276,5 @@ void setComponentParameter(BakeOptions& options, std::string_view kind, std::str
 }
 
 BasisKind basisNamed(std::string_view name) { return entryNamed(kBases, name).value; }
-
-std::string_view basisName(BasisKind basis) {
-  for (const auto& entry : kBases)
-    if (entry.value == basis) return entry.name;
-  return "(not available)";
-}
 
 }  // namespace rad

@@ -68,7 +68,6 @@ void setComponentParameter(BakeOptions& options, std::string_view kind, std::str
 
 // The basis of a name (the glTF region extras choose bases per surface).
 BasisKind basisNamed(std::string_view name);
-std::string_view basisName(BasisKind basis);
 
 // "a, b, c".
 std::string joinedNames(const std::vector<std::string_view>& names);

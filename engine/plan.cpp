@@ -2,6 +2,7 @@
 
 #include "engine/components.h"
 #include "engine/scene/luminaire.h"
+#include "engine/solver/basis.h"
 
 #include <algorithm>
 #include <cmath>
@@ -120,6 +121,8 @@ std::string howOf(std::string_view kind, std::string_view name) {
   };
   static constexpr std::array kHow{
       How{"basis", "haar", "haar (M1): one constant function per element"},
+      How{"basis", "linear", "linear (M2): four bilinear Legendre functions per element"},
+      How{"basis", "quadratic", "quadratic (M3): nine biquadratic Legendre functions per element"},
       How{"visibility", "embree", "embree (shadow rays per quadrature pair)"},
       How{"links", "none", "nothing kept: a surface casts rays to find what it sees at every shot"},
       How{"links", "top", "top-level links only; refined interactions recomputed and discarded"},

@@ -75,11 +75,15 @@ constexpr std::string_view kBakeUsage =
     "                         spectral: a name or {\"type\": NAME, PARAMETER: NUMBER};\n"
     "                         residual, time_limit_s, threads, texel_size, oracle_tolerance,\n"
     "                         min_element_size, voxel_size, link_rays, passes, max_links,\n"
+    "                         strip_aspect,\n"
     "                         checkpoint_interval_s, input_geometry, points, spectra,\n"
     "                         bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
     "                         nadir along the node's -Z, C0 along its +X (repeatable)\n"
-    "  --basis NAME           element basis (available: {basis})\n"
+    "  --basis NAME           element basis (available: {basis}): haar, linear (bilinear, 4\n"
+    "                         functions) or quadratic (biquadratic, 9); m1, m2, m3 the same\n"
+    "  --strip-aspect A       cut an element longer than A times its width into four strips\n"
+    "                         across its length; 0: always quadrants (4)\n"
     "  --visibility NAME      shadow-ray visibility (available: {visibility})\n"
     "  --voxel-size M         cell edge of the voxel/hybrid grid in metres, 0 from the scene (0)\n"
     "  --links NAME           link policy (available: {links})\n"
@@ -168,6 +172,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--input-geometry", "input_geometry"},
     SharedOption{"--checkpoint-interval", "checkpoint_interval_s"},
     SharedOption{"--voxel-size", "voxel_size"},
+    SharedOption{"--strip-aspect", "strip_aspect"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

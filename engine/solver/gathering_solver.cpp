@@ -2,6 +2,7 @@
 
 #include "engine/core/memory.h"
 #include "engine/core/types.h"
+#include "engine/solver/basis.h"
 #include "engine/solver/hierarchy.h"
 
 #include <chrono>
@@ -32,15 +33,6 @@ double totalFlux(const Solution& solution, const std::vector<Polygon>& polygons)
 
 // A surface that neither emits nor reflects has no radiosity to give: no links leave it.
 bool canGiveLight(const Surface& s) { return luminance(s.exitance) > 0.0 || luminance(s.reflectance) > 0.0; }
-
-const char* basisName(BasisKind b) {
-  switch (b) {
-    case BasisKind::haar: return "haar";
-    case BasisKind::linear: return "linear";
-    case BasisKind::quadratic: return "quadratic";
-  }
-  return "?";
-}
 
 }  // namespace
 

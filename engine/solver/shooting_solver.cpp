@@ -29,6 +29,12 @@ constexpr int kMaxDepth = 24;
 // element's existing children rather than deposited as one average.
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
+// Clear shadow rays let a pair's parts skip their own rays when the two elements' diameters add
+// up to less than this fraction of the distance between them.
+constexpr double kClearShaftRatio = 0.5;
+// A varying shooter emits from its Gauss sub-cells toward receivers closer than this many times
+// the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
+constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
 // between the points (a box's shadow on a floor element metres wide) would go unseen. At
@@ -175,33 +181,80 @@ bool probesPartialShadow(const PunctualLight& light, const Visibility& vis, cons
 
 }  // namespace
 
+// A Gauss sub-cell of a shooter whose unshot radiosity varies over it: the polynomial's value
+// at the cell's Gauss point, emitted uniformly from the cell's part of the polygon. The cells'
+// widths are the Gauss weights, so a constant kernel receives exactly the polynomial's mean.
+struct ShooterCell {
+  Rgb value{0.0};
+  std::vector<std::vector<Vec3>> world;
+};
+
 struct ShooterNode {
   FrameRect rect;
   int32_t element = -1;  // the real element, or -1 below the hierarchy's leaves
   int32_t source = 0;    // the real element whose unshot radiosity it carries
-  Rgb unshot{0.0};
+  Rgb unshot{0.0};       // the mean
+  Coeffs coeffs{};       // the unshot polynomial in the shooter's basis
   Pieces pieces;
   std::vector<std::vector<Vec3>> world;
   std::vector<Vec3> samples;
+  std::vector<ShooterCell> cells;  // empty: the node emits its mean uniformly
 };
 
 namespace {
 
-ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect,
-                            int32_t element, const Rgb& unshot, Pieces pieces) {
+// Higher coefficients below this fraction of the mean leave a shooter uniform: the emission,
+// and variations whose weighting by the kernel changes a transfer by less than this fraction.
+constexpr double kUniformShooter = 1e-3;
+
+bool varies(BasisKind basis, const Coeffs& c) {
+  const double mean = std::max({std::abs(c[0].r), std::abs(c[0].g), std::abs(c[0].b)});
+  for (int k = 1; k < basisSize(basis); ++k)
+    if (std::max({std::abs(c[k].r), std::abs(c[k].g), std::abs(c[k].b)}) > kUniformShooter * mean) return true;
+  return false;
+}
+
+std::vector<ShooterCell> shooterCells(const Frame& f, const FrameRect& rect, const Pieces& pieces, BasisKind basis,
+                                      const Coeffs& c) {
+  std::vector<ShooterCell> cells;
+  const int order = basisOrder(basis);
+  const GaussRule g = gaussLegendre(order);
+  std::array<double, kMaxBasisOrder + 1> edge{};
+  for (int i = 0; i < order; ++i) edge[i + 1] = edge[i] + g.weights[i];
+  edge[order] = 1.0;
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) {
+      const FrameRect r{rect.s0 + edge[i] * (rect.s1 - rect.s0), rect.t0 + edge[j] * (rect.t1 - rect.t0),
+                        rect.s0 + edge[i + 1] * (rect.s1 - rect.s0), rect.t0 + edge[j + 1] * (rect.t1 - rect.t0)};
+      const Pieces p = clipPieces(pieces, r.s0, r.t0, r.s1, r.t1);
+      if (p.empty()) continue;
+      ShooterCell cell;
+      // A projection can undershoot below zero near a sharp edge; negative light is not shot.
+      cell.value = glm::max(evaluate(basis, c, g.nodes[i], g.nodes[j]), Rgb(0.0));
+      for (const auto& piece : p) cell.world.push_back(toWorld(f, piece));
+      cells.push_back(std::move(cell));
+    }
+  return cells;
+}
+
+ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect, int32_t element,
+                            BasisKind basis, const Coeffs& coeffs, Pieces pieces) {
   ShooterNode node;
   node.rect = rect;
   node.element = element;
   node.source = std::max(element, 0);
-  node.unshot = unshot;
+  node.unshot = coeffs[0];
+  node.coeffs = coeffs;
   node.pieces = std::move(pieces);
   for (const auto& p : node.pieces) node.world.push_back(toWorld(f, p));
   node.samples = emitterSamples(f, rect, node.pieces, normal, eps);
+  if (basis != BasisKind::haar && varies(basis, coeffs))
+    node.cells = shooterCells(f, rect, node.pieces, basis, coeffs);
   return node;
 }
 
-std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h,
-                                         const Frame& f, const Vec3& normal, double eps) {
+std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h, const Frame& f,
+                                         const Vec3& normal, double eps, double strip_aspect) {
   std::vector<ShooterNode> children;
   if (node.element >= 0 && !h.elements[node.element].isLeaf()) {
     const Element& e = h.elements[node.element];
@@ -209,15 +262,16 @@ std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceH
       const Element& child = h.elements[e.first_child + c];
       Pieces p = clipPieces(node.pieces, child.s0, child.t0, child.s1, child.t1);
       if (p.empty() || luminance(child.unshot) <= 0.0) continue;
-      children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c,
-                                         child.unshot, std::move(p)));
+      children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c, h.basis,
+                                         h.coeffs(e.first_child + c, Field::unshot), std::move(p)));
     }
     return children;
   }
-  for (const FrameRect& r : childRects(node.rect, f)) {
+  for (const FrameRect& r : childRects(node.rect, f, strip_aspect)) {
     Pieces p = clipPieces(node.pieces, r.s0, r.t0, r.s1, r.t1);
     if (p.empty()) continue;
-    children.push_back(makeShooterNode(f, normal, eps, r, -1, node.unshot, std::move(p)));
+    const Coeffs c = h.basis == BasisKind::haar ? node.coeffs : Transfer(h.basis, node.rect, r).push(node.coeffs);
+    children.push_back(makeShooterNode(f, normal, eps, r, -1, h.basis, c, std::move(p)));
     children.back().source = node.source;
   }
   return children;
@@ -261,9 +315,8 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
       s.tolerance = region.tolerance.value_or(options.oracle_tolerance);
       solution_.surface_of[pi][side] = static_cast<int32_t>(solution_.surfaces.size());
       solution_.surfaces.push_back(s);
-      SurfaceHierarchy h = makeHierarchy(p);
-      h.elements[0].radiosity = s.exitance;
-      h.elements[0].unshot = s.exitance;
+      SurfaceHierarchy h = makeHierarchy(p, s.basis);
+      rad::resetToEmission(h, s.exitance);
       solution_.hierarchies.push_back(std::move(h));
     }
     root_pieces_.push_back(polygonPieces(p));
@@ -271,18 +324,30 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   links_.resize(solution_.surfaces.size());
   links_known_.assign(solution_.surfaces.size(), false);
   dirty_.assign(solution_.surfaces.size(), 1);
+  if (options.links == LinkPolicy::all)
+    for (const Surface& s : solution_.surfaces)
+      if (s.basis != BasisKind::haar)
+        throw InputError("--links all keeps Haar kernels only: surfaces in the " + std::string(basisName(s.basis)) +
+                         " basis need --links top or none");
   kept_.resize(solution_.surfaces.size());
   kept_known_.assign(solution_.surfaces.size(), false);
 }
 
+void ShootingSolver::setSurfaceBasis(uint32_t surface, BasisKind basis) {
+  Surface& s = solution_.surfaces[surface];
+  s.basis = basis;
+  SurfaceHierarchy h = makeHierarchy(polygons_[s.polygon], basis);
+  rad::resetToEmission(h, s.exitance);
+  solution_.hierarchies[surface] = std::move(h);
+}
+
 void ShootingSolver::loadHierarchies() {
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    const std::string what = "element store: surface " + std::to_string(s);
     const auto bytes = store_.get({storage::RecordKind::hierarchy, s});
-    if (!bytes || bytes->empty() || bytes->size() % sizeof(Element) != 0)
-      throw std::runtime_error("element store: surface " + std::to_string(s) + " has no valid hierarchy");
-    auto& elements = solution_.hierarchies[s].elements;
-    elements.resize(bytes->size() / sizeof(Element));
-    std::memcpy(elements.data(), bytes->data(), bytes->size());
+    if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
+    solution_.hierarchies[s] = readHierarchyRecord(*bytes, solution_.surfaces[s].basis, what);
+    const auto& elements = solution_.hierarchies[s].elements;
     for (const Element& e : elements)
       if (e.first_child >= static_cast<int32_t>(elements.size()) ||
           e.first_child + e.child_count > static_cast<int32_t>(elements.size()))
@@ -302,10 +367,13 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const Frame& f = polygons_[s.polygon].frame;
   SurfaceHierarchy& h = solution_.hierarchies[surface];
   const FrameRect rect = rectOf(h.elements[element]);
-  const auto points = receiverPoints(f, rect, options_.receiver_quadrature);
+  const int order = basisQuadratureOrder(h.basis, options_.receiver_quadrature);
+  const auto points = receiverPoints(f, rect, order);
   Rgb mean(0.0);
   std::vector<double> values;
+  std::vector<Rgb> irradiance;
   values.reserve(points.size());
+  irradiance.reserve(points.size());
   bool lit = false, shadowed = false;
   for (const auto& q : points) {
     const DirectSample d = sampleDirect(source, vis_, q.x, s.normal);
@@ -313,11 +381,18 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
     shadowed = shadowed || d.shadowed;
     mean += q.w * d.e;
     values.push_back(luminance(d.e));
+    irradiance.push_back(d.e);
   }
-  double variance = 0.0;
-  for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
+  double spread = 0.0;
+  if (h.basis == BasisKind::haar) {
+    double variance = 0.0;
+    for (size_t i = 0; i < points.size(); ++i) variance += points[i].w * std::pow(values[i] - luminance(mean), 2);
+    spread = std::sqrt(variance);
+  } else {
+    spread = projectionError(h.basis, order, values, projectSamples(h.basis, order, values));
+  }
   const double area = rectArea(f, rect);
-  double error = area * std::sqrt(variance);
+  double error = area * spread;
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
   // A frozen mesh (refine_mesh false) still descends into the children it has.
   const bool can_split = (options_.refine_mesh || !h.elements[element].isLeaf()) &&
@@ -327,16 +402,19 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
       probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_))
     error = std::max(error, area * luminance(mean));
   if ((error > eps && can_split) ||
-      (!h.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * luminance(mean))) {
+      (!h.elements[element].isLeaf() && spread > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
-                                             ? splitElement(h, element, f, pieces)
+                                             ? splitElement(h, element, f, pieces, options_.strip_aspect)
                                              : childPieces(h, element, pieces);
     const int32_t first = h.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
       directRefine(surface, first + static_cast<int32_t>(c), children[c], source, eps, depth + 1);
     return;
   }
-  h.elements[element].gathered += mean;
+  if (h.basis == BasisKind::haar)
+    h.elements[element].gathered += mean;
+  else
+    h.addCoeffs(element, Field::gathered, projectSamples(h.basis, order, irradiance));
 }
 
 double lightFlux(const PunctualLight& light, double scene_area) {
@@ -464,14 +542,37 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                       sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
                                                0.5 * (shooter.rect.t0 + shooter.rect.t1))) <
                           0.5 * (rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect));
-  const int order = near_field ? std::max(options_.receiver_quadrature, kNearFieldQuadrature)
-                               : options_.receiver_quadrature;
+  const int basic_order = basisQuadratureOrder(rs.basis, options_.receiver_quadrature);
+  const int order = near_field ? std::max(basic_order, kNearFieldQuadrature) : basic_order;
   const auto points = receiverPoints(rf, rect, order);
+  const double b = luminance(shooter.unshot);
+  if (!(b > 0.0)) return;
+  // Far from the shooter the kernel is nearly constant over it, and the mean emitted uniformly
+  // delivers the polynomial's flux: the sub-cells matter only close by.
+  const double shooter_distance = glm::length(rf.point(0.5 * (rect.s0 + rect.s1), 0.5 * (rect.t0 + rect.t1)) -
+                                              sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
+                                                       0.5 * (shooter.rect.t0 + shooter.rect.t1)));
+  const bool cells = !shooter.cells.empty() &&
+                     shooter_distance < kSubCellDistance * (rectDiameter(sf, shooter.rect) + rectDiameter(rf, rect));
   double mean = 0.0;
+  // g: the received irradiance per unit of the shooter's mean unshot luminance; e: the received
+  // irradiance itself where a varying shooter makes it more than unshot × g.
   std::vector<double> g(points.size());
+  std::vector<Rgb> e(cells ? points.size() : 0);
   bool any_visible = false, any_blocked = false;
+  double unoccluded_mean = 0.0;
   for (size_t q = 0; q < points.size(); ++q) {
-    const double f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
+    double f = 0.0;
+    Rgb received(0.0);
+    if (!cells) {
+      f = formFactorToPieces(points[q].x, rs.normal, shooter.world, ss.normal);
+    } else {
+      for (const ShooterCell& cell : shooter.cells) {
+        const double fc = formFactorToPieces(points[q].x, rs.normal, cell.world, ss.normal);
+        received += fc * cell.value;
+        f += fc * luminance(cell.value) / b;
+      }
+    }
     double v = 1.0;
     if (f > 0.0 && !unoccluded) {
       v = visibleFraction(vis_, points[q].x + vis_.epsilon() * rs.normal, rs.normal, shooter.samples);
@@ -479,16 +580,26 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
       if (v < 1.0) any_blocked = true;
     }
     g[q] = f * v;
+    if (cells) e[q] = received * v;
     mean += points[q].w * g[q];
+    unoccluded_mean += points[q].w * f;
   }
   if (mean <= 0.0 && !any_visible && !any_blocked) return;  // nothing reaches this element
-  double variance = 0.0;
-  for (size_t q = 0; q < points.size(); ++q) variance += points[q].w * (g[q] - mean) * (g[q] - mean);
-  const double b = luminance(shooter.unshot);
+  // The Galerkin projection of the received function onto the receiver's basis, and the L2
+  // error it leaves (for Haar: the spread about the mean).
+  BasisValues projected{};
+  projected[0] = mean;
+  if (rs.basis != BasisKind::haar) projected = projectSamples(rs.basis, order, g);
+  const double residual = projectionError(rs.basis, order, g, projected);
   const double area = rectArea(rf, rect);
   // The oracle: L2 projection error of the received energy, weighted by the power carried.
-  const double error_receiver = b * area * std::sqrt(variance);
-  const double error_visibility = any_visible && any_blocked ? b * area * mean : 0.0;
+  const double error_receiver = b * area * residual;
+  // Partial visibility, or every ray blocked from a shooter larger than the receiver: its parts'
+  // own rays may see round the blocker (a penumbra that the parent's few samples call umbra).
+  const bool hidden = !any_visible && any_blocked && rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);
+  const double error_visibility = any_visible && any_blocked ? b * area * mean
+                                  : hidden                   ? b * area * unoccluded_mean
+                                                             : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
 
   const bool receiver_splittable = (options_.refine_mesh || !rh.elements[element].isLeaf()) &&
@@ -499,15 +610,21 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
 
   // Every shadow ray between the two was clear: the parts of this pair are taken as clear
   // too (a blocker smaller than the quadrature spacing can be missed; the oracle's
-  // visibility term only sees what the rays saw).
-  const bool clear = unoccluded || (any_visible && !any_blocked);
+  // visibility term only sees what the rays saw). Only for a pair far apart for its size: the
+  // rays between a large receiver and a close shooter fan out, and a blocker between them
+  // (a plate between a lamp and the floor) slips through and its penumbra is never seen.
+  const double separation = glm::length(rf.point(0.5 * (rect.s0 + rect.s1), 0.5 * (rect.t0 + rect.t1)) -
+                                        sf.point(0.5 * (shooter.rect.s0 + shooter.rect.s1),
+                                                 0.5 * (shooter.rect.t0 + shooter.rect.t1)));
+  const bool narrow = rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect) < kClearShaftRatio * separation;
+  const bool clear = unoccluded || (any_visible && !any_blocked && narrow);
   auto refineShooter = [&] {
-    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon()))
+    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon(), options_.strip_aspect))
       refine(child, receiver, element, pieces, eps, depth + 1, interactions, clear);
   };
   auto refineReceiver = [&] {
     const std::vector<Pieces> children = rh.elements[element].isLeaf()
-                                             ? splitElement(rh, element, rf, pieces)
+                                             ? splitElement(rh, element, rf, pieces, options_.strip_aspect)
                                              : childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
@@ -525,23 +642,31 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   // transfer varies across the element, evaluate it on those children instead of spreading
   // the average: every shooter then deposits on the same quadrature points, so the
   // transfers into a leaf sum to what the kernel gives there (exactly 1 in a closed room).
-  if (!rh.elements[element].isLeaf() && std::sqrt(variance) > kDepositSpread * mean) {
+  if (!rh.elements[element].isLeaf() && residual > kDepositSpread * mean) {
     const std::vector<Pieces> children = childPieces(rh, element, pieces);
     const int32_t first = rh.elements[element].first_child;
     for (size_t c = 0; c < children.size(); ++c)
       refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
     return;
   }
-  rh.elements[element].gathered += shooter.unshot * mean;
+  deposit(rh, element, order, shooter.unshot, projected, e);
+  // --links all keeps the Haar kernel (the constructor refuses it with other bases).
   if (interactions.kept && mean > 0.0) interactions.kept->push_back({element, shooter.source, mean});
 }
 
-// Flux (lm) deposited on a receiver during the current shot: gathered irradiance times the
-// area inside the polygon, over every level of its hierarchy.
-double gatheredFlux(const SurfaceHierarchy& h, const Frame& f) {
-  double flux = 0.0;
-  for (const Element& e : h.elements) flux += luminance(e.gathered) * elementArea(f, e) * e.coverage;
-  return flux;
+void ShootingSolver::deposit(SurfaceHierarchy& h, int32_t element, int order, const Rgb& unshot,
+                             const BasisValues& projected, const std::vector<Rgb>& received) {
+  if (!received.empty()) {
+    h.addCoeffs(element, Field::gathered, projectSamples(h.basis, order, received));
+    return;
+  }
+  if (h.basis == BasisKind::haar) {
+    h.elements[element].gathered += unshot * projected[0];
+    return;
+  }
+  Coeffs c{};
+  for (int k = 0; k < h.functions(); ++k) c[k] = unshot * projected[k];
+  h.addCoeffs(element, Field::gathered, c);
 }
 
 namespace {
@@ -573,8 +698,8 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
   const Frame& sf = polygons_[ss.polygon].frame;
   const SurfaceHierarchy& sh = solution_.hierarchies[shooter];
   const double shot_flux = luminance(unshotFlux(sh, sf));
-  const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0,
-                                           sh.elements[0].unshot, root_pieces_[ss.polygon]);
+  const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0, sh.basis,
+                                           sh.coeffs(0, Field::unshot), root_pieces_[ss.polygon]);
   if (keep) {
     keep->assign(receivers.size(), {});
     for (size_t li = 0; li < receivers.size(); ++li) (*keep)[li].receiver = receivers[li];
@@ -611,7 +736,7 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
   if (scale < 1.0) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t li = range.begin(); li != range.end(); ++li)
-        for (Element& e : solution_.hierarchies[receivers[li]].elements) e.gathered *= scale;
+        scaleGathered(solution_.hierarchies[receivers[li]], scale);
     });
     if (keep)
       for (auto& r : *keep)
@@ -682,8 +807,7 @@ void ShootingSolver::storeHierarchies() {
 void ShootingSolver::putDirtyHierarchies() {
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
     if (!dirty_[s]) continue;
-    const auto& e = solution_.hierarchies[s].elements;
-    store_.put({storage::RecordKind::hierarchy, s}, toBytes(e.data(), e.size() * sizeof(Element)));
+    store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution_.hierarchies[s]));
     dirty_[s] = 0;
   }
 }
@@ -718,12 +842,7 @@ size_t elementCount(const Solution& solution) {
 void ShootingSolver::resetToEmission() {
   std::fill(dirty_.begin(), dirty_.end(), 1);  // every value changes
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
-    for (Element& e : solution_.hierarchies[s].elements) {
-      e.irradiance = Rgb(0.0);
-      e.radiosity = solution_.surfaces[s].exitance;
-      e.unshot = solution_.surfaces[s].exitance;
-      e.gathered = Rgb(0.0);
-    }
+    rad::resetToEmission(solution_.hierarchies[s], solution_.surfaces[s].exitance);
 }
 
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {

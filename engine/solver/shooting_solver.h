@@ -1,7 +1,7 @@
 #pragma once
-// Progressive (Southwell) shooting over Haar hierarchies. The link policy (--links) says what
-// a surface keeps between its shots: nothing, the surfaces it sees (top), or every refined
-// interaction (all).
+// Progressive (Southwell) shooting over M1/M2/M3 hierarchies. The link policy (--links) says
+// what a surface keeps between its shots: nothing, the surfaces it sees (top), or every refined
+// interaction (all, Haar only).
 #include "engine/options.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
@@ -91,6 +91,8 @@ class ShootingSolver {
   void loadHierarchies();
   // Whether the store holds a checkpoint of this solver's state (options.resume continues it).
   bool hasCheckpoint() const;
+  // Solves one surface in another basis than the bake's (before solve; a glTF region's choice).
+  void setSurfaceBasis(uint32_t surface, BasisKind basis);
 
   const Solution& solution() const { return solution_; }
   Solution& solution() { return solution_; }
@@ -131,6 +133,10 @@ class ShootingSolver {
   size_t directPass();  // returns the (surface, light) pairs the culling let through
   void directRefine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source,
                     double eps, int depth);
+  // Adds a transfer's Galerkin projection to an element's gathered irradiance: unshot × the
+  // projected kernel, or the projection of `received` where the shooter varied.
+  static void deposit(SurfaceHierarchy& h, int32_t element, int order, const Rgb& unshot,
+                      const BasisValues& projected, const std::vector<Rgb>& received);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   std::vector<uint32_t> discoverLinks(uint32_t surface) const;

@@ -56,16 +56,9 @@ static_assert(std::is_trivially_copyable_v<Element>, "elements are stored as raw
 enum class Field : int { irradiance = 0, radiosity = 1, unshot = 2, gathered = 3 };
 constexpr int kFieldCount = 4;
 
-inline Rgb& fieldOf(Element& e, Field f) {
-  switch (f) {
-    case Field::irradiance: return e.irradiance;
-    case Field::radiosity: return e.radiosity;
-    case Field::unshot: return e.unshot;
-    case Field::gathered: break;
-  }
-  return e.gathered;
-}
-inline const Rgb& fieldOf(const Element& e, Field f) {
+// `E` is Element or const Element: the field, as mutable as the element.
+template <class E>
+auto& fieldOf(E& e, Field f) {
   switch (f) {
     case Field::irradiance: return e.irradiance;
     case Field::radiosity: return e.radiosity;

@@ -11,6 +11,19 @@
 namespace rad {
 namespace {
 
+// The grid's part of a report: its size and what it decided.
+VisibilityReport gridReport(const char* component, const VoxelGrid& grid, uint64_t clear, uint64_t blocked) {
+  VisibilityReport r;
+  r.component = component;
+  r.has_grid = true;
+  r.voxel_size_m = grid.voxelSize();
+  r.active_voxels = grid.activeVoxels();
+  r.grid_bytes = grid.memoryBytes();
+  r.grid_clear = clear;
+  r.grid_blocked = blocked;
+  return r;
+}
+
 // The grid alone, the counterpart of the seed's z-buffer: no ray is cast for a shadow query. Wrong
 // where a polygon's edge cuts a cell (the cell blocks as if the polygon filled it) and in corners
 // next to the ends (skipped).
@@ -35,15 +48,9 @@ class VoxelVisibility final : public Visibility {
   double farDistance() const override { return embree_.farDistance(); }
   uint64_t raysCast() const override { return queries_.load(std::memory_order_relaxed) + embree_.raysCast(); }
   VisibilityReport report() const override {
-    VisibilityReport r;
-    r.component = "voxel";
-    r.has_grid = true;
-    r.voxel_size_m = grid_.voxelSize();
-    r.active_voxels = grid_.activeVoxels();
-    r.grid_bytes = grid_.memoryBytes();
+    VisibilityReport r = gridReport("voxel", grid_, clear_.load(std::memory_order_relaxed),
+                                    blocked_.load(std::memory_order_relaxed));
     r.shadow_queries = queries_.load(std::memory_order_relaxed);
-    r.grid_clear = clear_.load(std::memory_order_relaxed);
-    r.grid_blocked = blocked_.load(std::memory_order_relaxed);
     r.embree_rays = embree_.raysCast();
     return r;
   }
@@ -85,14 +92,8 @@ class HybridVisibility final : public Visibility {
   }
   VisibilityReport report() const override {
     const VisibilityReport e = embree_.report();
-    VisibilityReport r;
-    r.component = "hybrid";
-    r.has_grid = true;
-    r.voxel_size_m = grid_.voxelSize();
-    r.active_voxels = grid_.activeVoxels();
-    r.grid_bytes = grid_.memoryBytes();
-    r.grid_clear = clear_.load(std::memory_order_relaxed);
-    r.grid_blocked = blocked_.load(std::memory_order_relaxed);
+    VisibilityReport r = gridReport("hybrid", grid_, clear_.load(std::memory_order_relaxed),
+                                    blocked_.load(std::memory_order_relaxed));
     r.shadow_queries = r.grid_clear + r.grid_blocked + e.shadow_queries;
     r.embree_rays = e.embree_rays;
     return r;

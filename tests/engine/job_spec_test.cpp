@@ -2,6 +2,7 @@
 #include "jobs/job_spec.h"
 
 #include "engine/core/types.h"
+#include "tests/jobs/spec_files.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -14,26 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path writeSpec(const std::string& test, const std::string& text) {
-  const fs::path path = test::freshTempDir("job_spec_" + test) / "job.json";
-  std::ofstream(path) << text;
-  return path;
-}
-
-// The InputError message of reading `text` as a spec; fails the test when it reads fine.
-std::string errorOf(const std::string& test, const std::string& text) {
-  const fs::path path = writeSpec(test, text);
-  try {
-    readJobSpecFile(path);
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(path.string()), std::string::npos) << "names the file: " << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "no error for " << text;
-  return {};
-}
+fs::path writeSpec(const std::string& test, const std::string& text) { return test::writeSpec("job_spec_" + test, text); }
+std::string errorOf(const std::string& test, const std::string& text) { return test::specErrorOf("job_spec_" + test, text); }
 
 TEST(JobSpec, ReadsEveryKey) {
   const fs::path path = writeSpec("every_key", R"({

@@ -3,6 +3,7 @@
 #include "engine/components.h"
 #include "engine/core/types.h"
 #include "jobs/job_spec.h"
+#include "tests/jobs/spec_files.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -15,25 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path writeSpec(const std::string& test, const std::string& text) {
-  const fs::path path = test::freshTempDir("component_spec_" + test) / "job.json";
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string errorOf(const std::string& test, const std::string& text) {
-  const fs::path path = writeSpec(test, text);
-  try {
-    readJobSpecFile(path);
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(path.string() + ": "), std::string::npos) << "names the file: " << message;
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "no error for " << text;
-  return {};
-}
+fs::path writeSpec(const std::string& test, const std::string& text) { return test::writeSpec("component_spec_" + test, text); }
+std::string errorOf(const std::string& test, const std::string& text) { return test::specErrorOf("component_spec_" + test, text); }
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 

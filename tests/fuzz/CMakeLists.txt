@@ -9,6 +9,7 @@ file(GLOB PHOTOMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/phot
 add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
+  ${PROJECT_SOURCE_DIR}/engine/components.cpp
   ${PROJECT_SOURCE_DIR}/engine/core/safe_path.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene/gltf_import.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene/luminaire.cpp

@@ -73,28 +73,36 @@ TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
   const std::vector<double> reference = readLux(dir / "whole/illuminance.csv");
   ASSERT_EQ(reference.size(), 25u);
 
-  // Kill moments from a fixed seed, each a random 5% to 20% of the uninterrupted bake's
-  // time (so the machine's speed does not decide how many kills land): in the import, the
-  // direct pass, the shots or the outputs.
+  // Kill moments from a fixed seed, each a random 5% to 20% of the uninterrupted bake's time:
+  // in the import, the direct pass, the shots or the outputs. When the machine runs faster now
+  // than it did for the uninterrupted bake and the bake ends before the third kill, the scenario
+  // starts again with moments half as long.
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> fraction(0.05, 0.2);
-  const auto moment = [&](std::mt19937& r) {
-    return std::chrono::milliseconds(static_cast<int64_t>(fraction(r) * static_cast<double>(whole.count())));
-  };
-  const fs::path out = dir / "killed";
+  fs::path out;
   int kills = 0;
   bool ended = false;
   int status = -1;
-  for (int run = 0; run < 10 && !ended; ++run) {
-    const auto argv = run == 0 ? bakeArgs(out, points) : std::vector<std::string>{RADIOSITY_CLI, "resume", out.string()};
-    std::tie(ended, status) = runOrKill(argv, dir / ("run" + std::to_string(run) + ".log"),
-                                        run < 5 ? std::optional(moment(rng)) : std::nullopt);
-    if (!ended) {
-      ++kills;
-      // Whatever the moment, the checkpoint reopens and every record's checksum holds.
-      if (fs::exists(out / "checkpoint.sqlite")) {
-        const storage::SqliteStore store(out / "checkpoint.sqlite");
-        EXPECT_NO_THROW(store.verify()) << "after kill " << kills;
+  double scale = 1.0;
+  for (int round = 0; round < 4 && kills < 3; ++round, scale *= 0.5) {
+    const auto moment = [&] {
+      return std::chrono::milliseconds(
+          std::max<int64_t>(1, static_cast<int64_t>(scale * fraction(rng) * static_cast<double>(whole.count()))));
+    };
+    out = dir / ("killed" + std::to_string(round));
+    kills = 0;
+    ended = false;
+    for (int run = 0; run < 10 && !ended; ++run) {
+      const auto argv = run == 0 ? bakeArgs(out, points) : std::vector<std::string>{RADIOSITY_CLI, "resume", out.string()};
+      std::tie(ended, status) = runOrKill(argv, dir / ("round" + std::to_string(round) + "_run" + std::to_string(run) + ".log"),
+                                          run < 5 ? std::optional(moment()) : std::nullopt);
+      if (!ended) {
+        ++kills;
+        // Whatever the moment, the checkpoint reopens and every record's checksum holds.
+        if (fs::exists(out / "checkpoint.sqlite")) {
+          const storage::SqliteStore store(out / "checkpoint.sqlite");
+          EXPECT_NO_THROW(store.verify()) << "after kill " << kills;
+        }
       }
     }
   }

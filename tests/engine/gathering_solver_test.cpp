@@ -174,8 +174,11 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
   const Scene scene = loadGltf(test::sharedData() / "scenes/classroom.glb");
   // At the default residual (0.01) shooting stops with 1% of the injected flux unshot and reads
   // up to 1.3% below gathering on the work plane; both are run tighter here.
+  // The oracle at half its default tolerance: at 2e-4 the two meshes still resolve the shadows
+  // next to the front-left desks differently (worst 0.85%, mean -0.16%).
   BakeOptions options;
   options.residual = 1e-3;
+  options.oracle_tolerance = 1e-4;
   const auto shooting = test::solveScene(scene, options);
   options.solver = SolverKind::gathering;
   const auto gathered = test::solveScene(scene, options);

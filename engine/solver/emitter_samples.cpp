@@ -10,13 +10,15 @@ namespace rad {
 std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
                                  const Vec3& normal, double eps) {
   std::vector<Vec3> samples;
-  if (pieces.size() == 1 && pieces[0].size() == 4) {
-    const GaussRule g = gaussLegendre(2);
-    for (double a : g.nodes)
-      for (double b : g.nodes)
-        samples.push_back(f.point(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0)) + eps * normal);
-    return samples;
-  }
+  // A sample outside the pieces would lie off the polygon, behind whatever meets its edge.
+  const bool full = coversRect(pieces, r);
+  const GaussRule g = gaussLegendre(2);
+  for (double a : g.nodes)
+    for (double b : g.nodes) {
+      const Vec2 st(r.s0 + a * (r.s1 - r.s0), r.t0 + b * (r.t1 - r.t0));
+      if (full || insidePieces(pieces, st)) samples.push_back(f.point(st.x, st.y) + eps * normal);
+    }
+  if (!samples.empty()) return samples;
   std::vector<std::pair<double, Vec2>> by_area;
   for (const auto& p : pieces) by_area.emplace_back(std::abs(signedArea(p)), centroid(p));
   std::stable_sort(by_area.begin(), by_area.end(),

@@ -8,8 +8,8 @@
 
 namespace rad {
 
-// The 2×2 Gauss points of a fully covered rectangle, else the centroids of its (up to four)
-// largest pieces; lifted off the surface by eps along its normal.
+// The rectangle's 2×2 Gauss points that lie in its pieces, else (a sliver between them) the
+// centroids of its (up to four) largest pieces; lifted off the surface by eps along its normal.
 std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
                                  const Vec3& normal, double eps);
 

@@ -218,6 +218,26 @@ double piecesArea(const Pieces& pieces) {
   return a;
 }
 
+bool coversRect(const Pieces& pieces, const FrameRect& r) {
+  return pieces.size() == 1 && pieces[0].size() == 4 &&
+         std::abs(signedArea(pieces[0])) >= kFullCoverage * (r.s1 - r.s0) * (r.t1 - r.t0);
+}
+
+bool insidePieces(const Pieces& pieces, const Vec2& st) {
+  for (const auto& p : pieces) {
+    const double orientation = signedArea(p) >= 0.0 ? 1.0 : -1.0;
+    bool inside = p.size() >= 3;
+    for (size_t i = 0; i < p.size() && inside; ++i) {
+      const Vec2 a = p[i], b = p[(i + 1) % p.size()];
+      const Vec2 edge = b - a, to = st - a;
+      const double scale = glm::length(edge) * glm::length(to);
+      inside = orientation * (edge.x * to.y - edge.y * to.x) >= -1e-12 * scale;
+    }
+    if (inside) return true;
+  }
+  return false;
+}
+
 Pieces clipPieces(const Pieces& pieces, double s0, double t0, double s1, double t1) {
   Pieces out;
   for (const auto& p : pieces) {
@@ -323,6 +343,20 @@ Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) {
   Rgb flux(0.0);
   for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e)
     if (h.elements[e].isLeaf()) flux += fluxOnPolygon(h, frame, e, Field::unshot);
+  return flux;
+}
+
+std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame) {
+  std::vector<Rgb> flux(h.elements.size(), Rgb(0.0));
+  // Children come after their parent: from the back, every child is summed before its parent.
+  for (int32_t e = static_cast<int32_t>(h.elements.size()) - 1; e >= 0; --e) {
+    const Element& el = h.elements[e];
+    if (el.isLeaf()) {
+      flux[e] = fluxOnPolygon(h, frame, e, Field::unshot);
+      continue;
+    }
+    for (int32_t c = 0; c < el.child_count; ++c) flux[e] += flux[el.first_child + c];
+  }
   return flux;
 }
 

@@ -20,6 +20,10 @@ using Pieces = std::vector<Polygon2>;
 Pieces polygonPieces(const Polygon& polygon);
 Pieces clipPieces(const Pieces& pieces, double s0, double t0, double s1, double t1);
 double piecesArea(const Pieces& pieces);
+// Whether the pieces are the whole rectangle (clipPieces gives a covered rectangle as itself).
+bool coversRect(const Pieces& pieces, const FrameRect& r);
+// Whether the frame point (s, t) lies in one of the (convex) pieces, edges included.
+bool insidePieces(const Pieces& pieces, const Vec2& st);
 std::vector<Vec3> toWorld(const Frame& frame, const Polygon2& piece);
 
 // The element's edge lengths in metres along u and v.
@@ -57,6 +61,9 @@ void pushPull(SurfaceHierarchy& h, const Rgb& reflectance);
 
 // Unshot flux (lm, RGB) of the whole surface: on the real polygon only.
 Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame);
+// For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
+// shooter node built on it must emit.
+std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame);
 // Flux (lm, luminance) gathered during the current shot, over every level, on the polygon.
 double gatheredFlux(const SurfaceHierarchy& h, const Frame& frame);
 void clearUnshot(SurfaceHierarchy& h);

@@ -51,19 +51,56 @@ double secondsSince(Clock::time_point t0) {
 struct QuadPoint {
   Vec3 x;
   double w;
+  bool inside = true;  // in the element's pieces: outside, the irradiance is not sampled
 };
 
-std::vector<QuadPoint> receiverPoints(const Frame& f, const FrameRect& r, int n) {
+// The receiver's Gauss points over its frame rectangle. A point outside the polygon (a
+// triangle's frame reaches behind the walls beside it) is marked and takes the mean of the
+// points inside (fillOutside): the element's mean is then the polygon part's own, and a
+// polynomial basis sees the function extended by a constant rather than by the dark outside.
+std::vector<QuadPoint> receiverPoints(const Frame& f, const FrameRect& r, int n, const Pieces& pieces) {
   const GaussRule g = gaussLegendre(n);
+  const bool full = coversRect(pieces, r);
   std::vector<QuadPoint> points;
   points.reserve(static_cast<size_t>(n * n));
+  bool any_inside = false;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const double s = r.s0 + g.nodes[i] * (r.s1 - r.s0);
       const double t = r.t0 + g.nodes[j] * (r.t1 - r.t0);
-      points.push_back({f.point(s, t), g.weights[i] * g.weights[j]});
+      const bool inside = full || insidePieces(pieces, {s, t});
+      any_inside = any_inside || inside;
+      points.push_back({f.point(s, t), g.weights[i] * g.weights[j], inside});
     }
+  if (!any_inside && !pieces.empty()) {
+    // A sliver between the Gauss points: its largest piece's centroid stands for it.
+    const auto largest = std::max_element(pieces.begin(), pieces.end(), [](const auto& a, const auto& b) {
+      return std::abs(signedArea(a)) < std::abs(signedArea(b));
+    });
+    const Vec2 c = centroid(*largest);
+    points.front().x = f.point(c.x, c.y);
+    points.front().inside = true;
+  }
   return points;
+}
+
+// Gives every point outside the pieces the weighted mean of the values inside.
+template <class T>
+void fillOutside(const std::vector<QuadPoint>& points, std::vector<T>& values) {
+  if (values.empty()) return;
+  T sum(0.0);
+  double weight = 0.0;
+  bool all_inside = true;
+  for (size_t q = 0; q < points.size(); ++q) {
+    all_inside = all_inside && points[q].inside;
+    if (!points[q].inside) continue;
+    sum += points[q].w * values[q];
+    weight += points[q].w;
+  }
+  if (all_inside || !(weight > 0.0)) return;
+  const T mean = sum / weight;
+  for (size_t q = 0; q < points.size(); ++q)
+    if (!points[q].inside) values[q] = mean;
 }
 
 double rectDiameter(const Frame& f, const FrameRect& r) {
@@ -186,6 +223,7 @@ bool probesPartialShadow(const PunctualLight& light, const Visibility& vis, cons
 // widths are the Gauss weights, so a constant kernel receives exactly the polynomial's mean.
 struct ShooterCell {
   Rgb value{0.0};
+  double area = 0.0;  // m², the cell's part of the polygon
   std::vector<std::vector<Vec3>> world;
 };
 
@@ -231,14 +269,35 @@ std::vector<ShooterCell> shooterCells(const Frame& f, const FrameRect& rect, con
       ShooterCell cell;
       // A projection can undershoot below zero near a sharp edge; negative light is not shot.
       cell.value = glm::max(evaluate(basis, c, g.nodes[i], g.nodes[j]), Rgb(0.0));
+      cell.area = piecesArea(p) * f.area();
       for (const auto& piece : p) cell.world.push_back(toWorld(f, piece));
       cells.push_back(std::move(cell));
     }
   return cells;
 }
 
+// What a polynomial shooter node emits, made to equal the flux its leaves hold on the polygon
+// (`flux`): a parent's polynomial is the projection of its children's over the whole frame
+// rectangle, and Gauss cells clipped to a polygon's edge integrate it only approximately;
+// without this a shot from a triangle or a concave polygon loses a few percent of its light.
+void matchFlux(ShooterNode& node, const Frame& f, const Rgb& flux) {
+  const Rgb target = glm::max(flux, Rgb(0.0));
+  if (node.cells.empty()) {
+    const double area = piecesArea(node.pieces) * f.area();
+    if (area > 0.0) node.unshot = target / area;
+    return;
+  }
+  Rgb emitted(0.0);
+  for (const ShooterCell& cell : node.cells) emitted += cell.value * cell.area;
+  for (ShooterCell& cell : node.cells)
+    for (int k = 0; k < 3; ++k) cell.value[k] = emitted[k] > 0.0 ? cell.value[k] * target[k] / emitted[k] : 0.0;
+  node.unshot = target / std::max(piecesArea(node.pieces) * f.area(), 1e-300);
+}
+
+// `subtree`: subtreeUnshotFlux of the shooter (empty for Haar, whose means are exact on the
+// polygon already).
 ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, FrameRect rect, int32_t element,
-                            BasisKind basis, const Coeffs& coeffs, Pieces pieces) {
+                            BasisKind basis, const Coeffs& coeffs, Pieces pieces, const std::vector<Rgb>& subtree) {
   ShooterNode node;
   node.rect = rect;
   node.element = element;
@@ -250,11 +309,24 @@ ShooterNode makeShooterNode(const Frame& f, const Vec3& normal, double eps, Fram
   node.samples = emitterSamples(f, rect, node.pieces, normal, eps);
   if (basis != BasisKind::haar && varies(basis, coeffs))
     node.cells = shooterCells(f, rect, node.pieces, basis, coeffs);
+  if (basis != BasisKind::haar && !subtree.empty()) {
+    Rgb flux(0.0);
+    if (element >= 0) {
+      flux = subtree[element];
+    } else {
+      // Below the leaves: the pushed polynomial over this part of the polygon, exactly.
+      const BasisValues m = coveredMoments(basis, rect, node.pieces);
+      for (int k = 0; k < basisSize(basis); ++k) flux += m[k] * coeffs[k];
+      flux *= (rect.s1 - rect.s0) * (rect.t1 - rect.t0) * f.area();
+    }
+    matchFlux(node, f, flux);
+  }
   return node;
 }
 
 std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceHierarchy& h, const Frame& f,
-                                         const Vec3& normal, double eps, double strip_aspect) {
+                                         const Vec3& normal, double eps, double strip_aspect,
+                                         const std::vector<Rgb>& subtree) {
   std::vector<ShooterNode> children;
   if (node.element >= 0 && !h.elements[node.element].isLeaf()) {
     const Element& e = h.elements[node.element];
@@ -263,7 +335,7 @@ std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceH
       Pieces p = clipPieces(node.pieces, child.s0, child.t0, child.s1, child.t1);
       if (p.empty() || luminance(child.unshot) <= 0.0) continue;
       children.push_back(makeShooterNode(f, normal, eps, rectOf(child), e.first_child + c, h.basis,
-                                         h.coeffs(e.first_child + c, Field::unshot), std::move(p)));
+                                         h.coeffs(e.first_child + c, Field::unshot), std::move(p), subtree));
     }
     return children;
   }
@@ -271,7 +343,7 @@ std::vector<ShooterNode> shooterChildren(const ShooterNode& node, const SurfaceH
     Pieces p = clipPieces(node.pieces, r.s0, r.t0, r.s1, r.t1);
     if (p.empty()) continue;
     const Coeffs c = h.basis == BasisKind::haar ? node.coeffs : Transfer(h.basis, node.rect, r).push(node.coeffs);
-    children.push_back(makeShooterNode(f, normal, eps, r, -1, h.basis, c, std::move(p)));
+    children.push_back(makeShooterNode(f, normal, eps, r, -1, h.basis, c, std::move(p), subtree));
     children.back().source = node.source;
   }
   return children;
@@ -368,20 +440,23 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   SurfaceHierarchy& h = solution_.hierarchies[surface];
   const FrameRect rect = rectOf(h.elements[element]);
   const int order = basisQuadratureOrder(h.basis, options_.receiver_quadrature);
-  const auto points = receiverPoints(f, rect, order);
-  Rgb mean(0.0);
-  std::vector<double> values;
-  std::vector<Rgb> irradiance;
-  values.reserve(points.size());
-  irradiance.reserve(points.size());
+  const auto points = receiverPoints(f, rect, order, pieces);
+  std::vector<Rgb> irradiance(points.size(), Rgb(0.0));
   bool lit = false, shadowed = false;
-  for (const auto& q : points) {
-    const DirectSample d = sampleDirect(source, vis_, q.x, s.normal);
+  for (size_t q = 0; q < points.size(); ++q) {
+    if (!points[q].inside) continue;
+    const DirectSample d = sampleDirect(source, vis_, points[q].x, s.normal);
     lit = lit || d.lit;
     shadowed = shadowed || d.shadowed;
-    mean += q.w * d.e;
-    values.push_back(luminance(d.e));
-    irradiance.push_back(d.e);
+    irradiance[q] = d.e;
+  }
+  fillOutside(points, irradiance);
+  Rgb mean(0.0);
+  std::vector<double> values;
+  values.reserve(points.size());
+  for (size_t q = 0; q < points.size(); ++q) {
+    mean += points[q].w * irradiance[q];
+    values.push_back(luminance(irradiance[q]));
   }
   double spread = 0.0;
   if (h.basis == BasisKind::haar) {
@@ -544,7 +619,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                           0.5 * (rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect));
   const int basic_order = basisQuadratureOrder(rs.basis, options_.receiver_quadrature);
   const int order = near_field ? std::max(basic_order, kNearFieldQuadrature) : basic_order;
-  const auto points = receiverPoints(rf, rect, order);
+  const auto points = receiverPoints(rf, rect, order, pieces);
   const double b = luminance(shooter.unshot);
   if (!(b > 0.0)) return;
   // Far from the shooter the kernel is nearly constant over it, and the mean emitted uniformly
@@ -554,14 +629,14 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                                        0.5 * (shooter.rect.t0 + shooter.rect.t1)));
   const bool cells = !shooter.cells.empty() &&
                      shooter_distance < kSubCellDistance * (rectDiameter(sf, shooter.rect) + rectDiameter(rf, rect));
-  double mean = 0.0;
   // g: the received irradiance per unit of the shooter's mean unshot luminance; e: the received
-  // irradiance itself where a varying shooter makes it more than unshot × g.
-  std::vector<double> g(points.size());
-  std::vector<Rgb> e(cells ? points.size() : 0);
+  // irradiance itself where a varying shooter makes it more than unshot × g; unoccluded: g
+  // without the shadow rays.
+  std::vector<double> g(points.size(), 0.0), unoccluded_g(points.size(), 0.0);
+  std::vector<Rgb> e(cells ? points.size() : 0, Rgb(0.0));
   bool any_visible = false, any_blocked = false;
-  double unoccluded_mean = 0.0;
   for (size_t q = 0; q < points.size(); ++q) {
+    if (!points[q].inside) continue;
     double f = 0.0;
     Rgb received(0.0);
     if (!cells) {
@@ -580,9 +655,16 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
       if (v < 1.0) any_blocked = true;
     }
     g[q] = f * v;
+    unoccluded_g[q] = f;
     if (cells) e[q] = received * v;
+  }
+  fillOutside(points, g);
+  fillOutside(points, unoccluded_g);
+  fillOutside(points, e);
+  double mean = 0.0, unoccluded_mean = 0.0;
+  for (size_t q = 0; q < points.size(); ++q) {
     mean += points[q].w * g[q];
-    unoccluded_mean += points[q].w * f;
+    unoccluded_mean += points[q].w * unoccluded_g[q];
   }
   if (mean <= 0.0 && !any_visible && !any_blocked) return;  // nothing reaches this element
   // The Galerkin projection of the received function onto the receiver's basis, and the L2
@@ -619,7 +701,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   const bool narrow = rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect) < kClearShaftRatio * separation;
   const bool clear = unoccluded || (any_visible && !any_blocked && narrow);
   auto refineShooter = [&] {
-    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon(), options_.strip_aspect))
+    for (const ShooterNode& child : shooterChildren(shooter, sh, sf, ss.normal, vis_.epsilon(), options_.strip_aspect, shooter_subtree_flux_))
       refine(child, receiver, element, pieces, eps, depth + 1, interactions, clear);
   };
   auto refineReceiver = [&] {
@@ -698,8 +780,9 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
   const Frame& sf = polygons_[ss.polygon].frame;
   const SurfaceHierarchy& sh = solution_.hierarchies[shooter];
   const double shot_flux = luminance(unshotFlux(sh, sf));
+  shooter_subtree_flux_ = sh.basis == BasisKind::haar ? std::vector<Rgb>{} : subtreeUnshotFlux(sh, sf);
   const ShooterNode root = makeShooterNode(sf, ss.normal, vis_.epsilon(), rectOf(sh.elements[0]), 0, sh.basis,
-                                           sh.coeffs(0, Field::unshot), root_pieces_[ss.polygon]);
+                                           sh.coeffs(0, Field::unshot), root_pieces_[ss.polygon], shooter_subtree_flux_);
   if (keep) {
     keep->assign(receivers.size(), {});
     for (size_t li = 0; li < receivers.size(); ++li) (*keep)[li].receiver = receivers[li];

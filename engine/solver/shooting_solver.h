@@ -173,6 +173,7 @@ class ShootingSolver {
   std::vector<bool> kept_known_;
   size_t kept_count_ = 0, kept_bytes_ = 0;
   uint32_t shooter_surface_ = 0;  // the surface shooting now; read-only during a shot
+  std::vector<Rgb> shooter_subtree_flux_;  // its subtreeUnshotFlux (not Haar); read-only during a shot
   // Checkpoint state: the pass being solved, the mesh size it began with, surfaces changed
   // since the last commit, and when that was.
   int pass_ = 0;

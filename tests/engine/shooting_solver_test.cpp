@@ -195,6 +195,30 @@ const auto kGatheringCases = ::testing::Combine(::testing::Values(0.5, 0.9), ::t
                                                 ::testing::Values(SolverKind::gathering));
 
 INSTANTIATE_TEST_SUITE_P(Reflectance, Furnace, kShootingCases, closedRoomCaseName);
+
+// The triangulated input: each triangle's frame rectangle is twice its area and reaches past
+// the triangle's hypotenuse, behind the box's other walls; no light may be lost there.
+TEST_P(Basis, TriangulatedFurnaceReachesTheClosedForm) {
+  const double rho = 0.5, le = 100.0;
+  Scene scene;
+  addClosedBox(scene, {0, 0, 0}, {1, 1, 1}, addMaterial(scene, rho, le));
+  BakeOptions o = options();
+  o.residual = 1e-4;
+  o.input_geometry = InputGeometry::triangles;
+  const auto s = solve(std::move(scene), o);
+  ASSERT_TRUE(s->stats.converged);
+  ASSERT_EQ(s->polygons.size(), 12u);
+  const double expected = std::numbers::pi * le / (1.0 - rho);
+  for (const Vec3 x : {Vec3(0.5, 0, 0.5), Vec3(0.2, 0, 0.7), Vec3(0.8, 0, 0.1), Vec3(0.05, 0, 0.95)})
+    EXPECT_NEAR(s->luxAt(x, {0, 1, 0}) / expected, 1.0, 0.01) << x.x << "," << x.z;
+  EXPECT_NEAR(test::meanLeafLux(s->solver->solution(), s->polygons) / expected, 1.0, 0.01);
+  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  // Light lost off a triangle would show as a sum short of 1. The polynomial bases overshoot by
+  // up to 2.3% (their projection, extended past the hypotenuse by a constant, integrated over
+  // the triangle); the shot is scaled back to 1, so no light is created.
+  EXPECT_GE(s->stats.max_raw_form_factor_sum, 0.99);
+  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.03);
+}
 INSTANTIATE_TEST_SUITE_P(Gathering, Furnace, kGatheringCases, closedRoomCaseName);
 
 class FluxBalance : public ::testing::TestWithParam<ClosedRoomCase> {};

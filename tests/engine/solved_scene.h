@@ -29,7 +29,9 @@ template <class S = SolvedScene>
 std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
   auto s = std::make_unique<S>();
   s->scene = std::move(scene);
-  s->polygons = mergeCoplanarTriangles(s->scene);
+  MergeOptions merge;
+  merge.merge = options.input_geometry == InputGeometry::polygons;
+  s->polygons = mergeCoplanarTriangles(s->scene, merge);
   s->vis = makeVisibility(options.visibility, s->scene, s->polygons, options.voxel_size);
   s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
   s->stats = options.solver == SolverKind::gathering ? GatheringSolver(*s->solver, s->polygons, options).solve()

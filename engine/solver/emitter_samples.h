@@ -13,9 +13,20 @@ namespace rad {
 std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
                                  const Vec3& normal, double eps);
 
+// An n × n grid of cell centres of the rectangle, those in its pieces (as emitterSamples): a
+// denser view of an emitter that is partly hidden, where four samples give the visible share
+// only in quarters.
+std::vector<Vec3> penumbraSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
+                                  const Vec3& normal, double eps, int n);
+
 // Share of `samples` above the horizon of (from, n) that `from` sees. With none above the
 // horizon the closed-form factor is all there is to go by, so it counts as visible.
 double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
                        const std::vector<Vec3>& samples);
+
+// As visibleFraction, each sample weighted by the point-to-point kernel cos cos / r² toward it:
+// over a large emitter the visible part's share of the light, not of the area.
+double kernelWeightedVisibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
+                                     const std::vector<Vec3>& samples, const Vec3& emitter_normal);
 
 }  // namespace rad

@@ -36,6 +36,8 @@ constexpr double kClearShaftRatio = 0.5;
 // the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
 constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
+// Shadow-ray samples per axis on a partly hidden shooter when its transfer is deposited.
+constexpr int kPenumbraSamples = 5;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
 // between the points (a box's shadow on a floor element metres wide) would go unseen. At
 // least 8 per axis, spaced at most this many minimum element sizes apart, at most 64.
@@ -599,6 +601,35 @@ size_t linkBytes(const std::vector<ReceiverLinks>& links) {
   return bytes;
 }
 
+namespace {
+
+// The transfer is about to be deposited while the shooter is partly hidden: its four shadow-ray
+// samples give the visible share in quarters only, which is the penumbra's error once the
+// elements are small. The deposit's visibility is taken again from a finer grid on the shooter.
+void seePenumbraFinely(const Visibility& vis, const ShooterNode& shooter, const Frame& sf, const Vec3& shooter_normal,
+                       BasisKind receiver_basis, const Vec3& receiver_normal, const std::vector<QuadPoint>& points,
+                       const std::vector<double>& unoccluded_g, const std::vector<Rgb>& unoccluded_e,
+                       std::vector<double>& g, std::vector<Rgb>& e, double& mean, BasisValues& projected, int order) {
+  const std::vector<Vec3> samples =
+      penumbraSamples(sf, shooter.rect, shooter.pieces, shooter_normal, vis.epsilon(), kPenumbraSamples);
+  for (size_t q = 0; q < points.size(); ++q) {
+    if (!points[q].inside || !(unoccluded_g[q] > 0.0)) continue;
+    const double v = kernelWeightedVisibleFraction(vis, points[q].x + vis.epsilon() * receiver_normal, receiver_normal,
+                                                   samples, shooter_normal);
+    g[q] = unoccluded_g[q] * v;
+    if (!e.empty()) e[q] = unoccluded_e[q] * v;
+  }
+  fillOutside(points, g);
+  fillOutside(points, e);
+  mean = 0.0;
+  for (size_t q = 0; q < points.size(); ++q) mean += points[q].w * g[q];
+  projected = BasisValues{};
+  projected[0] = mean;
+  if (receiver_basis != BasisKind::haar) projected = projectSamples(receiver_basis, order, g);
+}
+
+}  // namespace
+
 void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32_t element,
                             const Pieces& pieces, double eps, int depth, Interactions& interactions,
                             bool unoccluded) {
@@ -633,7 +664,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
   // irradiance itself where a varying shooter makes it more than unshot × g; unoccluded: g
   // without the shadow rays.
   std::vector<double> g(points.size(), 0.0), unoccluded_g(points.size(), 0.0);
-  std::vector<Rgb> e(cells ? points.size() : 0, Rgb(0.0));
+  std::vector<Rgb> e(cells ? points.size() : 0, Rgb(0.0)), unoccluded_e(e);
   bool any_visible = false, any_blocked = false;
   for (size_t q = 0; q < points.size(); ++q) {
     if (!points[q].inside) continue;
@@ -656,7 +687,10 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
     }
     g[q] = f * v;
     unoccluded_g[q] = f;
-    if (cells) e[q] = received * v;
+    if (cells) {
+      e[q] = received * v;
+      unoccluded_e[q] = received;
+    }
   }
   fillOutside(points, g);
   fillOutside(points, unoccluded_g);
@@ -731,6 +765,9 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
       refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
     return;
   }
+  if (any_visible && any_blocked)
+    seePenumbraFinely(vis_, shooter, sf, ss.normal, rs.basis, rs.normal, points, unoccluded_g, unoccluded_e, g, e, mean,
+                      projected, order);
   deposit(rh, element, order, shooter.unshot, projected, e);
   // --links all keeps the Haar kernel (the constructor refuses it with other bases).
   if (interactions.kept && mean > 0.0) interactions.kept->push_back({element, shooter.source, mean});

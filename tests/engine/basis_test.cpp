@@ -238,13 +238,16 @@ TEST(BasisConvergence, L2ErrorFallsAtTheRateOfTheBasis) {
 constexpr double kEmitterLuminance = 1000.0;  // cd/m²
 constexpr double kPlate[4] = {0.55, 1.15, 0.2, 0.8};
 
-// Illuminance at floor point x by uniform area samples on the emitter, each tested against the
-// plate exactly (the segment crosses y = 1 at its midpoint height).
-double monteCarloLux(const Vec3& x, uint64_t seed, size_t samples) {
+// Illuminance (lux) from the emitter at floor point x(k) for sample k: uniform area samples on
+// the emitter, each tested against the plate exactly (the segment crosses y = 1 where it is
+// at its midpoint height); x(rng) picks the receiving point.
+template <class PickPoint>
+double monteCarloLux(PickPoint&& x_of, uint64_t seed, size_t samples) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   double sum = 0.0;
   for (size_t k = 0; k < samples; ++k) {
+    const Vec3 x = x_of(rng);
     const Vec3 y(unit(rng), 2.0, unit(rng));
     const Vec3 d = y - x;
     const double r2 = glm::dot(d, d);
@@ -256,6 +259,21 @@ double monteCarloLux(const Vec3& x, uint64_t seed, size_t samples) {
     sum += kEmitterLuminance * cos_e * cos_r / r2;  // L cos cos / r² dA, emitter area 1
   }
   return sum / static_cast<double>(samples);
+}
+
+double monteCarloLux(const Vec3& x, uint64_t seed, size_t samples) {
+  return monteCarloLux([&](std::mt19937_64&) { return x; }, seed, samples);
+}
+
+// The mean illuminance over the floor square [x0, x1] × [z0, z1]: what a Haar element holds.
+double monteCarloMeanLux(double x0, double z0, double x1, double z1, uint64_t seed, size_t samples) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  return monteCarloLux(
+      [&](std::mt19937_64& rng) {
+        const double u = unit(rng);
+        return Vec3(x0 + u * (x1 - x0), 0.0, z0 + unit(rng) * (z1 - z0));
+      },
+      seed, samples);
 }
 
 // The unoccluded illuminance under the emitter, in closed form (Howell's corner formula).
@@ -305,17 +323,21 @@ double floorLux(const test::SolvedScene& s, const Vec3& x) {
 class Penumbra : public ::testing::TestWithParam<BasisKind> {};
 
 // Points under the penumbra (the Monte Carlo checks that 5–95% of the unoccluded light arrives).
-// The lightmap value (the floor's solved function) is compared. The brief's 3% holds at most
-// points; the solver's shadow rays see a shooter element through 4 point samples, which
-// quantises the visible fraction where most of the emitter is hidden (x = 1.5: 74% blocked),
-// and a smooth M2/M3 polynomial overshoots next to the kink there: that point is held to 15%,
-// and the mean error over the points to 5%.
+// Two readings of the solved floor, each against its own Monte Carlo reference (10⁷ samples):
+// the mean over the leaf element holding the point (what every basis's coefficient 0 is, and
+// all a Haar element holds), and, for M2/M3, the polynomial's value at the point. Both within
+// 3%. A Haar leaf's constant read at a point off its centre is the piecewise-constant
+// representation's own error, printed and held to 15% only.
 TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
-  const auto s = penumbraScene(GetParam());
+  const BasisKind basis = GetParam();
+  const auto s = penumbraScene(basis);
   ASSERT_EQ(s->polygons.size(), 3u);
-  ASSERT_GT(glm::dot(s->polygons[floorPolygon(*s)].normal, Vec3(0, 1, 0)), 0.999);
+  const uint32_t floor = floorPolygon(*s);
+  ASSERT_GT(glm::dot(s->polygons[floor].normal, Vec3(0, 1, 0)), 0.999);
+  const Solution& sol = s->solver->solution();
+  const Frame& frame = s->polygons[floor].frame;
+  const SurfaceHierarchy& h = sol.hierarchies[sol.surface_of[floor][0]];
   int index = 0;
-  double sum_error = 0.0;
   const Vec3 points[] = {{0.45, 0, 0.5}, {0.7, 0, 0.5}, {1.5, 0, 0.5}, {1.0, 0, 0.05}, {1.9, 0, 0.3}};
   for (const Vec3& x : points) {
     const uint64_t seed = 1000 + static_cast<uint64_t>(index++);
@@ -323,14 +345,22 @@ TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
     const double open = unoccludedLux(x);
     ASSERT_GT(reference, 0.05 * open) << "not in the penumbra: " << x.x << "," << x.z;
     ASSERT_LT(reference, 0.95 * open) << "not in the penumbra: " << x.x << "," << x.z;
+    const Vec2 st = frame.local(x);
+    const Element& leaf = h.leafAt(st.x, st.y);
+    const Vec3 a = frame.point(leaf.s0, leaf.t0), b = frame.point(leaf.s1, leaf.t1);
+    const double leaf_reference = monteCarloMeanLux(std::min(a.x, b.x), std::min(a.z, b.z), std::max(a.x, b.x),
+                                                    std::max(a.z, b.z), seed + 100, 10'000'000);
+    const double leaf_solved = luminance(leaf.irradiance);
     const double solved = floorLux(*s, x);
-    const double error = std::abs(solved / reference - 1.0);
-    std::printf("  %-9s (%.2f, %.2f)  solved %.3f lux  Monte Carlo %.3f lux  (%.1f%% of unoccluded)  error %.1f%%\n",
-                basisName(GetParam()).c_str(), x.x, x.z, solved, reference, 100.0 * reference / open, 100.0 * error);
-    EXPECT_LT(error, x.x == 1.5 ? 0.15 : 0.05) << x.x << "," << x.z;
-    sum_error += error;
+    const double leaf_error = std::abs(leaf_solved / leaf_reference - 1.0);
+    const double point_error = std::abs(solved / reference - 1.0);
+    std::printf("  %-9s (%.2f, %.2f) %.0f%% of unoccluded: point %.3f lux, Monte Carlo %.3f (error %.1f%%); "
+                "leaf %.3f m: mean %.3f lux, Monte Carlo %.3f (error %.1f%%)\n",
+                basisName(basis).c_str(), x.x, x.z, 100.0 * reference / open, solved, reference, 100.0 * point_error,
+                elementWidth(frame, leaf), leaf_solved, leaf_reference, 100.0 * leaf_error);
+    EXPECT_LT(leaf_error, 0.03) << x.x << "," << x.z;
+    EXPECT_LT(point_error, basis == BasisKind::haar ? 0.15 : 0.03) << x.x << "," << x.z;
   }
-  EXPECT_LT(sum_error / std::size(points), 0.05);
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
   EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
 }

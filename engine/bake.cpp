@@ -28,6 +28,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <fstream>
+#include <iomanip>
 #include <optional>
 #include <thread>
 
@@ -250,6 +252,42 @@ void writeIlluminanceFile(const std::filesystem::path& path, const std::vector<I
   if (!out) throw std::runtime_error(path.string() + ": cannot write");
 }
 
+// The illuminance at the calculation points as the solve goes, one row per record: solve time
+// (less the time spent here), unshot fraction, then one column per point.
+class PointSeries {
+ public:
+  PointSeries(const std::filesystem::path& path, const std::vector<IlluminancePoint>& points)
+      : path_(path), points_(points), out_(path) {
+    out_ << "t_s,unshot_fraction";
+    for (size_t i = 0; i < points.size(); ++i) out_ << ",p" << i;
+    out_ << "\n";
+    if (!out_) throw std::runtime_error(path.string() + ": cannot write");
+  }
+
+  // Records when the solve time has reached the next mark (or `last`).
+  void offer(const PreparedScene& p, const Solution& solution, double t_s, double unshot_fraction, bool last) {
+    const double t = t_s - spent_s_;
+    if (!last && t < next_s_) return;
+    const auto t0 = Clock::now();
+    const std::vector<double> lux = illuminanceAt(p, solution, points_);
+    out_ << std::setprecision(9) << t << ',' << unshot_fraction;
+    for (double e : lux) out_ << ',' << e;
+    out_ << "\n" << std::flush;
+    if (!out_) throw std::runtime_error(path_.string() + ": cannot write");
+    spent_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    next_s_ = std::max(kGrowth * t, t + kMinStep_s);
+  }
+
+ private:
+  static constexpr double kGrowth = 1.3;
+  static constexpr double kMinStep_s = 0.2;
+  std::filesystem::path path_;
+  const std::vector<IlluminancePoint>& points_;
+  std::ofstream out_;
+  double spent_s_ = 0.0;
+  double next_s_ = 0.0;
+};
+
 }  // namespace
 
 BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem::path& out_dir,
@@ -296,7 +334,11 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   const CheckpointStore checkpoints = openCheckpointStore(out_dir, options, summary.warnings);
   storage::ElementStore& store = *checkpoints.store;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
+  std::optional<PointSeries> series;
+  if (options.points_series && !points.empty()) series.emplace(out_dir / "illuminance_series.csv", points);
   const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
+    // A spectral bake's answer exists only once its channel groups are solved: one final row.
+    if (series && !spectral_solve) series->offer(p, solver.solution(), c.t_s, c.unshot_fraction, false);
     if (progress) progress({"solve", c.t_s, c.unshot_fraction, c.elements, shots});
   };
   // The channel groups each converge from the emission again: their own phase, not the series.
@@ -326,6 +368,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
     accumulateStats(stats, channels->total, 0.0, stats.convergence.empty() ? 0 : stats.convergence.back().pass);
   }
   const Solution& solution = solver.solution();
+  if (series && !stats.convergence.empty())
+    series->offer(p, solution, stats.convergence.back().t_s, stats.convergence.back().unshot_fraction, true);
   if (!stats.converged)
     summary.warnings.push_back("stopped by the time limit at unshot fraction " +
                                std::to_string(stats.convergence.back().unshot_fraction));
@@ -433,6 +477,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                   {"rays_cast", summary.rays_cast},
                   {"max_form_factor_sum", stats.max_form_factor_sum},
                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},
+                  {"closed_shots", stats.closed_shots},
+                  {"max_closure_deficit", stats.max_closure_deficit},
                   {"max_raw_form_factor_polygon", solution.surfaces.empty() ? 0 : solution.surfaces[stats.max_form_factor_surface].polygon},
                   {"max_power_created_lm", stats.max_power_created_lm}}},
       {"lightmaps", {{"pages", pages},

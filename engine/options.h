@@ -99,6 +99,11 @@ struct BakeOptions {
   // continues from the last one instead of starting from the emission.
   double checkpoint_interval_s = 30.0;
   bool resume = false;
+  // Error against run time (issue 7): with calculation points, the illuminance at them is also
+  // recorded while the solve runs, at solve times growing geometrically, into
+  // DIR/illuminance_series.csv (the time spent recording is not counted in its times). A
+  // spectral bake records its final answer only (its channel groups solve after the luminance).
+  bool points_series = false;
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
   size_t target_texels = 1u << 19;

@@ -99,6 +99,8 @@ constexpr std::string_view kBakeUsage =
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
+    "  --points-series        with --points, also record the illuminance there while the\n"
+    "                         solve runs, into DIR/illuminance_series.csv (error against time)\n"
     "  --spectrum material:NAME=FILE.csv | light:NAME=FILE.csv\n"
     "                         reflectance of a material, or relative spectral power of a light\n"
     "                         or emissive material (its candela, lux or cd/m2 stay as given);\n"
@@ -180,7 +182,7 @@ constexpr auto kBakeFlags = [] {
   for (size_t i = 0; i < kSharedOptions.size(); ++i) flags[6 + i] = kSharedOptions[i].flag;
   return flags;
 }();
-constexpr std::array<std::string_view, 2> kBakeSwitches{"--confine-inputs", "--resume"};
+constexpr std::array<std::string_view, 3> kBakeSwitches{"--confine-inputs", "--resume", "--points-series"};
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
 constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
@@ -291,6 +293,7 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
     if (const auto text = args.value(option.flag))
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
+  request.options.points_series = args.has("--points-series");
   for (const auto& text : args.valuesOf("--spectrum")) jobs::setSpectrum(request.options, spectrumFlag(text));
   // The command line's lights come after the spec's, so a node both name takes its file from
   // the command line (attachLightFiles applies them in order).

@@ -70,7 +70,7 @@ std::string tickLabel(double v) {
   return buf;
 }
 
-void writeAxes(std::ostream& o, const Plot& p) {
+void writeAxes(std::ostream& o, const Plot& p, const std::string& y_label) {
   const double x0 = kLeft, x1 = kWidth - kRight, y0 = kHeight - kBottom, y1 = kTop;
   o << "<rect x=\"" << num(x0) << "\" y=\"" << num(y1) << "\" width=\"" << num(x1 - x0)
     << "\" height=\"" << num(y0 - y1) << "\" fill=\"none\" stroke=\"#333\"/>\n";
@@ -94,36 +94,76 @@ void writeAxes(std::ostream& o, const Plot& p) {
   o << "<text x=\"" << num((x0 + x1) / 2) << "\" y=\"" << num(kHeight - 12)
     << "\" text-anchor=\"middle\">time (s)</text>\n"
     << "<text x=\"18\" y=\"" << num((y0 + y1) / 2) << "\" text-anchor=\"middle\" transform=\"rotate(-90 18 "
-    << num((y0 + y1) / 2) << ")\">residual (unshot fraction)</text>\n";
+    << num((y0 + y1) / 2) << ")\">" << y_label << "</text>\n";
+}
+
+// The Tableau-10 colours, one per series.
+constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
 }
 
 }  // namespace
 
-std::string convergenceSvg(const std::vector<ConvergenceSample>& series) {
-  const std::vector<ConvergenceSample> samples = cleanSeries(series);
-  const Plot plot = fitPlot(samples);
+std::string convergenceSvg(const std::vector<NamedSeries>& series, const std::string& title,
+                           const std::string& y_label) {
+  std::vector<std::vector<ConvergenceSample>> cleaned;
+  std::vector<ConvergenceSample> all;
+  for (const NamedSeries& s : series) {
+    cleaned.push_back(cleanSeries(s.samples));
+    all.insert(all.end(), cleaned.back().begin(), cleaned.back().end());
+  }
+  const Plot plot = fitPlot(all);
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
     << "\" viewBox=\"0 0 " << kWidth << ' ' << kHeight
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-    << "<title>Convergence: residual against time</title>\n"
+    << "<title>" << escaped(title) << "</title>\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  writeAxes(o, plot);
-  if (samples.empty()) {
+  writeAxes(o, plot, escaped(y_label));
+  if (all.empty()) {
     o << "<text x=\"" << num(kWidth / 2) << "\" y=\"" << num(kHeight / 2)
       << "\" text-anchor=\"middle\">no data</text>\n";
-  } else {
-    o << "<polyline class=\"residual\" fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" points=\"";
+  }
+  for (size_t k = 0; k < cleaned.size(); ++k) {
+    const auto& samples = cleaned[k];
+    const char* colour = kPalette[k % std::size(kPalette)];
+    if (samples.empty()) continue;
+    o << "<polyline class=\"residual\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\" points=\"";
     for (size_t i = 0; i < samples.size(); ++i)
       o << (i ? " " : "") << num(plot.x(samples[i].t_s)) << ',' << num(plot.y(samples[i].residual));
     o << "\"/>\n";
     const ConvergenceSample& last = samples.back();
     o << "<circle cx=\"" << num(plot.x(last.t_s)) << "\" cy=\"" << num(plot.y(last.residual))
-      << "\" r=\"3\" fill=\"#1f77b4\"/>\n";
+      << "\" r=\"3\" fill=\"" << colour << "\"/>\n";
   }
+  // The legend, top right, only where there is more than one series to tell apart.
+  if (series.size() > 1)
+    for (size_t k = 0; k < series.size(); ++k) {
+      const double y = kTop + 16 + 16 * static_cast<double>(k);
+      const double x = kWidth - kRight - 200;
+      o << "<line x1=\"" << num(x) << "\" y1=\"" << num(y - 4) << "\" x2=\"" << num(x + 20) << "\" y2=\"" << num(y - 4)
+        << "\" stroke=\"" << kPalette[k % std::size(kPalette)] << "\" stroke-width=\"2\"/>\n"
+        << "<text class=\"legend\" x=\"" << num(x + 26) << "\" y=\"" << num(y) << "\">" << escaped(series[k].name)
+        << "</text>\n";
+    }
   o << "</svg>\n";
   return o.str();
+}
+
+std::string convergenceSvg(const std::vector<ConvergenceSample>& series) {
+  return convergenceSvg({NamedSeries{"residual", series}}, "Convergence: residual against time",
+                        "residual (unshot fraction)");
 }
 
 void writeConvergenceSvg(const std::vector<ConvergenceSample>& series,

@@ -15,6 +15,15 @@ struct ConvergenceSample {
 // (1e-12). Always yields a complete SVG document, also for an empty series.
 std::string convergenceSvg(const std::vector<ConvergenceSample>& series);
 
+// Several named series on one log-scale plot, with a legend: the error-against-time comparison
+// of configurations (tests/bench/error_vs_time). `y_label` names the quantity plotted.
+struct NamedSeries {
+  std::string name;
+  std::vector<ConvergenceSample> samples;
+};
+std::string convergenceSvg(const std::vector<NamedSeries>& series, const std::string& title,
+                           const std::string& y_label);
+
 // Throws std::runtime_error naming the file when it cannot be written.
 void writeConvergenceSvg(const std::vector<ConvergenceSample>& series,
                          const std::filesystem::path& path);

@@ -36,6 +36,13 @@ constexpr double kClearShaftRatio = 0.5;
 // the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
 constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
+// The largest form-factor deficit of an enclosed shooter taken for quadrature error and
+// restored. An opening that takes a share p of the shooter's light escapes all 2048 discovery
+// rays with probability (1 − p)^2048: 13% at p = 1e-3, 2e-9 at p = 1e-2. A deficit this large
+// with no ray escaping is the quadrature's; the worst an unseen opening costs is about 0.1%.
+constexpr double kClosureDeficit = 1e-2;
+// Closes an enclosed surface's links record (no surface has this index).
+constexpr uint32_t kEnclosedMark = 0xFFFFFFFFu;
 // Shadow-ray samples per axis on a partly hidden shooter when its transfer is deposited.
 constexpr int kPenumbraSamples = 5;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
@@ -397,6 +404,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   }
   links_.resize(solution_.surfaces.size());
   links_known_.assign(solution_.surfaces.size(), false);
+  enclosed_.assign(solution_.surfaces.size(), 0);
   dirty_.assign(solution_.surfaces.size(), 1);
   if (options.links == LinkPolicy::all)
     for (const Surface& s : solution_.surfaces)
@@ -537,7 +545,7 @@ size_t ShootingSolver::directPass() {
   return pairs.load();
 }
 
-std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
+ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) const {
   const Surface& s = solution_.surfaces[surface];
   const Polygon& p = polygons_[s.polygon];
   std::vector<double> cdf;
@@ -549,6 +557,7 @@ std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
   Vec3 a, b;
   orthonormalBasis(s.normal, a, b);
   std::vector<char> seen(solution_.surfaces.size(), 0);
+  bool escaped = false;
   const int rays = std::max(16, options_.link_rays);
   for (int k = 0; k < rays; ++k) {
     const uint64_t i = static_cast<uint64_t>(k) + 1;
@@ -563,25 +572,33 @@ std::vector<uint32_t> ShootingSolver::discoverLinks(uint32_t surface) const {
     const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * s.normal);
     const auto hit = vis_.intersect(origin + vis_.epsilon() * s.normal, dir, vis_.epsilon(),
                                     std::numeric_limits<double>::infinity());
-    if (!hit) continue;
-    const int32_t target = solution_.surface_of[hit->polygon][hit->back ? 1 : 0];
+    const int32_t target = hit ? solution_.surface_of[hit->polygon][hit->back ? 1 : 0] : -1;
+    if (target < 0) escaped = true;  // to the sky, or onto a side that receives nothing
     if (target >= 0 && static_cast<uint32_t>(target) != surface) seen[target] = 1;
   }
-  std::vector<uint32_t> links;
+  DiscoveredLinks links;
+  links.enclosed = !escaped;
   for (uint32_t i = 0; i < seen.size(); ++i)
-    if (seen[i]) links.push_back(i);
+    if (seen[i]) links.receivers.push_back(i);
   return links;
 }
 
 const std::vector<uint32_t>& ShootingSolver::linksOf(uint32_t surface) {
   if (!links_known_[surface]) {
     const storage::RecordKey key{storage::RecordKind::links, surface};
+    // The record is the receivers' indices, then kEnclosedMark when the surface is enclosed.
     if (auto bytes = store_.get(key)) {
       links_[surface].resize(bytes->size() / sizeof(uint32_t));
       std::memcpy(links_[surface].data(), bytes->data(), links_[surface].size() * sizeof(uint32_t));
+      enclosed_[surface] = !links_[surface].empty() && links_[surface].back() == kEnclosedMark;
+      if (enclosed_[surface]) links_[surface].pop_back();
     } else {
-      links_[surface] = discoverLinks(surface);
-      store_.put(key, toBytes(links_[surface].data(), links_[surface].size() * sizeof(uint32_t)));
+      DiscoveredLinks found = discoverLinks(surface);
+      links_[surface] = std::move(found.receivers);
+      enclosed_[surface] = found.enclosed;
+      std::vector<uint32_t> record = links_[surface];
+      if (found.enclosed) record.push_back(kEnclosedMark);
+      store_.put(key, toBytes(record.data(), record.size() * sizeof(uint32_t)));
     }
     links_known_[surface] = true;
     total_links_ += links_[surface].size();
@@ -809,7 +826,8 @@ size_t linkCount(const std::vector<ReceiverLinks>& links) {
 
 }  // namespace
 
-double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double injected_flux,
+double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, bool enclosed,
+                                double injected_flux,
                                 const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
                                 SolveStats& stats) {
   shooter_surface_ = shooter;
@@ -851,9 +869,16 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
     stats.max_raw_form_factor_sum = form_factor_sum;
     stats.max_form_factor_surface = shooter;
   }
-  // Quadrature can overshoot by a hair next to the emitter; never let a shot create light.
-  const double scale = form_factor_sum > 1.0 ? 1.0 / form_factor_sum : 1.0;
-  if (scale < 1.0) {
+  // Quadrature can overshoot by a hair next to the emitter; never let a shot create light. Nor
+  // lose it where none can leave (an enclosed shooter's sum is 1).
+  const double deficit = 1.0 - form_factor_sum;
+  const bool close = enclosed && form_factor_sum > 0.0 && deficit > 0.0 && deficit < kClosureDeficit;
+  const double scale = form_factor_sum > 1.0 || close ? 1.0 / form_factor_sum : 1.0;
+  if (close) {
+    stats.max_closure_deficit = std::max(stats.max_closure_deficit, deficit);
+    ++stats.closed_shots;
+  }
+  if (scale != 1.0) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t li = range.begin(); li != range.end(); ++li)
         scaleGathered(solution_.hierarchies[receivers[li]], scale);
@@ -871,15 +896,21 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
   const bool keep_all = options_.links == LinkPolicy::all;
   const bool reuse = keep_all && kept_known_[shooter];
   std::vector<uint32_t> receivers;
-  if (reuse) {
-    for (const auto& r : kept_[shooter]) receivers.push_back(r.receiver);
-  } else if (options_.links == LinkPolicy::none) {
-    receivers = discoverLinks(shooter);  // found again at every shot, kept nowhere
+  bool enclosed = false;
+  if (options_.links == LinkPolicy::none) {
+    DiscoveredLinks found = discoverLinks(shooter);  // found again at every shot, kept nowhere
+    receivers = std::move(found.receivers);
+    enclosed = found.enclosed;
   } else {
     receivers = linksOf(shooter);
+    enclosed = enclosed_[shooter];
+    if (reuse) {
+      receivers.clear();
+      for (const auto& r : kept_[shooter]) receivers.push_back(r.receiver);
+    }
   }
   std::vector<ReceiverLinks> keep;
-  transfer(shooter, receivers, injected_flux, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
+  transfer(shooter, receivers, enclosed, injected_flux, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t li = range.begin(); li != range.end(); ++li) {
       pushPull(solution_.hierarchies[receivers[li]], solution_.surfaces[receivers[li]].reflectance);
@@ -905,7 +936,9 @@ std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double inj
   for (Element& e : solution_.hierarchies[source].elements) e.unshot = e.radiosity;
   const std::vector<uint32_t> receivers = linksOf(source);
   std::vector<ReceiverLinks> links;
-  transfer(source, receivers, injected_flux, nullptr, &links, stats);
+  // No closure here: the kernels serve every later radiosity of the source, and a scale fitted
+  // to one distribution over-delivers for another (a closed room of ρ 0.9 read 2% high).
+  transfer(source, receivers, false, injected_flux, nullptr, &links, stats);
   for (uint32_t r : receivers)
     for (Element& e : solution_.hierarchies[r].elements) e.gathered = Rgb(0.0);
   clearUnshot(solution_.hierarchies[source]);
@@ -1109,6 +1142,8 @@ void ShootingSolver::saveCheckpoint(const SolveStats& stats, double elapsed_s, b
                    {"stopped_by_time", stats.stopped_by_time},
                    {"max_form_factor_sum", stats.max_form_factor_sum},
                    {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},
+                   {"max_closure_deficit", stats.max_closure_deficit},
+                   {"closed_shots", stats.closed_shots},
                    {"max_form_factor_surface", stats.max_form_factor_surface},
                    {"max_power_created_lm", stats.max_power_created_lm},
                    {"top_level_links", stats.top_level_links},
@@ -1151,6 +1186,8 @@ std::optional<ShootingSolver::Resumed> ShootingSolver::loadCheckpoint(SolveStats
     stats.stopped_by_time = j.at("stopped_by_time").get<bool>();
     stats.max_form_factor_sum = j.at("max_form_factor_sum").get<double>();
     stats.max_raw_form_factor_sum = j.at("max_raw_form_factor_sum").get<double>();
+    stats.max_closure_deficit = j.value("max_closure_deficit", 0.0);
+    stats.closed_shots = j.value("closed_shots", size_t{0});
     stats.max_form_factor_surface = j.at("max_form_factor_surface").get<uint32_t>();
     stats.max_power_created_lm = j.at("max_power_created_lm").get<double>();
     stats.top_level_links = j.at("top_level_links").get<size_t>();
@@ -1181,6 +1218,8 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   total.stopped_by_time = total.stopped_by_time || part.stopped_by_time;
   total.max_form_factor_sum = std::max(total.max_form_factor_sum, part.max_form_factor_sum);
   total.max_raw_form_factor_sum = std::max(total.max_raw_form_factor_sum, part.max_raw_form_factor_sum);
+  total.max_closure_deficit = std::max(total.max_closure_deficit, part.max_closure_deficit);
+  total.closed_shots += part.closed_shots;
   total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);
   for (ConvergencePoint c : part.convergence) {
     c.t_s += t_offset;

@@ -51,6 +51,12 @@ struct SolveStats {
   double max_raw_form_factor_sum = 0.0;  // as the quadrature gave it
   uint32_t max_form_factor_surface = 0;  // the shooter of the raw maximum
   double max_power_created_lm = 0.0;
+  // An enclosed shooter (every link-discovery ray hit a receiving surface) sends all its light
+  // somewhere, so its form-factor sum is 1; a quadrature deficit below kClosureDeficit is
+  // restored to 1 (without it a closed room of reflectance 0.999 lost a quarter of its light
+  // over its thousand bounces). The largest deficit restored, and how many shots were.
+  double max_closure_deficit = 0.0;
+  size_t closed_shots = 0;
   std::vector<ConvergencePoint> convergence;
 };
 
@@ -139,14 +145,18 @@ class ShootingSolver {
                       const BasisValues& projected, const std::vector<Rgb>& received);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
-  std::vector<uint32_t> discoverLinks(uint32_t surface) const;
+  struct DiscoveredLinks {
+    std::vector<uint32_t> receivers;
+    bool enclosed = false;  // every ray hit a receiving side: no light leaves the scene
+  };
+  DiscoveredLinks discoverLinks(uint32_t surface) const;
   // Refines each receiver to its surface's tolerance × `injected_flux`.
   void shoot(uint32_t shooter, double injected_flux, SolveStats& stats);
   struct Interactions;
   // Deposits the shooter's unshot radiosity on `receivers` (refined by the oracle, or from
   // `kept` when given) into their elements' `gathered`; keeps the refined interactions in
   // `keep` when given. Returns the shot's form-factor sum, after scaling the deposits to at most 1.
-  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, double injected_flux,
+  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, bool enclosed, double injected_flux,
                   const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
                   SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
@@ -164,6 +174,7 @@ class ShootingSolver {
   std::vector<Pieces> root_pieces_;           // per polygon
   std::vector<std::vector<uint32_t>> links_;  // per surface, loaded from the store
   std::vector<bool> links_known_;
+  std::vector<char> enclosed_;  // per surface, with links_
   double min_size_ = 0.0;
   double injected_ = 0.0;
   size_t total_links_ = 0;

@@ -11,10 +11,15 @@ foreach(src ${BENCH_SOURCES})
   add_dependencies(${name} radiosity)
 endforeach()
 
-# The seed's experiments (issue 3): not a Google Benchmark, a driver of `radiosity bake` runs.
-add_executable(experiments experiments.cpp)
-target_link_libraries(experiments PRIVATE work_plane radiosity_jobs nlohmann_json::nlohmann_json)
-target_include_directories(experiments PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(experiments PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
-                                               RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
-add_dependencies(experiments radiosity)
+# The seed's experiments (issue 3) and error against run time (issue 7): not Google Benchmarks,
+# drivers of `radiosity bake` runs.
+add_library(bake_runner STATIC bake_runner.cpp)
+target_include_directories(bake_runner PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(bake_runner PUBLIC radiosity_engine radiosity_jobs nlohmann_json::nlohmann_json)
+target_compile_definitions(bake_runner PRIVATE RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
+foreach(driver experiments error_vs_time)
+  add_executable(${driver} ${driver}.cpp)
+  target_link_libraries(${driver} PRIVATE bake_runner work_plane)
+  target_compile_definitions(${driver} PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  add_dependencies(${driver} radiosity)
+endforeach()

@@ -5,11 +5,10 @@
 //
 //   build/tests/bench/experiments [--scene FILE.glb] [--work DIR] [--table FILE.md]
 //                                 [--only basis|geometry|strips|links] [--residual R]
-//                                 [--reference '{"basis": "quadratic", ...}']
+//                                 [--reference '{"basis": "quadratic", ...}'] [--reuse]
 //
 // Times are single runs on a shared machine: read ratios, not the third digit.
-#include "engine/bake.h"
-#include "jobs/process.h"
+#include "tests/bench/bake_runner.h"
 #include "tests/scenes/work_plane.h"
 
 #include <nlohmann/json.hpp>
@@ -28,27 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct Config {
-  std::string name;  // folder name and table label
-  json spec;         // job spec keys on top of the experiment's defaults
-};
-
-struct Outcome {
-  bool ok = false;
-  std::string error;
-  double wall_s = 0.0;
-  double peak_mib = 0.0;
-  size_t polygons = 0;
-  size_t elements = 0;
-  size_t leaves = 0;
-  size_t links = 0;
-  double rays = 0.0;
-  double unshot = 0.0;
-  double residual_estimate = 0.0;
-  std::vector<double> lux;
-  json plan;
-};
+using namespace rad::bench;
 
 struct Args {
   fs::path scene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb";
@@ -57,6 +36,7 @@ struct Args {
   std::string only;
   double residual = 0.01;
   json reference;  // the reference's spec keys (--reference JSON); empty: the default below
+  bool reuse = false;  // --reuse: read bakes already finished in --work instead of running them
 };
 
 Args parseArgs(int argc, char** argv) {
@@ -73,93 +53,12 @@ Args parseArgs(int argc, char** argv) {
     else if (flag == "--only") a.only = value();
     else if (flag == "--residual") a.residual = std::stod(value());
     else if (flag == "--reference") a.reference = json::parse(value());
+    else if (flag == "--reuse") a.reuse = true;
     else throw std::runtime_error("unknown flag " + flag +
-                                  " (valid: --scene, --work, --table, --only, --residual, --reference)");
+                                  " (valid: --scene, --work, --table, --only, --residual, --reference, --reuse)");
   }
   return a;
 }
-
-void writePoints(const fs::path& path, const std::vector<rad::IlluminancePoint>& points) {
-  std::ofstream out(path);
-  out << "x,y,z,nx,ny,nz\n" << std::setprecision(17);
-  for (const auto& p : points)
-    out << p.position.x << ',' << p.position.y << ',' << p.position.z << ',' << p.normal.x << ',' << p.normal.y
-        << ',' << p.normal.z << '\n';
-}
-
-std::vector<double> readLux(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<double> lux;
-  while (std::getline(in, line)) {
-    const auto comma = line.rfind(',');
-    if (comma != std::string::npos) lux.push_back(std::stod(line.substr(comma + 1)));
-  }
-  return lux;
-}
-
-Outcome runBake(const Args& args, const fs::path& points, const std::string& experiment, const Config& c) {
-  const fs::path dir = args.work / experiment / c.name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path spec = dir / "job.json";
-  std::ofstream(spec) << c.spec.dump(2);
-  std::cerr << "experiments: " << experiment << " / " << c.name << " ..." << std::flush;
-  const auto result = rad::jobs::runCommand(
-      {RADIOSITY_CLI, "bake", args.scene.string(), "--out", (dir / "out").string(), "--config", spec.string(),
-       "--points", points.string()},
-      std::chrono::seconds(4 * 3600));
-  Outcome o;
-  if (result.exit_code != 0) {
-    o.error = result.output.substr(0, result.output.find('\n'));
-    std::cerr << " failed: " << o.error << "\n";
-    return o;
-  }
-  json report;
-  std::ifstream(dir / "out/report.json") >> report;
-  o.ok = true;
-  o.wall_s = report.at("wall_s").get<double>();
-  o.peak_mib = report.at("memory").at("peak_rss_bytes").get<double>() / (1024.0 * 1024.0);
-  o.polygons = report.at("scene").at("polygons").get<size_t>();
-  const json& r = report.at("result");
-  o.elements = r.at("elements").get<size_t>();
-  o.leaves = r.value("leaves", size_t{0});
-  o.links = r.value("top_level_links", size_t{0});
-  o.rays = r.value("rays_cast", 0.0);
-  o.unshot = r.at("unshot_fraction").get<double>();
-  o.residual_estimate = r.value("residual_estimate", 0.0);
-  o.plan = report.at("plan");
-  o.lux = readLux(dir / "out/illuminance.csv");
-  std::cerr << " " << std::fixed << std::setprecision(1) << o.wall_s << " s, " << o.elements << " elements\n";
-  return o;
-}
-
-struct PointError {
-  double rms = 0.0;  // relative: sqrt(Σ(E−E_ref)² / ΣE_ref²)
-  double max = 0.0;  // largest |E−E_ref| / E_ref where E_ref is at least a tenth of the mean
-};
-
-PointError pointError(const std::vector<double>& lux, const std::vector<double>& ref) {
-  PointError e;
-  if (lux.size() != ref.size() || ref.empty()) return {NAN, NAN};
-  double num = 0.0, den = 0.0, mean = 0.0;
-  for (double r : ref) mean += r / static_cast<double>(ref.size());
-  for (size_t i = 0; i < ref.size(); ++i) {
-    num += (lux[i] - ref[i]) * (lux[i] - ref[i]);
-    den += ref[i] * ref[i];
-    if (ref[i] >= 0.1 * mean) e.max = std::max(e.max, std::abs(lux[i] - ref[i]) / ref[i]);
-  }
-  e.rms = den > 0.0 ? std::sqrt(num / den) : NAN;
-  return e;
-}
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-std::string percent(double v) { return std::isfinite(v) ? fixed(100.0 * v, 2) + "%" : "n/a"; }
 
 json withDefaults(json spec, double residual) {
   if (!spec.contains("residual")) spec["residual"] = residual;
@@ -175,7 +74,7 @@ void runExperiment(const Args& args, const fs::path& points, const std::vector<d
   md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Config& c : configs) {
     const Config run{c.name, withDefaults(c.spec, args.residual)};
-    const Outcome o = runBake(args, points, id, run);
+    const Outcome o = runBake(args.scene, args.work, points, id, run);
     if (!o.ok) {
       md << "| " << c.name << " | refused: " << o.error << " |||||||||\n";
       continue;
@@ -205,7 +104,8 @@ int main(int argc, char** argv) try {
                                          : json{{"basis", "quadratic"},
                                                 {"residual", args.residual / 10.0},
                                                 {"oracle_tolerance", 2.5e-5}}};
-  const Outcome ref = runBake(args, points, "reference", reference);
+  // --reuse takes a reference already baked (it is the longest bake by far).
+  const Outcome ref = runBake(args.scene, args.work, points, "reference", reference, {}, args.reuse);
   if (!ref.ok) throw std::runtime_error("the reference bake failed: " + ref.error);
 
   std::ostringstream md;

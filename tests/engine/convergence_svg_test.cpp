@@ -74,6 +74,25 @@ TEST(Svg, SurvivesOnePointZerosAndNonFiniteValues) {
   EXPECT_NE(convergenceSvg({}).find("</svg>"), std::string::npos);
 }
 
+TEST(Svg, SeveralSeriesShareTheAxesAndAreNamed) {
+  const std::vector<NamedSeries> series{{"haar <M1>", {{0.0, 1.0}, {1.0, 1e-2}}},
+                                        {"quadratic", {{0.0, 0.5}, {2.0, 1e-3}, {4.0, 1e-4}}}};
+  const std::string svg = convergenceSvg(series, "Error against time", "work-plane error (rms)");
+  EXPECT_NE(svg.find("<title>Error against time</title>"), std::string::npos);
+  EXPECT_NE(svg.find("work-plane error (rms)"), std::string::npos);
+  // One polyline per series, each its own colour; names escaped in the legend.
+  const std::regex polyline("<polyline[^>]*stroke=\"(#[0-9a-f]{6})\"");
+  std::vector<std::string> colours;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), polyline); it != std::sregex_iterator(); ++it)
+    colours.push_back((*it)[1].str());
+  ASSERT_EQ(colours.size(), 2u);
+  EXPECT_NE(colours[0], colours[1]);
+  EXPECT_NE(svg.find(">haar &lt;M1&gt;</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">quadratic</text>"), std::string::npos);
+  // The axes cover both: decades 1e-4 … 1e0.
+  for (int k = -4; k <= 0; ++k) EXPECT_TRUE(std::isfinite(decadeLabelY(svg, k))) << k;
+}
+
 TEST(Svg, WritesTheFile) {
   const auto path = test::freshTempDir("svg") / "convergence.svg";
   writeConvergenceSvg({{0.0, 1.0}, {1.0, 0.01}}, path);

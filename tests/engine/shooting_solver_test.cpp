@@ -267,5 +267,42 @@ TEST(ShootingSolver, SameAnswerWithOneThreadOrTwo) {
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "element " << i;
 }
 
+// The closure of enclosed shooters: in a closed room every shooter is enclosed and its small
+// quadrature deficits are restored; with one face of the room missing no shooter is, and the
+// light that leaves through the opening stays lost (nothing is invented for an open scene).
+TEST(Closure, RestoresEnclosedShotsOnlyAndNeverCreatesLight) {
+  const auto solveRoom = [](bool closed) {
+    Scene scene;
+    const uint32_t m = addMaterial(scene, 0.9);
+    const Vec3 lo(0, 0, 0), hi(4, 3, 5);
+    addClosedBox(scene, lo, hi, m);
+    if (!closed) {  // drop the ceiling (the second quad addClosedBox adds)
+      scene.triangles.erase(scene.triangles.begin() + 2, scene.triangles.begin() + 4);
+      scene.primitives[0].triangle_count = static_cast<uint32_t>(scene.triangles.size());
+      scene.input_triangles = scene.triangles.size();
+    }
+    scene.lights.push_back(test::pointLight({1.7, 2.1, 3.2}, 1000.0 / (4.0 * std::numbers::pi)));
+    BakeOptions options;
+    options.residual = 1e-3;
+    options.oracle_tolerance = 2e-3;
+    options.passes = 1;
+    return solve(std::move(scene), options);
+  };
+  const auto closed = solveRoom(true);
+  EXPECT_GT(closed->stats.closed_shots, 0u);
+  EXPECT_GT(closed->stats.max_closure_deficit, 0.0);
+  EXPECT_LT(closed->stats.max_closure_deficit, 0.01);
+  EXPECT_LE(closed->stats.max_form_factor_sum, 1.0 + 1e-12);
+  // ρ = 0.9: the closed form Φ / (S (1 − ρ)) within 1%.
+  const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
+  EXPECT_NEAR(closed->meanLux() / (1000.0 / (area * 0.1)), 1.0, 0.01);
+  const auto open = solveRoom(false);
+  ASSERT_EQ(open->polygons.size(), 5u);
+  EXPECT_EQ(open->stats.closed_shots, 0u);
+  EXPECT_LE(open->stats.max_power_created_lm, 0.0);
+  // Every shot of the open room sends part of its light out: the sums stay well below 1.
+  EXPECT_LT(open->stats.max_form_factor_sum, 0.99);
+}
+
 }  // namespace
 }  // namespace rad

@@ -25,6 +25,16 @@ Vec2 Frame::local(const Vec3& x) const {
 
 namespace {
 
+// Zero area relative to the triangle's size (collinear vertices, a repeated vertex): its normal is
+// 0/0. The importer drops such triangles (the same test in gltf_import.cpp); scenes built in code
+// reach the merge with them, and one as a seed would give its polygon a NaN plane, while as a
+// candidate its NaN normal would pass the coplanarity test. It adds no area, so it is skipped.
+bool hasNoArea(const Triangle& t) {
+  const Vec3 e0 = t.p[1] - t.p[0], e1 = t.p[2] - t.p[0], e2 = t.p[2] - t.p[1];
+  const double longest2 = std::max({glm::dot(e0, e0), glm::dot(e1, e1), glm::dot(e2, e2)});
+  return !(glm::length(glm::cross(e0, e1)) > 1e-12 * longest2);
+}
+
 // ---------------------------------------------------------------------------------------
 // Welding: one id per position, within the tolerance.
 
@@ -121,7 +131,10 @@ class PolygonGrower {
   PolygonGrower(const Scene& scene, const std::vector<Corners>& corners, const std::vector<Edge>& edges,
                 const MergeOptions& options, double distance)
       : scene_(scene), corners_(corners), edges_(edges), angle_tol_(options.angle_tolerance),
-        distance_(distance), assigned_(scene.triangles.size(), false) {}
+        distance_(distance), assigned_(scene.triangles.size(), false) {
+    // A triangle of no area joins no polygon and seeds none.
+    for (size_t t = 0; t < scene.triangles.size(); ++t) assigned_[t] = hasNoArea(scene.triangles[t]);
+  }
 
   bool assigned(uint32_t t) const { return assigned_[t]; }
 
@@ -349,9 +362,11 @@ std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptio
   // output is already sorted by it.
   PolygonGrower grower(scene, corners, edges, options, distance);
   std::vector<Polygon> polygons;
-  for (uint32_t seed = 0; seed < scene.triangles.size(); ++seed)
-    if (!options.merge) polygons.push_back(buildPolygon(scene, {seed}, corners, welder.positions()));
-    else if (!grower.assigned(seed)) polygons.push_back(buildPolygon(scene, grower.grow(seed), corners, welder.positions()));
+  for (uint32_t seed = 0; seed < scene.triangles.size(); ++seed) {
+    if (grower.assigned(seed)) continue;  // merged already, or of no area
+    polygons.push_back(buildPolygon(scene, options.merge ? grower.grow(seed) : std::vector<uint32_t>{seed}, corners,
+                                    welder.positions()));
+  }
   return polygons;
 }
 

@@ -147,6 +147,32 @@ TEST(Polygon, TriangulatedInputKeepsEveryTriangleAsItsOwnPolygon) {
   expectWellFormed(scene, polygons);
 }
 
+// Scene code can hand the merge triangles of no area (the importer drops them): collinear
+// vertices, a repeated vertex. Their normal is 0/0; they must join no polygon (nor seed one
+// with a NaN plane), in either mode, and leave the real square as it is.
+TEST(Polygon, ZeroAreaTrianglesAreSkipped) {
+  for (const bool merge : {true, false}) {
+    Scene scene = emptyScene();
+    const Placement at;
+    addTriangle(scene, at(0, 0), at(0.5, 0.5), at(1, 1));  // collinear, on the square's diagonal
+    addSquare(scene, at, 0, 0);
+    addTriangle(scene, at(0.2, 0.2), at(0.2, 0.2), at(0.7, 0.3));  // a repeated vertex
+    addTriangle(scene, at(1, 0), at(1, 0), at(1, 0));              // a point, on a corner
+    MergeOptions options;
+    options.merge = merge;
+    const auto polygons = mergeCoplanarTriangles(scene, options);
+    ASSERT_EQ(polygons.size(), merge ? 1u : 2u) << "merge " << merge;
+    double area = 0.0;
+    for (const Polygon& p : polygons) {
+      EXPECT_TRUE(std::isfinite(p.normal.x) && std::isfinite(p.normal.y) && std::isfinite(p.normal.z));
+      EXPECT_TRUE(std::isfinite(p.plane_d));
+      for (const uint32_t t : p.triangles) EXPECT_TRUE(t == 1 || t == 2) << "triangle " << t << " has no area";
+      area += p.area;
+    }
+    EXPECT_NEAR(area, 1.0, 1e-12);
+  }
+}
+
 TEST(Polygon, LShapeIsOneConcavePolygon) {
   Scene scene = emptyScene();
   const Placement at;

@@ -395,7 +395,9 @@ class Importer {
     checkFinite(base, element, "baseColorFactor");
     Rgb reflectance(base[0], base[1], base[2]);
     if (const auto mean = meanTexture(m.pbrMetallicRoughness.baseColorTexture.index, element)) reflectance *= *mean;
-    out.reflectance = clampReflectance(reflectance, element);
+    // The warning names the material by index and by name: the index finds it in the file, the
+    // name is what a designer knows it by.
+    out.reflectance = clampReflectance(reflectance, m.name.empty() ? element : element + " \"" + m.name + "\"");
 
     const auto& emissive = m.emissiveFactor;
     if (!emissive.empty() && emissive.size() != 3) fail(element, "emissiveFactor must have 3 components");
@@ -420,7 +422,9 @@ class Importer {
 
   Rgb clampReflectance(const Rgb& r, const std::string& element) {
     const Rgb clamped = glm::clamp(r, Rgb(0.0), Rgb(kMaxReflectance));
-    if (clamped != r) warn(element, "reflectance clamped into [0, 0.999]: a surface must absorb something");
+    if (clamped != r)
+      warn(element, "reflectance (" + std::to_string(r.r) + ", " + std::to_string(r.g) + ", " + std::to_string(r.b) +
+                         ") clamped into [0, 0.999]: a surface must absorb something");
     return clamped;
   }
 

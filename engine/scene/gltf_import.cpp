@@ -406,6 +406,8 @@ class Importer {
     if (glm::any(glm::lessThan(luminance, Rgb(0.0)))) fail(element, "emissiveFactor is negative");
     if (const auto mean = meanTexture(m.emissiveTexture.index, element)) luminance *= *mean;
     out.luminance = luminance * emissiveStrength(m, element);
+    // Each number finite is not enough: a factor near 1e308 times a strength above 1 overflows.
+    if (!isFinite(out.luminance)) fail(element, "emissiveFactor × emissiveStrength is not a finite number");
     return out;
   }
 
@@ -896,6 +898,8 @@ class Importer {
     const double intensity = finite(in.intensity, lightElement, "intensity");
     if (intensity < 0.0 || glm::any(glm::lessThan(color, Rgb(0.0)))) fail(lightElement, "color and intensity must not be negative");
     out.intensity = color * intensity;
+    // Each finite, the product may still overflow (a colour of 1e200 times an intensity of 1e200).
+    if (!isFinite(out.intensity)) fail(lightElement, "color × intensity is not a finite number");
     out.range = finite(in.range, lightElement, "range");
     if (out.range < 0.0) fail(lightElement, "range is negative");
 

@@ -28,6 +28,18 @@ add_dependencies(unit_tests radiosity generate_building)
 include(GoogleTest)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# tests/stability: the numerical-stability suite (issue 7 item 1): stiff rooms, extreme scales,
+# bad shapes and extreme values, each against a closed form. Its own executable and label, so CI
+# can run it apart from the unit tests.
+file(GLOB_RECURSE STABILITY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stability/*_test.cpp)
+add_executable(stability_tests ${STABILITY_TESTS} test_paths.cpp)
+target_link_libraries(stability_tests PRIVATE radiosity_engine radiosity_jobs SQLite::SQLite3 nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF embree GTest::gtest_main)
+target_compile_definitions(stability_tests PRIVATE
+  RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
+gtest_discover_tests(stability_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stability)
+
 file(GLOB_RECURSE INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 if(INTEGRATION_TESTS)
   add_executable(integration_tests ${INTEGRATION_TESTS} test_paths.cpp)

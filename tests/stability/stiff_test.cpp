@@ -108,7 +108,8 @@ TEST(StiffRoom, DISABLED_Reflectance099MeetsTheFluxBalance) {
 }
 
 // DISABLED_ for the same deficit: measured 0.9454 of the closed form on this mesh (15 295 shots,
-// 29 s), against the 5% (0.778 was measured at the default mesh).
+// 29 s), against the 5%. The earlier attempt reported 0.778 at the default mesh, where this
+// room does not converge in 120 s here (unshot fraction 0.257 after 2932 shots).
 TEST(StiffRoom, DISABLED_Reflectance0999MeetsTheFluxBalance) {
   const auto s = solveStiffRoom(0.999, 5e-3);
   EXPECT_NEAR(measuredMean(*s, 0.999) / expectedMean(0.999), 1.0, 0.05);

@@ -395,7 +395,9 @@ class Importer {
     checkFinite(base, element, "baseColorFactor");
     Rgb reflectance(base[0], base[1], base[2]);
     if (const auto mean = meanTexture(m.pbrMetallicRoughness.baseColorTexture.index, element)) reflectance *= *mean;
-    out.reflectance = clampReflectance(reflectance, element);
+    // The warning names the material by index and by name: the index finds it in the file, the
+    // name is what a designer knows it by.
+    out.reflectance = clampReflectance(reflectance, m.name.empty() ? element : element + " \"" + m.name + "\"");
 
     const auto& emissive = m.emissiveFactor;
     if (!emissive.empty() && emissive.size() != 3) fail(element, "emissiveFactor must have 3 components");
@@ -404,6 +406,8 @@ class Importer {
     if (glm::any(glm::lessThan(luminance, Rgb(0.0)))) fail(element, "emissiveFactor is negative");
     if (const auto mean = meanTexture(m.emissiveTexture.index, element)) luminance *= *mean;
     out.luminance = luminance * emissiveStrength(m, element);
+    // Each number finite is not enough: a factor near 1e308 times a strength above 1 overflows.
+    if (!isFinite(out.luminance)) fail(element, "emissiveFactor × emissiveStrength is not a finite number");
     return out;
   }
 
@@ -420,7 +424,9 @@ class Importer {
 
   Rgb clampReflectance(const Rgb& r, const std::string& element) {
     const Rgb clamped = glm::clamp(r, Rgb(0.0), Rgb(kMaxReflectance));
-    if (clamped != r) warn(element, "reflectance clamped into [0, 0.999]: a surface must absorb something");
+    if (clamped != r)
+      warn(element, "reflectance (" + std::to_string(r.r) + ", " + std::to_string(r.g) + ", " + std::to_string(r.b) +
+                         ") clamped into [0, 0.999]: a surface must absorb something");
     return clamped;
   }
 
@@ -892,6 +898,8 @@ class Importer {
     const double intensity = finite(in.intensity, lightElement, "intensity");
     if (intensity < 0.0 || glm::any(glm::lessThan(color, Rgb(0.0)))) fail(lightElement, "color and intensity must not be negative");
     out.intensity = color * intensity;
+    // Each finite, the product may still overflow (a colour of 1e200 times an intensity of 1e200).
+    if (!isFinite(out.intensity)) fail(lightElement, "color × intensity is not a finite number");
     out.range = finite(in.range, lightElement, "range");
     if (out.range < 0.0) fail(lightElement, "range is negative");
 

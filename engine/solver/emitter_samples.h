@@ -16,6 +16,7 @@ std::vector<Vec3> emitterSamples(const Frame& f, const FrameRect& r, const Piece
 // An n × n grid of cell centres of the rectangle, those in its pieces (as emitterSamples): a
 // denser view of an emitter that is partly hidden, where four samples give the visible share
 // only in quarters.
+constexpr int kPenumbraSamplesPerAxis = 5;
 std::vector<Vec3> penumbraSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
                                   const Vec3& normal, double eps, int n);
 

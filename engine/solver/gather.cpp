@@ -15,6 +15,9 @@ namespace rad {
 namespace {
 
 constexpr int kExtraVisibilityLevels = 3;
+// A leaf wider than this fraction of its distance from the point is wide (see visibleFormFactor).
+constexpr double kWideLeaf = 0.25;
+constexpr int kWideLeafSamplesPerAxis = 16;
 // The subdivision for visibility alone: any cut serves, the default decomposition is used.
 const double kVisibilityStripAspect = BakeOptions{}.strip_aspect;
 
@@ -33,13 +36,19 @@ double piecesFormFactor(const GatherContext& c, const Pieces& pieces) {
   return f;
 }
 
-// Visible form factor of one leaf's pieces, subdividing for visibility near the point.
+// Visible form factor of one leaf's pieces: the closed form times the share of the leaf the
+// point sees. Next to the point the leaf is cut and each part seen on its own (a near leaf's
+// rays fan out). The share is four samples' where they agree; where they disagree (a shadow
+// boundary crosses the leaf) it is taken from the kernel-weighted 5 × 5 grid the solver's
+// penumbra deposits use (ShootingSolver, seePenumbraFinely), and a leaf spanning a wide angle,
+// whose four samples can all agree while a blocker hides part of it, from a 16 × 16 grid.
 double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Pieces& pieces, int level) {
   const double f = piecesFormFactor(c, pieces);
   if (f <= 0.0) return 0.0;
   const Vec3 centre = c.frame.point(0.5 * (r.s0 + r.s1), 0.5 * (r.t0 + r.t1));
   const double diameter = glm::length((r.s1 - r.s0) * c.frame.u + (r.t1 - r.t0) * c.frame.v);
-  if (level < kExtraVisibilityLevels && glm::length(centre - c.x) < 2.0 * diameter) {
+  const double distance = glm::length(centre - c.x);
+  if (level < kExtraVisibilityLevels && distance < 2.0 * diameter) {
     double sum = 0.0;
     for (const FrameRect& child : childRects(r, c.frame, kVisibilityStripAspect)) {
       const Pieces p = clipPieces(pieces, child.s0, child.t0, child.s1, child.t1);
@@ -47,8 +56,16 @@ double visibleFormFactor(const GatherContext& c, const FrameRect& r, const Piece
     }
     return sum;
   }
-  return f * visibleFraction(c.vis, c.ray_origin, c.n,
-                             emitterSamples(c.frame, r, pieces, c.emitter_normal, c.vis.epsilon()));
+  const auto gridShare = [&](int n) {
+    return kernelWeightedVisibleFraction(c.vis, c.ray_origin, c.n,
+                                         penumbraSamples(c.frame, r, pieces, c.emitter_normal, c.vis.epsilon(), n),
+                                         c.emitter_normal);
+  };
+  if (diameter > kWideLeaf * distance) return f * gridShare(kWideLeafSamplesPerAxis);
+  const double v = visibleFraction(c.vis, c.ray_origin, c.n,
+                                   emitterSamples(c.frame, r, pieces, c.emitter_normal, c.vis.epsilon()));
+  if (v <= 0.0 || v >= 1.0) return f * v;
+  return f * gridShare(kPenumbraSamplesPerAxis);
 }
 
 // A leaf whose radiosity is a polynomial: its Gauss sub-cells (widths the Gauss weights), each

@@ -43,8 +43,6 @@ constexpr double kDirectTolerance = 0.1;
 constexpr double kClosureDeficit = 1e-2;
 // Closes an enclosed surface's links record (no surface has this index).
 constexpr uint32_t kEnclosedMark = 0xFFFFFFFFu;
-// Shadow-ray samples per axis on a partly hidden shooter when its transfer is deposited.
-constexpr int kPenumbraSamples = 5;
 // Shadow probes on an element whose quadrature points all agree on visibility: a blocker
 // between the points (a box's shadow on a floor element metres wide) would go unseen. At
 // least 8 per axis, spaced at most this many minimum element sizes apart, at most 64.
@@ -628,7 +626,7 @@ void seePenumbraFinely(const Visibility& vis, const ShooterNode& shooter, const 
                        const std::vector<double>& unoccluded_g, const std::vector<Rgb>& unoccluded_e,
                        std::vector<double>& g, std::vector<Rgb>& e, double& mean, BasisValues& projected, int order) {
   const std::vector<Vec3> samples =
-      penumbraSamples(sf, shooter.rect, shooter.pieces, shooter_normal, vis.epsilon(), kPenumbraSamples);
+      penumbraSamples(sf, shooter.rect, shooter.pieces, shooter_normal, vis.epsilon(), kPenumbraSamplesPerAxis);
   for (size_t q = 0; q < points.size(); ++q) {
     if (!points[q].inside || !(unoccluded_g[q] > 0.0)) continue;
     const double v = kernelWeightedVisibleFraction(vis, points[q].x + vis.epsilon() * receiver_normal, receiver_normal,

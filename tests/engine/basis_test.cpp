@@ -323,10 +323,13 @@ double floorLux(const test::SolvedScene& s, const Vec3& x) {
 class Penumbra : public ::testing::TestWithParam<BasisKind> {};
 
 // Points under the penumbra (the Monte Carlo checks that 5–95% of the unoccluded light arrives).
-// Two readings of the solved floor, each against its own Monte Carlo reference (10⁷ samples):
-// the mean over the leaf element holding the point (what every basis's coefficient 0 is, and
-// all a Haar element holds), and, for M2/M3, the polynomial's value at the point. Both within
-// 3%. A Haar leaf's constant read at a point off its centre is the piecewise-constant
+// Three readings of the solved floor, each against its own Monte Carlo reference (10⁷ samples):
+// the calculation-point query at the point (the final gather `radiosity illuminance` and
+// --points give), the mean over the leaf element holding the point (what every basis's
+// coefficient 0 is, and all a Haar element holds), and, for M2/M3, the polynomial's value at
+// the point. The solution's two within 3%. The query, which gathers straight from the emitter
+// with shadow rays from the point, reads up to 10% off in the deep penumbra (kernel-weighted
+// sample grids on the emitter, not the solver's refinement of it): held to 12% (it was 37%). A Haar leaf's constant read at a point off its centre is the piecewise-constant
 // representation's own error, printed and held to 15% only.
 TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
   const BasisKind basis = GetParam();
@@ -352,13 +355,17 @@ TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
                                                     std::max(a.z, b.z), seed + 100, 10'000'000);
     const double leaf_solved = luminance(leaf.irradiance);
     const double solved = floorLux(*s, x);
+    const double queried = s->luxAt(x, {0, 1, 0});  // the calculation-point query (final gather)
     const double leaf_error = std::abs(leaf_solved / leaf_reference - 1.0);
     const double point_error = std::abs(solved / reference - 1.0);
-    std::printf("  %-9s (%.2f, %.2f) %.0f%% of unoccluded: point %.3f lux, Monte Carlo %.3f (error %.1f%%); "
-                "leaf %.3f m: mean %.3f lux, Monte Carlo %.3f (error %.1f%%)\n",
-                basisName(basis).c_str(), x.x, x.z, 100.0 * reference / open, solved, reference, 100.0 * point_error,
-                elementWidth(frame, leaf), leaf_solved, leaf_reference, 100.0 * leaf_error);
+    const double query_error = std::abs(queried / reference - 1.0);
+    std::printf("  %-9s (%.2f, %.2f) %.0f%% of unoccluded: Monte Carlo %.3f lux; point %.3f (error %.1f%%), "
+                "query %.3f (error %.1f%%); leaf %.3f m: mean %.3f lux, Monte Carlo %.3f (error %.1f%%)\n",
+                basisName(basis).c_str(), x.x, x.z, 100.0 * reference / open, reference, solved, 100.0 * point_error,
+                queried, 100.0 * query_error, elementWidth(frame, leaf), leaf_solved, leaf_reference,
+                100.0 * leaf_error);
     EXPECT_LT(leaf_error, 0.03) << x.x << "," << x.z;
+    EXPECT_LT(query_error, 0.12) << x.x << "," << x.z;
     EXPECT_LT(point_error, basis == BasisKind::haar ? 0.15 : 0.03) << x.x << "," << x.z;
   }
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);

@@ -68,7 +68,7 @@ double measuredMean(const test::SolvedScene& s, double rho) {
 }
 
 // No value that is not finite, and no light made: the mean may fall short of the closed form
-// (that is the balance the DISABLED_ cases below hold it to) but never pass it, and no point
+// (that is the balance the cases below hold it to) but never pass it, and no point
 // reads more than the closed form allows. The light reflected to a point is the room's radiosity
 // seen from it; in a stiff room it is uniform but for the first bounce, whose unevenness is at
 // most ρ times the largest direct illuminance on a wall (I / 0.9² on the ceiling above the light).
@@ -93,26 +93,22 @@ void expectStableAndBelowTheClosedForm(const test::SolvedScene& s, double rho, d
   test::expectEnergyKept(s.stats);
 }
 
-TEST(StiffRoom, Reflectance0999StaysFiniteAndBelowTheClosedForm) {
-  const auto s = solveStiffRoom(0.999, 5e-3);
-  expectStableAndBelowTheClosedForm(*s, 0.999, 0.05);
-}
-
-// DISABLED_ until the solver's per-shot form-factor-sum deficit (~3e-4 of each shot, multiplied
-// by the ~1/(1 − ρ) bounces) is fixed: measured 0.9836 of the closed form on this mesh (2055
-// shots; 0.9650 at the default mesh), against the 1%.
-TEST(StiffRoom, DISABLED_Reflectance099MeetsTheFluxBalance) {
+// Each shot's form-factor sum is restored to 1 where no light can leave (ShootingSolver's
+// closure of enclosed shooters); before, ~3e-4 of each shot was lost, multiplied by the
+// ~1/(1 − ρ) bounces: 0.9836 of the closed form on this mesh (0.9650 at the default mesh).
+// Measured with the closure: 0.9960 (2065 shots).
+TEST(StiffRoom, Reflectance099MeetsTheFluxBalance) {
   const auto s = solveStiffRoom(0.99, 1e-3);
   EXPECT_NEAR(measuredMean(*s, 0.99) / expectedMean(0.99), 1.0, 0.01);
   expectStableAndBelowTheClosedForm(*s, 0.99, 0.01);
 }
 
-// DISABLED_ for the same deficit: measured 0.9454 of the closed form on this mesh (15 295 shots,
-// 29 s), against the 5%. The earlier attempt reported 0.778 at the default mesh, where this
-// room does not converge in 120 s here (unshot fraction 0.257 after 2932 shots).
-TEST(StiffRoom, DISABLED_Reflectance0999MeetsTheFluxBalance) {
+// Before the closure 0.9454 of the closed form on this mesh (0.778 at the default mesh, where
+// this room does not converge in 120 s here); with it 0.9919 (15 888 shots, about 25 s).
+TEST(StiffRoom, Reflectance0999MeetsTheFluxBalance) {
   const auto s = solveStiffRoom(0.999, 5e-3);
   EXPECT_NEAR(measuredMean(*s, 0.999) / expectedMean(0.999), 1.0, 0.05);
+  expectStableAndBelowTheClosedForm(*s, 0.999, 0.05);
 }
 
 // A time limit the room cannot converge in: the bake stops, says it did not converge, and its

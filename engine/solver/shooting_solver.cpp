@@ -36,6 +36,12 @@ constexpr double kClearShaftRatio = 0.5;
 // the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
 constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
+// A partly hidden deposit is re-traced through the penumbra grid only when its visibility error
+// bound exceeds this share of the oracle's tolerance. Measured (classroom, default options):
+// 55% of all deposits are partly hidden, 94% of those have a bound below 1% of the tolerance,
+// and re-tracing them cast 227 M of the solve's 338 M rays; every partly hidden deposit of the
+// penumbra test has a bound above 1% of it.
+constexpr double kPenumbraRetraceShare = 1e-2;
 // The largest form-factor deficit of an enclosed shooter taken for quadrature error and
 // restored. An opening that takes a share p of the shooter's light escapes all 2048 discovery
 // rays with probability (1 − p)^2048: 13% at p = 1e-3, 2e-9 at p = 1e-2. A deficit this large
@@ -780,7 +786,10 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
       refine(shooter, receiver, first + static_cast<int32_t>(c), children[c], eps, depth + 1, interactions, clear);
     return;
   }
-  if (any_visible && any_blocked)
+  // The re-trace changes the deposit by less than the visibility error bound; where that bound
+  // is a small share of the tolerance (most later, weaker shots in a furnished room), the four
+  // samples are kept: the re-trace is then most of the solve's rays for no visible gain.
+  if (any_visible && any_blocked && error_visibility > kPenumbraRetraceShare * eps)
     seePenumbraFinely(vis_, shooter, sf, ss.normal, rs.basis, rs.normal, points, unoccluded_g, unoccluded_e, g, e, mean,
                       projected, order);
   deposit(rh, element, order, shooter.unshot, projected, e);

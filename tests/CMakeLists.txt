@@ -73,3 +73,12 @@ add_test(NAME container_image
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_image_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(systemd_units kubernetes_manifests PROPERTIES LABELS deploy SKIP_RETURN_CODE 77 TIMEOUT 300)
 set_tests_properties(container_image PROPERTIES LABELS "deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1800)
+
+# tests/nightly: the regression's comparison logic, and its whole script once on a small
+# building (a slowed and a wrong build must fail). The --quick run itself is a CI step.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME nightly_regression
+  COMMAND ${Python3_EXECUTABLE} -m unittest -v test_nightly
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/nightly)
+set_tests_properties(nightly_regression PROPERTIES LABELS nightly TIMEOUT 600
+  ENVIRONMENT "RADIOSITY_BUILD=${CMAKE_BINARY_DIR}")

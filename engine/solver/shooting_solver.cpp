@@ -42,6 +42,8 @@ constexpr double kDirectTolerance = 0.1;
 // and re-tracing them cast 227 M of the solve's 338 M rays; every partly hidden deposit of the
 // penumbra test has a bound above 1% of it.
 constexpr double kPenumbraRetraceShare = 1e-2;
+// Unshot powers closer than this relative difference count as equal when choosing the shooter.
+constexpr double kShooterTie = 1e-9;
 // The largest form-factor deficit of an enclosed shooter taken for quadrature error and
 // restored. An opening that takes a share p of the shooter's light escapes all 2048 discovery
 // rays with probability (1 − p)^2048: 13% at p = 1e-3, 2e-9 at p = 1e-2. A deficit this large
@@ -979,7 +981,10 @@ int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
     const double u = luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
     total_unshot_lm += u;
-    if (u > best_lm) {
+    // Surfaces within rounding of each other (a symmetric room's equal walls) go in index
+    // order: a plain > would let the last bits, which move with the emission's scale, pick
+    // another shooter and so another mesh.
+    if (u > best_lm * (1.0 + kShooterTie)) {
       best_lm = u;
       best = static_cast<int32_t>(s);
     }

@@ -61,14 +61,10 @@ TEST(Values, IlluminanceIsLinearInLuminanceFrom1eMinus6To1e9) {
   }
 }
 
-// DISABLED_: point by point E/Le moves by more than 1e-6 with Le: measured 3.3e-4 relative at
-// the wall point a millimetre from the corner and 2.4e-6 at the point in the air for Le = 1e-6,
-// 1e-3 and 1e3, and 2.9e-5 and 1.3e-4 at Le = 1e9 (none at 1e6; the floor's middle within 3e-8),
-// while the mean holds to 1e-9. Not a cut-off (the gather has
-// none and the change is not monotone in Le); likely the order effect: the six equal walls tie
-// for the most unshot power, rounding at another Le breaks the tie another way, and the oracle
-// then refines another mesh (not verified).
-TEST(Values, DISABLED_PointIlluminanceIsLinearInLuminanceTo1eMinus6) {
+// Point by point, not only in the mean: the six equal walls tie for the most unshot power, and
+// before ties within 1e-9 were broken by index the rounding at another Le picked another wall
+// and the oracle refined another mesh (3.3e-4 at a point a millimetre from the corner).
+TEST(Values, PointIlluminanceIsLinearInLuminanceTo1eMinus6) {
   const std::vector<double> reference = furnaceLuxPerLuminance(1.0);
   for (const double le : kLuminances) {
     const std::vector<double> ratios = furnaceLuxPerLuminance(le);

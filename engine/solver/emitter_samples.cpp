@@ -46,6 +46,12 @@ std::vector<Vec3> penumbraSamples(const Frame& f, const FrameRect& r, const Piec
   return samplesAt(f, r, pieces, normal, eps, nodes);
 }
 
+std::vector<Vec3> borderSamples(const Frame& f, const FrameRect& r, const Pieces& pieces, const Vec3& normal,
+                                double eps) {
+  static constexpr double kNodes[] = {kBorderInset, 0.5, 1.0 - kBorderInset};
+  return samplesAt(f, r, pieces, normal, eps, kNodes);
+}
+
 double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
                        const std::vector<Vec3>& samples) {
   int counted = 0, visible = 0;

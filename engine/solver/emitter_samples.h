@@ -20,6 +20,13 @@ constexpr int kPenumbraSamplesPerAxis = 5;
 std::vector<Vec3> penumbraSamples(const Frame& f, const FrameRect& r, const Pieces& pieces,
                                   const Vec3& normal, double eps, int n);
 
+// The rectangle's corners, edge midpoints and centre (corners and edges inset by kBorderInset
+// of its size), those in its pieces (as emitterSamples): where a shadow boundary runs along an
+// edge it shares with a partly hidden neighbour, these see it when the Gauss points do not.
+constexpr double kBorderInset = 0.005;
+std::vector<Vec3> borderSamples(const Frame& f, const FrameRect& r, const Pieces& pieces, const Vec3& normal,
+                                double eps);
+
 // Share of `samples` above the horizon of (from, n) that `from` sees. With none above the
 // horizon the closed-form factor is all there is to go by, so it counts as visible.
 double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,

@@ -327,10 +327,11 @@ class Penumbra : public ::testing::TestWithParam<BasisKind> {};
 // the calculation-point query at the point (the final gather `radiosity illuminance` and
 // --points give), the mean over the leaf element holding the point (what every basis's
 // coefficient 0 is, and all a Haar element holds), and, for M2/M3, the polynomial's value at
-// the point. The solution's two within 3%. The query, which gathers straight from the emitter
-// with shadow rays from the point, reads up to 10% off in the deep penumbra (kernel-weighted
-// sample grids on the emitter, not the solver's refinement of it): held to 12% (it was 37%). A Haar leaf's constant read at a point off its centre is the piecewise-constant
-// representation's own error, printed and held to 15% only.
+// the point. The solution's two within 3%, and the query within 3% too: it gathers straight
+// from the emitter with shadow rays from the point, cutting the emitter adaptively along the
+// shadow edge (it read 37% off with four samples per leaf, 10% with fixed grids). A Haar leaf's
+// constant read at a point off its centre is the piecewise-constant representation's own
+// error, printed and held to 15% only.
 TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
   const BasisKind basis = GetParam();
   const auto s = penumbraScene(basis);
@@ -365,7 +366,7 @@ TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
                 queried, 100.0 * query_error, elementWidth(frame, leaf), leaf_solved, leaf_reference,
                 100.0 * leaf_error);
     EXPECT_LT(leaf_error, 0.03) << x.x << "," << x.z;
-    EXPECT_LT(query_error, 0.12) << x.x << "," << x.z;
+    EXPECT_LT(query_error, 0.03) << x.x << "," << x.z;
     EXPECT_LT(point_error, basis == BasisKind::haar ? 0.15 : 0.03) << x.x << "," << x.z;
   }
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);

@@ -154,13 +154,17 @@ int main(int argc, char** argv) try {
      << grid.size() << " points (" << args.height << " m over the floor, " << args.margin
      << " m from its edges) while it solves; the error is the rms over the points against the reference ("
      << reference.spec.dump() << ": " << fixed(ref.wall_s, 1) << " s, " << ref.elements << " elements)"
-     << (cornell ? ", which solves the measured spectra in bands: the RGB rows' error includes RGB's own" : "")
+     << (cornell ? ", which solves the measured spectra in bands; every row but the spectral ones runs in RGB "
+                   "(--spectral rgb), so that it records its curve, and its error includes RGB's own" : "")
      << ". Times are solve times (direct pass included); a spectral row records its final answer only.\n\n"
      << "| configuration | time to 10% | 5% | 2% | 1% | solve time (s) | final residual | final error (rms) | (max) |"
      << " elements | peak RSS (MiB) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<rad::NamedSeries> plot;
   for (const Config& c : configs) {
-    const Config run{c.name, withScene(c.spec)};
+    Config run{c.name, withScene(c.spec)};
+    // With the measured spectra a bake would pick bands by itself, and a spectral bake records
+    // its final answer only: the solver rows run in RGB, so that each records its curve.
+    if (cornell && !run.spec.contains("spectral")) run.spec["spectral"] = "rgb";
     const Outcome o = runBake(args.scene, args.work, points, "runs", run, {"--points-series"}, args.reuse);
     if (!o.ok) {
       md << "| " << c.name << " | refused: " << o.error << " ||||||||||\n";

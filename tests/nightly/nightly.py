@@ -4,7 +4,6 @@ the logic that decides pass or fail, so that a test can feed it a slowed or a wr
 
 import csv
 import html
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path

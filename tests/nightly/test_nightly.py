@@ -3,10 +3,10 @@ a deliberately slowed build and a wrong build must make it fail, an unchanged on
 
 Run by ctest (tests/CMakeLists.txt) with RADIOSITY_BUILD set to the build folder."""
 
-import copy
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -109,7 +109,7 @@ class WholeScript(unittest.TestCase):
         self.baseline = self.tmp / "baseline.json"
 
     def tearDown(self):
-        subprocess.run(["rm", "-rf", str(self.tmp)], check=False)
+        shutil.rmtree(self.tmp, ignore_errors=True)
 
     def run_script(self, *extra, radiosity=None):
         command = [sys.executable, str(HERE / "run"), "--quick", "--build", str(self.build), "--out",

@@ -90,7 +90,13 @@ PreparedScene prepare(const std::filesystem::path& path, const BakeOptions& opti
   if (clock) clock->start("merge");
   MergeOptions merge;
   merge.merge = options.input_geometry == InputGeometry::polygons;
-  p.polygons = mergeCoplanarTriangles(p.scene, merge);
+  OverlapStats overlaps;
+  p.polygons = mergeCoplanarTriangles(p.scene, merge, &overlaps);
+  if (overlaps.trimmed + overlaps.removed > 0)
+    p.scene.warnings.push_back("coplanar overlap: " + std::to_string(overlaps.trimmed + overlaps.removed) +
+                               " polygon(s) lie under smaller ones facing the same way (" +
+                               std::to_string(overlaps.removed) +
+                               " wholly); each overlap is the smaller one's surface, the larger's part under it is left out");
   if (clock) clock->stop();
   if (clock) clock->start("visibility_build");
   p.visibility = makeVisibility(options.visibility, p.scene, p.polygons, options.voxel_size);

@@ -1,5 +1,6 @@
 #include "engine/kernel/clip.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rad {
@@ -59,6 +60,48 @@ Vec2 centroid(const Polygon2& poly) {
     c += (p + q) * cross;
   }
   return c / (6.0 * a);
+}
+
+namespace {
+
+// The signed side of p against the directed edge (from, to): > 0 on its left.
+double sideOf(const Vec2& from, const Vec2& to, const Vec2& p) {
+  const Vec2 e = to - from, r = p - from;
+  return e.x * r.y - e.y * r.x;
+}
+
+// b's corners counter-clockwise, so that its inside lies left of every edge.
+Polygon2 counterClockwise(const Polygon2& b) {
+  Polygon2 ccw = b;
+  if (signedArea(ccw) < 0.0) std::reverse(ccw.begin(), ccw.end());
+  return ccw;
+}
+
+}  // namespace
+
+std::vector<Polygon2> subtractConvex(const Polygon2& a, const Polygon2& b, double min_area) {
+  const Polygon2 ccw = counterClockwise(b);
+  std::vector<Polygon2> pieces;
+  // Peel a along b's edges: each edge's outside part of what is left is one piece; what is
+  // left at the end lies inside b.
+  Polygon2 rest = a;
+  for (size_t i = 0; i < ccw.size() && !rest.empty(); ++i) {
+    const Vec2 from = ccw[i], to = ccw[(i + 1) % ccw.size()];
+    Polygon2 outside = clipPass(rest, [&](const Vec2& p) { return -sideOf(from, to, p); });
+    if (std::abs(signedArea(outside)) > min_area) pieces.push_back(std::move(outside));
+    rest = clipPass(rest, [&](const Vec2& p) { return sideOf(from, to, p); });
+  }
+  return pieces;
+}
+
+double overlapArea(const Polygon2& a, const Polygon2& b) {
+  const Polygon2 ccw = counterClockwise(b);
+  Polygon2 rest = a;
+  for (size_t i = 0; i < ccw.size() && !rest.empty(); ++i) {
+    const Vec2 from = ccw[i], to = ccw[(i + 1) % ccw.size()];
+    rest = clipPass(rest, [&](const Vec2& p) { return sideOf(from, to, p); });
+  }
+  return std::abs(signedArea(rest));
 }
 
 std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& poly, const Vec3& x, const Vec3& n) {

@@ -13,6 +13,13 @@ Polygon2 clipToRect(const Polygon2& poly, double s0, double t0, double s1, doubl
 double signedArea(const Polygon2& poly);
 Vec2 centroid(const Polygon2& poly);
 
+// A convex polygon less a convex polygon: disjoint convex pieces covering a \ b (a itself when
+// they do not overlap, nothing when b covers a). Pieces of no more than `min_area` are dropped:
+// where an edge of b runs along an edge of a, rounding would leave slivers of no area.
+std::vector<Polygon2> subtractConvex(const Polygon2& a, const Polygon2& b, double min_area = 0.0);
+// Area of the intersection of two convex polygons.
+double overlapArea(const Polygon2& a, const Polygon2& b);
+
 // Clips a planar polygon to the half-space n · (y − x) >= 0.
 std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& poly, const Vec3& x, const Vec3& n);
 

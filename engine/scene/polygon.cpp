@@ -2,13 +2,17 @@
 // rectangle as frame.
 #include "engine/scene/polygon.h"
 
+#include "engine/kernel/clip.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <queue>
 #include <unordered_map>
+#include <utility>
 
 namespace rad {
 
@@ -348,9 +352,203 @@ Polygon buildPolygon(const Scene& scene, std::vector<uint32_t> members, const st
   return poly;
 }
 
+// ---------------------------------------------------------------------------------------
+// Coplanar overlaps.
+
+// The polygon's triangles as convex parts of its frame (what it covers before any overlap).
+std::vector<Polygon2> triangleParts(const Polygon& p) {
+  std::vector<Polygon2> parts;
+  parts.reserve(p.local_tris.size());
+  for (const auto& t : p.local_tris) parts.push_back({t[0], t[1], t[2]});
+  return parts;
+}
+
+// `part` of polygon `from`'s frame in the frame `to` (the same plane, within the tolerance).
+Polygon2 reframed(const Polygon2& part, const Frame& from, const Frame& to) {
+  Polygon2 out;
+  out.reserve(part.size());
+  for (const Vec2& st : part) out.push_back(to.local(from.point(st.x, st.y)));
+  return out;
+}
+
+struct Box2 {
+  Vec2 lo{std::numeric_limits<double>::infinity()}, hi{-std::numeric_limits<double>::infinity()};
+  void add(const Vec2& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  bool overlaps(const Box2& o, double margin) const {
+    return lo.x < o.hi.x - margin && o.lo.x < hi.x - margin && lo.y < o.hi.y - margin && o.lo.y < hi.y - margin;
+  }
+};
+
+Box2 boundsOf(const Polygon2& part) {
+  Box2 b;
+  for (const Vec2& p : part) b.add(p);
+  return b;
+}
+
+// Polygons keyed by their plane: the normal rounded to 1e-3 and the offset in cells four
+// tolerances wide, so that two coplanar ones share a key or have neighbouring offsets.
+struct PlaneKey {
+  int64_t nx, ny, nz, d;
+  bool operator==(const PlaneKey&) const = default;
+};
+struct PlaneKeyHash {
+  size_t operator()(const PlaneKey& k) const { return CellHash{}({k.nx ^ (k.d << 20), k.ny, k.nz}); }
+};
+PlaneKey planeKey(const Polygon& p, double cell) {
+  const auto r = [](double x) { return static_cast<int64_t>(std::llround(x * 1e3)); };
+  const double d = std::clamp(std::floor(p.plane_d / cell), -4e18, 4e18);
+  return {r(p.normal.x), r(p.normal.y), r(p.normal.z), static_cast<int64_t>(d)};
+}
+
+// The world area where two polygons overlap (0 unless they are coplanar, facing the same way).
+double coplanarOverlap(const Polygon& a, const Polygon& b, double distance, double angle_tolerance) {
+  if (1.0 - glm::dot(a.normal, b.normal) > angle_tolerance || std::abs(a.plane_d - b.plane_d) > distance) return 0.0;
+  double area = 0.0;
+  const std::vector<Polygon2> parts_a = triangleParts(a);
+  for (const Polygon2& part_b : triangleParts(b)) {
+    const Polygon2 q = reframed(part_b, b.frame, a.frame);
+    const Box2 qb = boundsOf(q);
+    for (const Polygon2& part_a : parts_a)
+      if (boundsOf(part_a).overlaps(qb, 0.0)) area += overlapArea(part_a, q);
+  }
+  return area * a.frame.area();
+}
+
+double perimeter(const Polygon& p) {
+  double length = 0.0;
+  for (const auto& loop : p.loops)
+    for (size_t i = 0; i < loop.size(); ++i) length += glm::length(loop[(i + 1) % loop.size()] - loop[i]);
+  return length;
+}
+
+// Of two overlapping polygons, the one that keeps the overlap: the smaller, or the earlier.
+bool keepsOverlap(const std::vector<Polygon>& polygons, uint32_t i, uint32_t j) {
+  const double ai = polygons[i].area, aj = polygons[j].area;
+  if (std::abs(ai - aj) > 1e-9 * std::max(ai, aj)) return ai < aj;
+  return i < j;
+}
+
+// For each polygon, the smaller polygons lying over it; `group` are polygons of one plane key
+// and its neighbour, swept along one axis of their plane.
+void findOverlaps(const std::vector<Polygon>& polygons, const std::vector<uint32_t>& group, double distance,
+                  double angle_tolerance, std::vector<std::vector<uint32_t>>& over) {
+  const auto [e1, e2] = planeBasis(polygons[group.front()].normal);
+  std::vector<std::pair<Box2, uint32_t>> boxes;
+  boxes.reserve(group.size());
+  for (const uint32_t i : group) {
+    Box2 b;
+    for (const auto& t : polygons[i].local_tris)
+      for (const Vec2& st : t) {
+        const Vec3 x = polygons[i].frame.point(st.x, st.y);
+        b.add({glm::dot(x, e1), glm::dot(x, e2)});
+      }
+    boxes.emplace_back(b, i);
+  }
+  std::sort(boxes.begin(), boxes.end(), [](const auto& a, const auto& b) {
+    return a.first.lo.x < b.first.lo.x || (a.first.lo.x == b.first.lo.x && a.second < b.second);
+  });
+  for (size_t a = 0; a < boxes.size(); ++a)
+    for (size_t b = a + 1; b < boxes.size() && boxes[b].first.lo.x < boxes[a].first.hi.x - distance; ++b) {
+      if (!boxes[a].first.overlaps(boxes[b].first, distance)) continue;
+      const uint32_t i = boxes[a].second, j = boxes[b].second;
+      const double overlap = coplanarOverlap(polygons[i], polygons[j], distance, angle_tolerance);
+      // Neighbours whose shared edge rounding moved within the tolerance overlap in a strip
+      // no wider than it: not one surface over another.
+      const double strip = distance * std::min(perimeter(polygons[i]), perimeter(polygons[j]));
+      if (!(overlap > strip) || !(overlap > 1e-9 * std::min(polygons[i].area, polygons[j].area))) continue;
+      if (keepsOverlap(polygons, i, j)) over[j].push_back(i);
+      else over[i].push_back(j);
+    }
+}
+
+// `p`'s triangles less the polygons in `over` (their triangles, not what they keep: a point
+// goes to the smallest polygon over it, whichever polygons lie between).
+std::vector<Polygon2> partsLeft(const Polygon& p, const std::vector<Polygon>& polygons, const std::vector<uint32_t>& over) {
+  constexpr double kSliver = 1e-12;  // frame coordinates: the frame is the unit square
+  std::vector<Polygon2> parts = triangleParts(p);
+  for (const uint32_t j : over)
+    for (const Polygon2& hider : triangleParts(polygons[j])) {
+      const Polygon2 q = reframed(hider, polygons[j].frame, p.frame);
+      const Box2 qb = boundsOf(q);
+      std::vector<Polygon2> next;
+      for (Polygon2& part : parts) {
+        if (!boundsOf(part).overlaps(qb, 0.0) || overlapArea(part, q) <= kSliver) {
+          next.push_back(std::move(part));
+          continue;
+        }
+        for (Polygon2& piece : subtractConvex(part, q, kSliver)) next.push_back(std::move(piece));
+      }
+      parts = std::move(next);
+    }
+  return parts;
+}
+
 }  // namespace
 
-std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options) {
+OverlapStats hideCoplanarOverlaps(std::vector<Polygon>& polygons, double distance, double angle_tolerance) {
+  const double cell = std::max(4.0 * distance, 1e-300);
+  std::unordered_map<PlaneKey, std::vector<uint32_t>, PlaneKeyHash> planes;
+  for (uint32_t i = 0; i < polygons.size(); ++i) planes[planeKey(polygons[i], cell)].push_back(i);
+  std::vector<std::vector<uint32_t>> over(polygons.size());
+  for (const auto& [key, members] : planes) {
+    std::vector<uint32_t> group = members;
+    if (const auto next = planes.find({key.nx, key.ny, key.nz, key.d + 1}); next != planes.end())
+      group.insert(group.end(), next->second.begin(), next->second.end());
+    findOverlaps(polygons, group, distance, angle_tolerance, over);
+  }
+  // The map's order is not the input's: sorted, the result depends on the polygons alone.
+  for (auto& o : over) {
+    std::sort(o.begin(), o.end());
+    o.erase(std::unique(o.begin(), o.end()), o.end());
+  }
+
+  OverlapStats stats;
+  std::vector<bool> removed(polygons.size(), false);
+  std::vector<std::vector<Polygon2>> left(polygons.size());
+  for (uint32_t i = 0; i < polygons.size(); ++i) {
+    if (over[i].empty()) continue;
+    left[i] = partsLeft(polygons[i], polygons, over[i]);
+    double area = 0.0;
+    for (const Polygon2& part : left[i]) area += std::abs(signedArea(part));
+    area *= polygons[i].frame.area();
+    removed[i] = !(area > 1e-9 * polygons[i].area);
+    ++(removed[i] ? stats.removed : stats.trimmed);
+    if (!removed[i]) polygons[i].area = area;
+  }
+  if (stats.trimmed + stats.removed == 0) return stats;
+
+  // A removed polygon hands on the polygons over it (smaller or earlier: no cycle).
+  const std::function<void(uint32_t, std::vector<uint32_t>&)> visibleOver = [&](uint32_t j, std::vector<uint32_t>& out) {
+    if (!removed[j]) out.push_back(j);
+    else
+      for (const uint32_t k : over[j]) visibleOver(k, out);
+  };
+  std::vector<uint32_t> renumbered(polygons.size(), 0);
+  uint32_t next = 0;
+  for (uint32_t i = 0; i < polygons.size(); ++i) renumbered[i] = removed[i] ? 0 : next++;
+  std::vector<Polygon> kept;
+  kept.reserve(next);
+  for (uint32_t i = 0; i < polygons.size(); ++i) {
+    if (removed[i]) continue;
+    Polygon& p = polygons[i];
+    if (!over[i].empty()) {
+      p.visible_parts = std::move(left[i]);
+      std::vector<uint32_t> hiders;
+      for (const uint32_t j : over[i]) visibleOver(j, hiders);
+      std::sort(hiders.begin(), hiders.end());
+      hiders.erase(std::unique(hiders.begin(), hiders.end()), hiders.end());
+      for (const uint32_t j : hiders) p.hidden_by.push_back(renumbered[j]);
+    }
+    kept.push_back(std::move(p));
+  }
+  polygons = std::move(kept);
+  return stats;
+}
+
+std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options, OverlapStats* overlaps) {
   const double distance = options.distance_tolerance * scene.diagonal();
   VertexWelder welder(distance);
   std::vector<Corners> corners(scene.triangles.size());
@@ -367,6 +565,8 @@ std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptio
     polygons.push_back(buildPolygon(scene, options.merge ? grower.grow(seed) : std::vector<uint32_t>{seed}, corners,
                                     welder.positions()));
   }
+  const OverlapStats stats = hideCoplanarOverlaps(polygons, distance, options.angle_tolerance);
+  if (overlaps) *overlaps = stats;
   return polygons;
 }
 

@@ -32,6 +32,12 @@ struct Polygon {
   std::vector<uint32_t> triangles;              // indices into Scene::triangles
   std::vector<std::array<Vec2, 3>> local_tris;  // the same triangles in frame coordinates
   std::vector<std::vector<Vec3>> loops;         // boundary: outer loops and holes, world space
+  // Where smaller coplanar polygons facing the same way lie over parts of this one (a rug on a
+  // floor, a box standing in a room's corner), the surface is what they leave: these convex
+  // parts in frame coordinates, and `area` is theirs. Empty when nothing lies over it (the
+  // surface is local_tris). `hidden_by` are the polygons over it.
+  std::vector<std::vector<Vec2>> visible_parts;
+  std::vector<uint32_t> hidden_by;
 };
 
 struct MergeOptions {
@@ -42,7 +48,24 @@ struct MergeOptions {
   bool merge = true;
 };
 
-// Merges adjacent coplanar triangles of one material, one region (and one facing) into polygons.
-std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options = {});
+// What hideCoplanarOverlaps did.
+struct OverlapStats {
+  size_t trimmed = 0;  // polygons that lost a part to a smaller one over them
+  size_t removed = 0;  // polygons wholly under others
+};
+
+// Merges adjacent coplanar triangles of one material, one region (and one facing) into polygons,
+// then gives each point where coplanar polygons facing the same way overlap to the smallest of
+// them (hideCoplanarOverlaps).
+std::vector<Polygon> mergeCoplanarTriangles(const Scene& scene, const MergeOptions& options = {},
+                                            OverlapStats* overlaps = nullptr);
+
+// Where coplanar polygons facing the same way overlap, only one surface can be lit and seen
+// there; each overlap goes to the smaller polygon (of two of one area, the earlier), and the
+// larger keeps the rest (Polygon::visible_parts). A polygon left with no area is removed.
+// Without this, a wall running under a box's zero-thickness face carries the room's light
+// into the box, and a quad laid on a wall emits and reflects twice there. `distance` is the
+// off-plane distance still coplanar, `angle_tolerance` 1 − cos of the largest angle.
+OverlapStats hideCoplanarOverlaps(std::vector<Polygon>& polygons, double distance, double angle_tolerance);
 
 }  // namespace rad

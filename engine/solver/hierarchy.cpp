@@ -206,6 +206,7 @@ void SurfaceHierarchy::appendSide(const BasisValues& element_moments) {
 }
 
 Pieces polygonPieces(const Polygon& polygon) {
+  if (!polygon.visible_parts.empty()) return polygon.visible_parts;
   Pieces pieces;
   pieces.reserve(polygon.local_tris.size());
   for (const auto& tri : polygon.local_tris) pieces.push_back({tri[0], tri[1], tri[2]});

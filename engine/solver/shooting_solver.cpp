@@ -581,6 +581,12 @@ ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) 
     const int32_t target = hit ? solution_.surface_of[hit->polygon][hit->back ? 1 : 0] : -1;
     if (target < 0) escaped = true;  // to the sky, or onto a side that receives nothing
     if (target >= 0 && static_cast<uint32_t>(target) != surface) seen[target] = 1;
+    // The ray may have met the hidden part of a polygon that smaller ones lie over, in the
+    // same place: they are the surface there.
+    if (hit)
+      for (const uint32_t over : polygons_[hit->polygon].hidden_by)
+        if (const int32_t r = solution_.surface_of[over][hit->back ? 1 : 0]; r >= 0 && static_cast<uint32_t>(r) != surface)
+          seen[r] = 1;
   }
   DiscoveredLinks links;
   links.enclosed = !escaped;

@@ -1,4 +1,6 @@
-// engine/scene/polygon.cpp: mergeCoplanarTriangles and Frame::local.
+// engine/scene/polygon.cpp: mergeCoplanarTriangles, hideCoplanarOverlaps and Frame::local;
+// engine/kernel/clip.cpp: the convex difference they use.
+#include "engine/kernel/clip.h"
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/polygon.h"
 #include "tests/test_paths.h"
@@ -287,11 +289,148 @@ TEST(Polygon, WeldsAcrossAQuantisationBoundary) {
 
 TEST(Polygon, ClassroomMergesIntoAtMostItsRectangles) {
   const Scene scene = loadGltf(test::sharedData() / "scenes" / "classroom.glb");
-  const auto polygons = mergeCoplanarTriangles(scene);
-  std::cout << "[ classroom ] " << scene.triangles.size() << " triangles -> " << polygons.size() << " polygons\n";
+  OverlapStats overlaps;
+  const auto polygons = mergeCoplanarTriangles(scene, {}, &overlaps);
+  std::cout << "[ classroom ] " << scene.triangles.size() << " triangles -> " << polygons.size() << " polygons ("
+            << overlaps.trimmed << " partly and " << overlaps.removed << " wholly under coplanar ones)\n";
   EXPECT_LE(polygons.size(), 3138u);
   EXPECT_GT(polygons.size(), 100u);
   expectWellFormed(scene, polygons);
+}
+
+
+// ---------------------------------------------------------------------------------------
+// Coplanar overlaps (hideCoplanarOverlaps).
+
+// Area of a polygon's surface in world units: its visible parts when something lies over it.
+double surfaceArea(const Polygon& p) {
+  if (p.visible_parts.empty()) return p.area;
+  double a = 0.0;
+  for (const auto& part : p.visible_parts) a += std::abs(rad::signedArea(part));
+  return a * p.frame.area();
+}
+
+// Whether the world point x (on p's plane) lies in p's surface: in one of its visible parts, or
+// in one of its triangles when nothing lies over it.
+bool inSurface(const Polygon& p, const Vec3& x) {
+  const Vec2 st = p.frame.local(x);
+  std::vector<Polygon2> parts = p.visible_parts;
+  if (parts.empty())
+    for (const auto& t : p.local_tris) parts.push_back({t[0], t[1], t[2]});
+  for (const auto& part : parts) {
+    const double sign = rad::signedArea(part) >= 0.0 ? 1.0 : -1.0;
+    bool inside = true;
+    for (size_t i = 0; i < part.size() && inside; ++i) {
+      const Vec2 e = part[(i + 1) % part.size()] - part[i], r = st - part[i];
+      inside = sign * (e.x * r.y - e.y * r.x) > 0.0;
+    }
+    if (inside) return true;
+  }
+  return false;
+}
+
+TEST(Clip, SubtractConvexCoversExactlyTheDifference) {
+  const Polygon2 a = {{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+  const Polygon2 b = {{0.5, 0.5}, {1.5, 0.5}, {1.5, 1.5}, {0.5, 1.5}};
+  const Polygon2 b_clockwise = {{0.5, 0.5}, {0.5, 1.5}, {1.5, 1.5}, {1.5, 0.5}};
+  for (const Polygon2& hole : {b, b_clockwise}) {
+    const auto pieces = subtractConvex(a, hole);
+    double area = 0.0;
+    for (const auto& piece : pieces) area += std::abs(rad::signedArea(piece));
+    EXPECT_NEAR(area, 4.0 - 1.0, 1e-12);
+    // Every point of a lies in exactly one piece, unless it lies in b (then in none).
+    for (double x = 0.013; x < 2.0; x += 0.0731)
+      for (double y = 0.007; y < 2.0; y += 0.0693) {
+        int in = 0;
+        for (const auto& piece : pieces) {
+          bool inside = true;
+          const double sign = rad::signedArea(piece) >= 0.0 ? 1.0 : -1.0;
+          for (size_t i = 0; i < piece.size() && inside; ++i) {
+            const Vec2 e = piece[(i + 1) % piece.size()] - piece[i], r = Vec2(x, y) - piece[i];
+            inside = sign * (e.x * r.y - e.y * r.x) > 0.0;
+          }
+          in += inside ? 1 : 0;
+        }
+        const bool in_b = x > 0.5 && x < 1.5 && y > 0.5 && y < 1.5;
+        EXPECT_EQ(in, in_b ? 0 : 1) << x << "," << y;
+      }
+  }
+  EXPECT_NEAR(overlapArea(a, b), 1.0, 1e-12);
+  EXPECT_TRUE(subtractConvex(b, a).empty()) << "a covers b";
+  const Polygon2 far = {{5, 5}, {6, 5}, {6, 6}};
+  EXPECT_EQ(overlapArea(a, far), 0.0);
+  double left = 0.0;
+  for (const auto& piece : subtractConvex(a, far)) left += std::abs(rad::signedArea(piece));
+  EXPECT_NEAR(left, 4.0, 1e-12) << "nothing taken where they do not meet";
+  // Edges of b along edges of a: what is left is the other half, and no sliver of no area.
+  const Polygon2 half = {{0, 0}, {1, 0}, {1, 2}, {0, 2}};
+  const auto rest = subtractConvex(a, half, 1e-12);
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_NEAR(std::abs(rad::signedArea(rest[0])), 2.0, 1e-12);
+}
+
+// A 4 x 4 floor with a 1 x 1 rug of another material on it (coplanar, facing the same way), a
+// mat 1 mm above it, a square facing down at the floor's place and a neighbouring tile that
+// only touches it along an edge.
+TEST(Polygon, SmallerCoplanarPolygonTakesTheOverlap) {
+  Scene scene = emptyScene(3);
+  const Placement at;
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) addSquare(scene, at, x, y, 0);
+  addSquare(scene, at, 1.5, 1.25, 1);                                  // the rug
+  addSquare(scene, Placement{{0, 0, 1e-3}, {1, 0, 0}, {0, 1, 0}}, 0.2, 2.5, 2);  // the mat, 1 mm up
+  addTriangle(scene, at(0, 0), at(1, 1), at(1, 0), 2);                 // facing down
+  addTriangle(scene, at(0, 0), at(0, 1), at(1, 1), 2);
+  addSquare(scene, at, 4, 0, 2);                                       // the tile beside it
+  OverlapStats stats;
+  const auto polygons = mergeCoplanarTriangles(scene, {}, &stats);
+  ASSERT_EQ(polygons.size(), 5u);
+  EXPECT_EQ(stats.trimmed, 1u);
+  EXPECT_EQ(stats.removed, 0u);
+  const Polygon& floor = polygons[0];
+  EXPECT_NEAR(floor.area, 16.0 - 1.0, 1e-9);
+  EXPECT_NEAR(surfaceArea(floor), 15.0, 1e-9);
+  EXPECT_EQ(floor.hidden_by, (std::vector<uint32_t>{1}));
+  EXPECT_FALSE(inSurface(floor, at(2.0, 1.75))) << "under the rug";
+  EXPECT_TRUE(inSurface(floor, at(1.4, 1.75))) << "beside the rug";
+  EXPECT_TRUE(inSurface(floor, at(0.7, 2.9))) << "under the mat, 1 mm below it";
+  EXPECT_TRUE(inSurface(floor, at(0.3, 0.5))) << "behind the face turned down";
+  for (size_t i = 1; i < polygons.size(); ++i) {
+    EXPECT_TRUE(polygons[i].visible_parts.empty()) << i;
+    EXPECT_NEAR(polygons[i].area, 1.0, 1e-12) << i;
+  }
+}
+
+// Two squares of one size half over each other: the earlier keeps the overlap. A third, wholly
+// under a smaller one, is removed, and the polygon both lie over names the one that is left.
+TEST(Polygon, EqualOverlapGoesToTheEarlierAndCoveredPolygonsGo) {
+  Scene scene = emptyScene(4);
+  const Placement at;
+  addSquare(scene, at, 0, 0, 0);
+  addSquare(scene, at, 0.5, 0, 1);
+  OverlapStats stats;
+  auto polygons = mergeCoplanarTriangles(scene, {}, &stats);
+  ASSERT_EQ(polygons.size(), 2u);
+  EXPECT_NEAR(polygons[0].area, 1.0, 1e-12);
+  EXPECT_NEAR(polygons[1].area, 0.5, 1e-9);
+  EXPECT_FALSE(inSurface(polygons[1], at(0.75, 0.5)));
+  EXPECT_TRUE(inSurface(polygons[1], at(1.25, 0.5)));
+
+  Scene nested = emptyScene(4);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 3; ++x) addSquare(nested, at, x, y, 0);     // 3 x 3
+  addSquare(nested, at, 1, 1, 1);                                    // 1 x 1 on its middle
+  addTriangle(nested, at(1.2, 1.1), at(1.9, 1.1), at(1.9, 1.8), 2);  // on the 1 x 1
+  addTriangle(nested, at(1.2, 1.1), at(1.9, 1.1), at(1.9, 1.8), 3);  // that triangle again
+  polygons = mergeCoplanarTriangles(nested, {}, &stats);
+  EXPECT_EQ(stats.removed, 1u) << "the repeated triangle";
+  EXPECT_EQ(stats.trimmed, 2u);
+  ASSERT_EQ(polygons.size(), 3u);
+  EXPECT_NEAR(polygons[0].area, 9.0 - 1.0, 1e-9);
+  EXPECT_EQ(polygons[0].hidden_by, (std::vector<uint32_t>{1, 2}));
+  EXPECT_NEAR(polygons[1].area, 1.0 - 0.245, 1e-9);
+  EXPECT_EQ(polygons[1].hidden_by, (std::vector<uint32_t>{2}));
+  EXPECT_NEAR(polygons[2].area, 0.245, 1e-12);
 }
 
 }  // namespace

@@ -3,11 +3,15 @@
 // stay finite; where a closed form exists it is the furnace: a closed box of luminance Le and
 // reflectance ρ everywhere reads E = π·Le / (1 − ρ) at every point, whatever its walls'
 // tessellation, because every point sees the same radiosity all round.
+#include "engine/bake.h"
+#include "tests/stability/room_gltf.h"
 #include "tests/stability/stability_checks.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <iterator>
 #include <memory>
@@ -208,8 +212,7 @@ Scene furnaceWithOverlappingQuad() {
   return scene;
 }
 
-// Stable (finite, no light made) however far from the closed form the copies take it; the cases
-// below hold it to the closed form.
+// Stable (finite, no light made); the cases below hold it to the closed form.
 TEST(Shape, OverlappingCoplanarQuadStaysFinite) {
   const auto s = solveFurnace(furnaceWithOverlappingQuad());
   test::expectFiniteSolution(s->solver->solution());
@@ -224,12 +227,27 @@ TEST(Shape, CoincidentFloorMeetsTheFurnace) {
   expectFurnace(*solveFurnace(furnaceWithCoincidentFloor()), "coincident floor");
 }
 
-// DISABLED_: the overlapping quad adds light where it lies over the wall and takes it elsewhere:
-// measured 1.114 of the closed form at the floor's middle, 1.099 at the ceiling's, 1.122 and
-// 1.041 in the air, 0.981 next to the floor's corner, leaves 0.923 to 1.190; the mean stays at
-// 0.9999 (no light made overall).
-TEST(Shape, DISABLED_OverlappingCoplanarQuadMeetsTheFurnace) {
+// Point by point and leaf by leaf: the quad is the surface where it lies and the wall keeps the
+// rest (hideCoplanarOverlaps). Before, both emitted and reflected there: 1.114 of the closed
+// form at the floor's middle, leaves 0.923 to 1.190.
+TEST(Shape, OverlappingCoplanarQuadMeetsTheFurnace) {
   expectFurnace(*solveFurnace(furnaceWithOverlappingQuad()), "overlapping quad");
+}
+
+// The bake says what it left out: the wall's part under the quad, in report.json's warnings.
+TEST(Shape, OverlapIsNamedInTheBakesWarnings) {
+  const std::filesystem::path gltf = test::gltfRoom(furnaceWithOverlappingQuad()).write("shape_overlap_warning");
+  BakeOptions options;
+  options.residual = 0.5;
+  options.checkpoint_interval_s = 0.0;
+  options.target_texels = 1u << 12;
+  const BakeSummary summary = bake(gltf, gltf.parent_path() / "out", options);
+  bool named = false;
+  for (const std::string& w : summary.warnings) {
+    std::printf("[ warning  ] %s\n", w.c_str());
+    named = named || (w.rfind("coplanar overlap: 1 polygon(s)", 0) == 0 && w.find("(0 wholly)") != std::string::npos);
+  }
+  EXPECT_TRUE(named) << "no warning says that one polygon lies partly under another";
 }
 
 TEST(Shape, ZeroAreaAndRepeatedVertexTriangles) {
@@ -336,14 +354,15 @@ TEST(Shape, DarkBoxInTheRoomCornerStaysFinite) {
   const double room = s->luxAt({2.5, 0, 3}, {0, 1, 0});
   ASSERT_TRUE(std::isfinite(room));
   EXPECT_GT(room, 0.0);
-  // The closed form of the leak is 0; DISABLED_DarkBoxInTheRoomCornerReadsNothingInside holds it.
+  // The closed form of the leak is 0; DarkBoxInTheRoomCornerReadsNothingInside holds it.
   test::reportMeasured("dark box inside (worst point), lux", darkBoxLeak(*s), room);
 }
 
-// DISABLED_: light leaks through the coincident zero-thickness walls: measured 0.45 lux at the
-// worst point inside against 27.3 lux on the room's floor (1.7%), where 0 is the closed form
-// (0.70 lux, 2.6%, solved to residual 1e-3 in four passes).
-TEST(Shape, DISABLED_DarkBoxInTheRoomCornerReadsNothingInside) {
+// The room's floor and walls run under the box's coincident faces; each overlap is the box's
+// (the smaller polygon), so no element of the room lies inside the box. Before, the room's
+// elements straddling the box's walls carried light in: 0.45 lux at the worst point against
+// 27.3 lux on the room's floor.
+TEST(Shape, DarkBoxInTheRoomCornerReadsNothingInside) {
   const auto s = solveRoomWithDarkBox();
   const double room = s->luxAt({2.5, 0, 3}, {0, 1, 0});
   // 0 lux inside; a thousandth of the room's floor illuminance is the tolerance.

@@ -458,6 +458,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                    {"oracle_tolerance", options.oracle_tolerance},
                    {"min_element_size_m", solver.minElementSize()},
                    {"link_rays", options.link_rays},
+                   {"mutual_link_share", options.mutual_link_share},
                    {"texel_size_m", atlas.texelSize()}}},
       {"convergence", convergenceJson(stats.convergence)},
       {"result", {{"converged", stats.converged},

@@ -45,6 +45,9 @@ const std::array kNumberRules{
     NumberRule{"link_rays", Range::positive, true, 16777216.0,
                [](BakeOptions& o, double v) { o.link_rays = static_cast<int>(v); },
                [](const BakeOptions& o) { return static_cast<double>(o.link_rays); }},
+    NumberRule{"mutual_link_share", Range::non_negative, false, 1.0,
+               [](BakeOptions& o, double v) { o.mutual_link_share = v; },
+               [](const BakeOptions& o) { return o.mutual_link_share; }},
     NumberRule{"passes", Range::positive, true, 16.0,
                [](BakeOptions& o, double v) { o.passes = static_cast<int>(v); },
                [](const BakeOptions& o) { return static_cast<double>(o.passes); }},
@@ -115,7 +118,8 @@ struct Named {
 };
 
 // Parameters shared by several names; a name without any takes none.
-constexpr std::array kLinkParameters{ComponentParameter{"link_rays", "link_rays"}};
+constexpr std::array kLinkParameters{ComponentParameter{"link_rays", "link_rays"},
+                                     ComponentParameter{"mutual_share", "mutual_link_share"}};
 constexpr std::array kSolverParameters{ComponentParameter{"residual", "residual"},
                                        ComponentParameter{"passes", "passes"},
                                        ComponentParameter{"time_limit_s", "time_limit_s"},

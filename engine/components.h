@@ -29,7 +29,7 @@ class OptionValueError : public std::invalid_argument {
 // ---- numeric options (the flat keys of the job spec) ----------------------------------------
 
 // Numeric options: residual, time_limit_s, threads, texel_size, oracle_tolerance, max_links,
-// checkpoint_interval_s, min_element_size, link_rays, passes, bands.
+// checkpoint_interval_s, min_element_size, link_rays, mutual_link_share, passes, bands.
 bool isNumberOption(std::string_view key);
 std::vector<std::string_view> numberOptionKeys();
 // Sets a numeric option after checking it is finite, in range, and whole where it counts

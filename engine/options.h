@@ -71,6 +71,10 @@ struct BakeOptions {
   // quadrants.
   double strip_aspect = 4.0;
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
+  // 0: a surface shoots to what its own link rays hit. Above 0: every surface's links are found
+  // before the first shot and a surface also shoots to each one whose rays hit it that share
+  // of the time (thin surfaces most other surfaces' rays miss; ShootingSolver::findMutualLinks).
+  double mutual_link_share = 0.0;
   // The gathering solver keeps every refined link (16 bytes each) and refuses a scene whose
   // links would pass this many.
   size_t max_links = 20'000'000;

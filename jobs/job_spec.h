@@ -85,7 +85,7 @@ std::vector<std::string_view> availableChoices(std::string_view key);
 void setChoiceOption(BakeOptions& options, std::string_view key, std::string_view value);
 
 // Numeric options (engine/components.h): residual, time_limit_s, threads, texel_size,
-// oracle_tolerance, min_element_size, link_rays, passes, max_links, bands.
+// oracle_tolerance, min_element_size, link_rays, mutual_link_share, passes, max_links, bands.
 using rad::isNumberOption;
 using rad::setNumberOption;
 

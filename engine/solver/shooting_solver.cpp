@@ -562,7 +562,7 @@ ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) 
   }
   Vec3 a, b;
   orthonormalBasis(s.normal, a, b);
-  std::vector<char> seen(solution_.surfaces.size(), 0);
+  std::vector<uint32_t> seen;  // every hit's receiver, once per ray
   bool escaped = false;
   const int rays = std::max(16, options_.link_rays);
   for (int k = 0; k < rays; ++k) {
@@ -580,22 +580,64 @@ ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) 
                                     std::numeric_limits<double>::infinity());
     const int32_t target = hit ? solution_.surface_of[hit->polygon][hit->back ? 1 : 0] : -1;
     if (target < 0) escaped = true;  // to the sky, or onto a side that receives nothing
-    if (target >= 0 && static_cast<uint32_t>(target) != surface) seen[target] = 1;
+    if (target >= 0 && static_cast<uint32_t>(target) != surface) seen.push_back(static_cast<uint32_t>(target));
     // The ray may have met the hidden part of a polygon that smaller ones lie over, in the
     // same place: they are the surface there.
     if (hit)
       for (const uint32_t over : polygons_[hit->polygon].hidden_by)
         if (const int32_t r = solution_.surface_of[over][hit->back ? 1 : 0]; r >= 0 && static_cast<uint32_t>(r) != surface)
-          seen[r] = 1;
+          seen.push_back(static_cast<uint32_t>(r));
   }
+  std::sort(seen.begin(), seen.end());
   DiscoveredLinks links;
   links.enclosed = !escaped;
-  for (uint32_t i = 0; i < seen.size(); ++i)
-    if (seen[i]) links.receivers.push_back(i);
+  links.rays = static_cast<uint32_t>(rays);
+  for (size_t i = 0; i < seen.size();) {
+    size_t j = i;
+    while (j < seen.size() && seen[j] == seen[i]) ++j;
+    links.receivers.push_back(seen[i]);
+    links.hits.push_back(static_cast<uint32_t>(j - i));
+    i = j;
+  }
   return links;
 }
 
+// A shooter's rays find the surfaces it sees with a probability of their solid angle, so a
+// thin surface (a 1 mm strip along a room's corner, a desk's edge) escapes most other
+// surfaces' rays; its own rays find the large surfaces around it. Exchange is mutual (F_ij A_i
+// = F_ji A_j), so each list gets the surfaces whose rays found it: every surface's receivers,
+// found before the first shot, whatever order the surfaces shoot in.
+void ShootingSolver::findMutualLinks() {
+  links_found_ = true;
+  const auto n = static_cast<uint32_t>(solution_.surfaces.size());
+  bool stored = true;
+  for (uint32_t s = 0; s < n && stored; ++s) stored = store_.contains({storage::RecordKind::links, s});
+  if (stored) return;
+  std::vector<DiscoveredLinks> found(n);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 1), [&](const tbb::blocked_range<uint32_t>& range) {
+    for (uint32_t s = range.begin(); s != range.end(); ++s) found[s] = discoverLinks(s);
+  });
+  std::vector<std::vector<uint32_t>> mutual(n);
+  for (uint32_t s = 0; s < n; ++s)
+    for (size_t k = 0; k < found[s].receivers.size(); ++k) {
+      const uint32_t r = found[s].receivers[k];
+      mutual[s].push_back(r);
+      // r lights s through a share of s's sky about that of s's rays hitting it; below the
+      // option's share the reverse link is left to r's own rays (each costs a transfer at every
+      // shot of r: at 0.01 the classroom bake takes 2.5 times as long).
+      if (found[s].hits[k] >= options_.mutual_link_share * found[s].rays) mutual[r].push_back(s);
+    }
+  for (uint32_t s = 0; s < n; ++s) {
+    std::vector<uint32_t>& record = mutual[s];
+    std::sort(record.begin(), record.end());
+    record.erase(std::unique(record.begin(), record.end()), record.end());
+    if (found[s].enclosed) record.push_back(kEnclosedMark);
+    store_.put({storage::RecordKind::links, s}, toBytes(record.data(), record.size() * sizeof(uint32_t)));
+  }
+}
+
 const std::vector<uint32_t>& ShootingSolver::linksOf(uint32_t surface) {
+  if (!links_found_ && options_.mutual_link_share > 0.0) findMutualLinks();
   if (!links_known_[surface]) {
     const storage::RecordKey key{storage::RecordKind::links, surface};
     // The record is the receivers' indices, then kEnclosedMark when the surface is enclosed.

@@ -145,8 +145,13 @@ class ShootingSolver {
                       const BasisValues& projected, const std::vector<Rgb>& received);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
+  // Every surface's link list, found at once and made mutual (see the .cpp), into the store;
+  // nothing when the store has them all already (a resumed bake).
+  void findMutualLinks();
   struct DiscoveredLinks {
-    std::vector<uint32_t> receivers;
+    std::vector<uint32_t> receivers;  // ascending
+    std::vector<uint32_t> hits;       // how many of the rays hit each receiver
+    uint32_t rays = 0;
     bool enclosed = false;  // every ray hit a receiving side: no light leaves the scene
   };
   DiscoveredLinks discoverLinks(uint32_t surface) const;
@@ -174,6 +179,7 @@ class ShootingSolver {
   std::vector<Pieces> root_pieces_;           // per polygon
   std::vector<std::vector<uint32_t>> links_;  // per surface, loaded from the store
   std::vector<bool> links_known_;
+  bool links_found_ = false;  // findMutualLinks has run or the store had every list
   std::vector<char> enclosed_;  // per surface, with links_
   double min_size_ = 0.0;
   double injected_ = 0.0;

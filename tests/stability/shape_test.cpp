@@ -51,10 +51,12 @@ const BoxPoint kPoints[] = {{{0.5, 0, 0.5}, {0, 1, 0}},        {{0.001, 0, 0.001
                             {{0.5, 1, 0.5}, {0, -1, 0}},       {{1, 0.999, 0.999}, {-1, 0, 0}},
                             {{0.3, 0.6, 0.4}, {0.6, 0.8, 0}},  {{0.7, 0.2, 0.9}, {0, 0, -1}}};
 
-std::unique_ptr<test::SolvedScene> solveFurnace(Scene scene, InputGeometry geometry = InputGeometry::polygons) {
+std::unique_ptr<test::SolvedScene> solveFurnace(Scene scene, InputGeometry geometry = InputGeometry::polygons,
+                                                double mutual_link_share = 0.0) {
   BakeOptions options;
   options.residual = 1e-4;
   options.input_geometry = geometry;
+  options.mutual_link_share = mutual_link_share;
   auto s = test::solveScene(std::move(scene), options);
   EXPECT_TRUE(s->stats.converged);
   return s;
@@ -112,8 +114,8 @@ TEST(Shape, SliversOfAspect1000AndMore) {
 }
 
 // Triangulated input: each wall is a 1 mm strip along one edge (two triangles of aspect 1000)
-// and the rest, every triangle its own surface.
-std::unique_ptr<test::SolvedScene> solveSliverTriangles() {
+// and the rest, every triangle its own surface. `mutual_link_share` as in BakeOptions.
+std::unique_ptr<test::SolvedScene> solveSliverTriangles(double mutual_link_share = 0.01) {
   Scene scene;
   addBoxFaces(scene, {0, 0, 0}, {1, 1, 1}, addMaterial(scene, kRho, kLe),
               [](Scene& sc, int, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
@@ -121,14 +123,15 @@ std::unique_ptr<test::SolvedScene> solveSliverTriangles() {
                 addQuad(sc, a, ab, dc, d, 0);
                 addQuad(sc, ab, b, c, dc, 0);
               });
-  auto s = solveFurnace(std::move(scene), InputGeometry::triangles);
+  auto s = solveFurnace(std::move(scene), InputGeometry::triangles, mutual_link_share);
   EXPECT_EQ(s->polygons.size(), 24u);
   return s;
 }
 
-// The balance: the mean of the leaves (and nothing not finite, no light made).
+// The balance: the mean of the leaves (and nothing not finite, no light made), with the default
+// links (each surface's own rays).
 TEST(Shape, SliverTrianglesKeepTheFurnaceMean) {
-  const auto s = solveSliverTriangles();
+  const auto s = solveSliverTriangles(0.0);
   const double mean = test::meanLeafLux(s->solver->solution(), s->polygons);
   test::reportMeasured("sliver triangles furnace mean lux", mean, test::furnaceLux(kLe, kRho));
   EXPECT_NEAR(mean / test::furnaceLux(kLe, kRho), 1.0, 0.01);
@@ -136,10 +139,20 @@ TEST(Shape, SliverTrianglesKeepTheFurnaceMean) {
   test::expectEnergyKept(s->stats);
 }
 
-// DISABLED_: point by point the sliver triangles fail: measured 0.871 of the closed form a
-// millimetre from the floor's corner, 0.960 next to another corner, and a sliver leaf at 1.6e-5
-// of it (the brightest 1.027), though the mean is 0.9986.
-TEST(Shape, DISABLED_SliverTrianglesMeetTheFurnaceEverywhere) {
+// Point by point (and the mean), with mutual links (mutual_link_share 0.01, ShootingSolver::
+// findMutualLinks). With each surface's own rays only (the default), the 1 mm strips are found
+// by few other surfaces' rays and stay nearly dark (one at 1.6e-5 of the closed form), and a
+// point a millimetre from the floor's corner reads 0.871; mutual, every point is within 0.3%.
+TEST(Shape, SliverTrianglesMeetTheFurnaceAtEveryPoint) {
+  expectFurnace(*solveSliverTriangles(), "sliver triangles", false);
+}
+
+// DISABLED_: leaf by leaf they still spread from 0.982 to 1.027 of the closed form, past the
+// leaves' 2%: partly covered leaves along the big triangles' long edges, next to the walls'
+// corners, where the kernel of the touching wall is near singular. A finer oracle does not
+// mend it (tolerance 1e-4: 0.970 to 1.054; 5e-5: 0.985 to 1.031): the small leaves carry
+// little flux, which is what the oracle bounds.
+TEST(Shape, DISABLED_SliverTrianglesMeetTheFurnaceAtEveryLeaf) {
   expectFurnace(*solveSliverTriangles(), "sliver triangles");
 }
 
@@ -172,8 +185,9 @@ TEST(Shape, TriangulatedInputWithTJunctions) {
   expectFurnace(*solveTriangulatedTJunctions(), "triangulated T-junctions", false);
 }
 
-// DISABLED_: its leaves spread from 0.9685 to 1.0161 of the closed form (points within 1%,
-// mean 0.9967), past the leaves' 2%.
+// DISABLED_: its leaves spread from 0.9704 to 1.0187 of the closed form (points within 0.2%,
+// mean 0.9993), past the leaves' 2%: partly covered leaves at the walls' corners, as for the
+// sliver triangles above (oracle 1e-4: 0.970 to 1.034; 5e-5: 0.960 to 1.038).
 TEST(Shape, DISABLED_TriangulatedInputWithTJunctionsLeaves) {
   expectFurnace(*solveTriangulatedTJunctions(), "triangulated T-junctions");
 }

@@ -361,26 +361,21 @@ double darkBoxLeak(const test::SolvedScene& s) {
   return worst;
 }
 
-TEST(Shape, DarkBoxInTheRoomCornerStaysFinite) {
+// Finite, no light made, and 0 lux inside: the room's floor and walls run under the box's
+// coincident faces and each overlap is the box's (the smaller polygon), so no element of the
+// room lies inside the box. Before (hideCoplanarOverlaps), the room's elements straddling the
+// box's walls carried light in: 0.45 lux at the worst point against 27.3 lux on the room's floor.
+TEST(Shape, DarkBoxInTheRoomCornerReadsNothingInside) {
   const auto s = solveRoomWithDarkBox();
   test::expectFiniteSolution(s->solver->solution());
   test::expectEnergyKept(s->stats);
   const double room = s->luxAt({2.5, 0, 3}, {0, 1, 0});
   ASSERT_TRUE(std::isfinite(room));
   EXPECT_GT(room, 0.0);
-  // The closed form of the leak is 0; DarkBoxInTheRoomCornerReadsNothingInside holds it.
-  test::reportMeasured("dark box inside (worst point), lux", darkBoxLeak(*s), room);
-}
-
-// The room's floor and walls run under the box's coincident faces; each overlap is the box's
-// (the smaller polygon), so no element of the room lies inside the box. Before, the room's
-// elements straddling the box's walls carried light in: 0.45 lux at the worst point against
-// 27.3 lux on the room's floor.
-TEST(Shape, DarkBoxInTheRoomCornerReadsNothingInside) {
-  const auto s = solveRoomWithDarkBox();
-  const double room = s->luxAt({2.5, 0, 3}, {0, 1, 0});
-  // 0 lux inside; a thousandth of the room's floor illuminance is the tolerance.
-  EXPECT_LE(darkBoxLeak(*s), 1e-3 * room);
+  const double leak = darkBoxLeak(*s);
+  test::reportMeasured("dark box inside (worst point), lux", leak, room);
+  // A thousandth of the room's floor illuminance is the tolerance.
+  EXPECT_LE(leak, 1e-3 * room);
 }
 
 }  // namespace

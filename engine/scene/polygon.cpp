@@ -395,7 +395,10 @@ struct PlaneKey {
   bool operator==(const PlaneKey&) const = default;
 };
 struct PlaneKeyHash {
-  size_t operator()(const PlaneKey& k) const { return CellHash{}({k.nx ^ (k.d << 20), k.ny, k.nz}); }
+  size_t operator()(const PlaneKey& k) const {
+    const auto d = static_cast<uint64_t>(k.d) * 0x9E3779B97F4A7C15ull;
+    return CellHash{}({k.nx, k.ny, k.nz}) ^ static_cast<size_t>(d ^ (d >> 29));
+  }
 };
 PlaneKey planeKey(const Polygon& p, double cell) {
   const auto r = [](double x) { return static_cast<int64_t>(std::llround(x * 1e3)); };

@@ -624,7 +624,7 @@ void ShootingSolver::findMutualLinks() {
       mutual[s].push_back(r);
       // r lights s through a share of s's sky about that of s's rays hitting it; below the
       // option's share the reverse link is left to r's own rays (each costs a transfer at every
-      // shot of r: at 0.01 the classroom bake takes 2.5 times as long).
+      // shot of r: at 0.01 the classroom bake takes three times as long).
       if (found[s].hits[k] >= options_.mutual_link_share * found[s].rays) mutual[r].push_back(s);
     }
   for (uint32_t s = 0; s < n; ++s) {

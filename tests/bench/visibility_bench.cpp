@@ -1,6 +1,7 @@
-// Shadow queries of the classroom (Shirley's ERW5 test scene 8) answered by each visibility
-// component: queries per second on one thread, the grid's share for hybrid, and the mismatch
-// rate against Embree. Numbers are printed, not asserted.
+// Shadow queries of the classroom (Shirley's ERW5 test scene 8), or of the glTF scene named by
+// RADIOSITY_BENCH_SCENE (tests/bench/scaling: the raw Embree rate on its building), answered by
+// each visibility component: queries per second on one thread, the grid's share for hybrid, and
+// the mismatch rate against Embree. Numbers are printed, not asserted.
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/polygon.h"
 #include "engine/visibility/embree_scene.h"
@@ -8,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <vector>
@@ -66,7 +68,10 @@ std::vector<Segment> shadowQueries(const rad::Scene& scene, const std::vector<ra
 const Classroom& classroom() {
   static const Classroom c = [] {
     Classroom c;
-    c.scene = rad::loadGltf(std::filesystem::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb");
+    const char* chosen = std::getenv("RADIOSITY_BENCH_SCENE");
+    c.scene = rad::loadGltf(chosen != nullptr && *chosen != '\0'
+                                ? std::filesystem::path(chosen)
+                                : std::filesystem::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb");
     c.polygons = rad::mergeCoplanarTriangles(c.scene);
     const rad::EmbreeScene embree(c.scene, c.polygons);
     c.segments = shadowQueries(c.scene, c.polygons, embree.epsilon(), 200000);

@@ -1,10 +1,16 @@
 """The nightly large-scene regression: what a run measures, how it is compared with the stored
 baseline, and the Markdown report with its plot. `run` drives the programs; this module holds
-the logic that decides pass or fail, so that a test can feed it a slowed or a wrong result."""
+the logic that decides pass or fail, so that a test can feed it a slowed or a wrong result;
+and the generating and baking of a building both `run` and tests/bench/scaling use."""
 
 import csv
 import html
+import json
 import math
+import os
+import shutil
+import subprocess
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -189,3 +195,65 @@ def report_markdown(mode, checks, measurements, baselines, plots, notes):
             lines.append(f"- residual against time: ![residual]({plots[m.scene]})")
         lines.append("")
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------
+# Generating and baking a building (tests/nightly/run, tests/bench/scaling).
+
+class RunError(Exception):
+    pass
+
+
+def run_checked(command, what):
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        tail = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["(no output)"]
+        raise RunError(f"{what} failed (exit {done.returncode}): {tail[0]}")
+    return done.stdout
+
+
+def generate(generator, scene, folder):
+    glb, lit = folder / f"{scene['name']}.glb", folder / f"{scene['name']}_points.csv"
+    summary = run_checked([str(generator), "--seed", str(scene["seed"]), "--target-triangles",
+                           str(scene["triangles"]), "--out", str(glb), "--points", str(lit)],
+                          f"generate_building for {scene['name']}")
+    sealed = folder / f"{scene['name']}_points_sealed.csv"
+    lit_rows = lit.read_text().splitlines()
+    sealed_rows = sealed.read_text().splitlines()[1:] if sealed.exists() else []
+    # One points file for the bake: the lit rooms' points first, then the sealed rooms'.
+    both = folder / f"{scene['name']}_all_points.csv"
+    both.write_text("\n".join(lit_rows + sealed_rows) + "\n")
+    return glb, both, len(lit_rows) - 1, summary.strip()
+
+
+def bake(radiosity, glb, points, spec, out):
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    spec_file = out.parent / f"{out.name}_spec.json"
+    spec_file.write_text(json.dumps(spec, indent=2))
+    command = [str(radiosity), "bake", str(glb), "--out", str(out), "--config", str(spec_file), "--points",
+               str(points)]
+    start = time.monotonic()
+    with open(out.parent / f"{out.name}.log", "w") as log:
+        child = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(child.pid, 0)
+    wall = time.monotonic() - start
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        tail = (out.parent / f"{out.name}.log").read_text().strip().splitlines()[-1:] or ["(no output)"]
+        raise RunError(f"radiosity bake {glb.name} failed (exit {code}): {tail[0]}")
+    return wall, usage.ru_maxrss / 1024.0  # ru_maxrss is in KiB on Linux
+
+
+def measure(scene, glb, points, lit_count, radiosity, out):
+    wall, peak = bake(radiosity, glb, points, scene["spec"], out)
+    report = json.loads((out / "report.json").read_text())
+    lux = read_points_lux(out / "illuminance.csv")
+    result = report["result"]
+    return Measurement(
+        scene=scene["name"], wall_s=wall, peak_rss_mib=peak, elements=result["elements"],
+        top_level_links=result["top_level_links"], rays_cast=float(result["rays_cast"]),
+        converged=bool(result["converged"]), unshot_fraction=result["unshot_fraction"],
+        lit_lux=lux[:lit_count], sealed_lux=lux[lit_count:],
+        convergence=[[r["t_s"], r["unshot_fraction"]] for r in report.get("convergence", [])])

@@ -21,7 +21,9 @@
 
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <chrono>
 #include <cmath>
@@ -243,11 +245,14 @@ void writeJson(const std::filesystem::path& path, const json& j) {
 
 std::vector<double> illuminanceAt(const PreparedScene& p, const Solution& solution,
                                   const std::vector<IlluminancePoint>& points) {
-  std::vector<double> lux;
-  lux.reserve(points.size());
-  for (const auto& q : points)
-    lux.push_back(luminance(gatherIrradiance(p.scene, p.polygons, solution, *p.visibility,
-                                             q.position, glm::normalize(q.normal))));
+  // Each point on its own (the query reads the solution and casts rays, nothing shared is
+  // written): the values do not depend on the threads.
+  std::vector<double> lux(points.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i != range.end(); ++i)
+      lux[i] = luminance(gatherIrradiance(p.scene, p.polygons, solution, *p.visibility, points[i].position,
+                                          glm::normalize(points[i].normal)));
+  });
   return lux;
 }
 

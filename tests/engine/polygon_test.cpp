@@ -3,6 +3,7 @@
 #include "engine/kernel/clip.h"
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/polygon.h"
+#include "engine/solver/hierarchy.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -303,31 +304,10 @@ TEST(Polygon, ClassroomMergesIntoAtMostItsRectangles) {
 // Coplanar overlaps (hideCoplanarOverlaps).
 
 // Area of a polygon's surface in world units: its visible parts when something lies over it.
-double surfaceArea(const Polygon& p) {
-  if (p.visible_parts.empty()) return p.area;
-  double a = 0.0;
-  for (const auto& part : p.visible_parts) a += std::abs(rad::signedArea(part));
-  return a * p.frame.area();
-}
+double surfaceArea(const Polygon& p) { return piecesArea(polygonPieces(p)) * p.frame.area(); }
 
-// Whether the world point x (on p's plane) lies in p's surface: in one of its visible parts, or
-// in one of its triangles when nothing lies over it.
-bool inSurface(const Polygon& p, const Vec3& x) {
-  const Vec2 st = p.frame.local(x);
-  std::vector<Polygon2> parts = p.visible_parts;
-  if (parts.empty())
-    for (const auto& t : p.local_tris) parts.push_back({t[0], t[1], t[2]});
-  for (const auto& part : parts) {
-    const double sign = rad::signedArea(part) >= 0.0 ? 1.0 : -1.0;
-    bool inside = true;
-    for (size_t i = 0; i < part.size() && inside; ++i) {
-      const Vec2 e = part[(i + 1) % part.size()] - part[i], r = st - part[i];
-      inside = sign * (e.x * r.y - e.y * r.x) > 0.0;
-    }
-    if (inside) return true;
-  }
-  return false;
-}
+// Whether the world point x (on p's plane) lies in p's surface, as the hierarchy sees it.
+bool inSurface(const Polygon& p, const Vec3& x) { return insidePieces(polygonPieces(p), p.frame.local(x)); }
 
 TEST(Clip, SubtractConvexCoversExactlyTheDifference) {
   const Polygon2 a = {{0, 0}, {2, 0}, {2, 2}, {0, 2}};
@@ -342,15 +322,7 @@ TEST(Clip, SubtractConvexCoversExactlyTheDifference) {
     for (double x = 0.013; x < 2.0; x += 0.0731)
       for (double y = 0.007; y < 2.0; y += 0.0693) {
         int in = 0;
-        for (const auto& piece : pieces) {
-          bool inside = true;
-          const double sign = rad::signedArea(piece) >= 0.0 ? 1.0 : -1.0;
-          for (size_t i = 0; i < piece.size() && inside; ++i) {
-            const Vec2 e = piece[(i + 1) % piece.size()] - piece[i], r = Vec2(x, y) - piece[i];
-            inside = sign * (e.x * r.y - e.y * r.x) > 0.0;
-          }
-          in += inside ? 1 : 0;
-        }
+        for (const auto& piece : pieces) in += insidePieces({piece}, Vec2(x, y)) ? 1 : 0;
         const bool in_b = x > 0.5 && x < 1.5 && y > 0.5 && y < 1.5;
         EXPECT_EQ(in, in_b ? 0 : 1) << x << "," << y;
       }

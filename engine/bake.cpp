@@ -244,14 +244,15 @@ void writeJson(const std::filesystem::path& path, const json& j) {
 }
 
 std::vector<double> illuminanceAt(const PreparedScene& p, const Solution& solution,
-                                  const std::vector<IlluminancePoint>& points) {
+                                  const std::vector<IlluminancePoint>& points,
+                                  GatherScope scope = GatherScope::seen) {
   // Each point on its own (the query reads the solution and casts rays, nothing shared is
   // written): the values do not depend on the threads.
   std::vector<double> lux(points.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i)
       lux[i] = luminance(gatherIrradiance(p.scene, p.polygons, solution, *p.visibility, points[i].position,
-                                          glm::normalize(points[i].normal)));
+                                          glm::normalize(points[i].normal), true, scope));
   });
   return lux;
 }
@@ -513,7 +514,7 @@ bool isBakeStateFile(std::string_view name) {
 }
 
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
-                                        const std::vector<IlluminancePoint>& points) {
+                                        const std::vector<IlluminancePoint>& points, GatherScope scope) {
   const auto bake_file = bake_dir / "bake.json";
   std::ifstream in(bake_file);
   if (!in) throw InputError(bake_file.string() + ": not a bake directory (bake.json missing)");
@@ -559,7 +560,7 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
   options.basis = *kind;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, options);
   solver.loadHierarchies();
-  return illuminanceAt(p, solver.solution(), points);
+  return illuminanceAt(p, solver.solution(), points, scope);
 }
 
 }  // namespace rad

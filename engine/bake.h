@@ -64,6 +64,7 @@ bool isBakeStateFile(std::string_view name);
 
 // Total illuminance (lux) at points, from a finished bake directory.
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
-                                        const std::vector<IlluminancePoint>& points);
+                                        const std::vector<IlluminancePoint>& points,
+                                        GatherScope scope = GatherScope::seen);
 
 }  // namespace rad

@@ -114,4 +114,11 @@ struct BakeOptions {
   int lightmap_page_size = 2048;
 };
 
+// Which surfaces a point gathers from. `seen`: those facing it that one of 64 × 64
+// stratified, cosine-weighted rays from the point reaches, and every emitting one facing it (a
+// surface missed by all of them covers about one ray's share, 1/N, of the point's projected
+// hemisphere or less). `facing`: every surface facing it, each leaf then found hidden or not
+// by its own shadow rays; the point visits every leaf of the scene, so it costs points x leaves.
+enum class GatherScope { seen, facing };
+
 }  // namespace rad

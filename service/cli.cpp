@@ -133,6 +133,10 @@ constexpr std::string_view kIlluminanceUsage =
     "\n"
     "options:\n"
     "  --points FILE.csv      the points (required)\n"
+    "  --every-facing-surface gather from every surface facing a point, each leaf seen or not\n"
+    "                         by its own shadow rays, instead of only the surfaces the point's\n"
+    "                         4096 hemisphere rays reach (and the emitting ones): the check of\n"
+    "                         that default, at points x leaves of cost\n"
     "  -h, --help             this help\n";
 
 constexpr std::string_view kPhotometryUsage =
@@ -185,6 +189,7 @@ constexpr auto kBakeFlags = [] {
 }();
 constexpr std::array<std::string_view, 3> kBakeSwitches{"--confine-inputs", "--resume", "--points-series"};
 constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
+constexpr std::array<std::string_view, 1> kIlluminanceSwitches{"--every-facing-surface"};
 constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
 // A usage error of one subcommand: printed as "radiosity <command>: <what>".
@@ -496,7 +501,8 @@ int runIlluminance(const ParsedArgs& args) {
   requireFolder(bake_dir, "the folder of a finished bake");
   requireFile(*points_file, "a points file (.csv)");
   const auto points = readPointsCsv(*points_file);
-  const auto lux = illuminanceFromBake(bake_dir, points);
+  const auto lux = illuminanceFromBake(bake_dir, points,
+                                       args.has("--every-facing-surface") ? GatherScope::facing : GatherScope::seen);
   writeIlluminanceCsv(std::cout, points, lux);
   std::cout.flush();
   if (!std::cout) throw std::runtime_error("cannot write to standard output");
@@ -531,7 +537,7 @@ int runCommand(const std::string& command, std::span<const std::string> rest) {
   try {
     if (command == "bake") return runBake(rest);
     if (command == "resume") return runResume(parseArgs(rest, {}));
-    if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags));
+    if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags, kIlluminanceSwitches));
     if (command == "serve") return runServe(rest);
     if (isClientCommand(command)) return runClient(command, rest);
     if (command == "photometry") return runPhotometry(parseArgs(rest, {}, kPhotometrySwitches));

@@ -1,6 +1,7 @@
 // Irradiance at arbitrary points from the solved radiosity: the `illuminance` query and the
 // residual estimate. Each surface's leaves are integrated in closed form (Lambert) with
 // shadow rays; leaves close to the point are subdivided for visibility only.
+#include "engine/core/sampling.h"
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
 #include "engine/solver/emitter_samples.h"
@@ -10,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <utility>
 #include <vector>
 
@@ -249,9 +252,39 @@ bool facesPoint(const Frame& f, const Vec3& emitter_normal, const Vec3& x, const
 
 }  // namespace
 
+std::vector<uint32_t> surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
+                                       const Visibility& vis, const Vec3& x, const Vec3& n, int rays_per_axis) {
+  Vec3 a, b;
+  orthonormalBasis(n, a, b);
+  const Vec3 origin = x + vis.epsilon() * n;
+  std::vector<uint32_t> seen;
+  // One ray in each cell of a k × k grid over (sin²θ, φ): cosine-weighted, so every ray
+  // stands for the same share of the projected hemisphere; jittered inside its cell.
+  const int k = rays_per_axis;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      const auto index = static_cast<uint64_t>(i * k + j) + 1;
+      const double u = (i + radicalInverse(index, 2)) / k;
+      const double phi = 2.0 * std::numbers::pi * (j + radicalInverse(index, 3)) / k;
+      const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
+      const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * n);
+      if (const auto hit = vis.intersect(origin, dir, vis.epsilon(), std::numeric_limits<double>::infinity()))
+        appendSurfacesAt(solution, polygons, *hit, seen);
+    }
+  std::sort(seen.begin(), seen.end());
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  return seen;
+}
+
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
                      const Solution& solution, const Visibility& vis, const Vec3& x,
-                     const Vec3& n, bool include_lights) {
+                     const Vec3& n, bool include_lights, GatherScope scope) {
+  const std::vector<uint32_t> seen =
+      scope == GatherScope::seen ? surfacesSeenFrom(solution, polygons, vis, x, n) : std::vector<uint32_t>{};
+  const auto gathered = [&](uint32_t si) {
+    return scope == GatherScope::facing || solution.surfaces[si].exitance != Rgb(0.0) ||
+           std::binary_search(seen.begin(), seen.end(), si);
+  };
   // The surfaces that light the point, and its unoccluded irradiance from their mean radiosity:
   // the scale that says which parts carry enough of it to be seen adaptively.
   std::vector<uint32_t> facing;
@@ -260,7 +293,7 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
     const Surface& s = solution.surfaces[si];
     const Polygon& p = polygons[s.polygon];
     const SurfaceHierarchy& h = solution.hierarchies[si];
-    if (h.elements[0].radiosity == Rgb(0.0)) continue;
+    if (h.elements[0].radiosity == Rgb(0.0) || !gathered(si)) continue;
     if (!facesPoint(p.frame, s.normal, x, n, 0.1 * vis.epsilon())) continue;
     facing.push_back(si);
     for (const auto& piece : polygonPieces(p))

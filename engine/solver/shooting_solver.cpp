@@ -1,6 +1,7 @@
 #include "engine/solver/shooting_solver.h"
 
 #include "engine/core/memory.h"
+#include "engine/core/sampling.h"
 #include "engine/kernel/form_factor.h"
 #include "engine/kernel/gauss_legendre.h"
 #include "engine/scene/luminaire.h"
@@ -131,21 +132,6 @@ double formFactorToPieces(const Vec3& x, const Vec3& n, const std::vector<std::v
   double f = 0.0;
   for (const auto& piece : world) f += pointPolygonFormFactor(x, n, piece, emitter_normal);
   return std::min(f, 1.0);
-}
-
-double radicalInverse(uint64_t k, uint64_t base) {
-  double inv = 1.0 / static_cast<double>(base), f = inv, r = 0.0;
-  while (k > 0) {
-    r += f * static_cast<double>(k % base);
-    k /= base;
-    f *= inv;
-  }
-  return r;
-}
-
-void orthonormalBasis(const Vec3& n, Vec3& a, Vec3& b) {
-  a = glm::normalize(std::abs(n.x) > 0.9 ? glm::cross(n, Vec3(0, 1, 0)) : glm::cross(n, Vec3(1, 0, 0)));
-  b = glm::cross(n, a);
 }
 
 double rangeWindow(const PunctualLight& light, double distance) {
@@ -551,6 +537,16 @@ size_t ShootingSolver::directPass() {
   return pairs.load();
 }
 
+void appendSurfacesAt(const Solution& solution, const std::vector<Polygon>& polygons, const RayHit& hit,
+                      std::vector<uint32_t>& out) {
+  const int side = hit.back ? 1 : 0;
+  if (const int32_t s = solution.surface_of[hit.polygon][side]; s >= 0) out.push_back(static_cast<uint32_t>(s));
+  // The ray may have met the hidden part of a polygon that smaller ones lie over, in the same
+  // place: they are the surface there.
+  for (const uint32_t over : polygons[hit.polygon].hidden_by)
+    if (const int32_t s = solution.surface_of[over][side]; s >= 0) out.push_back(static_cast<uint32_t>(s));
+}
+
 ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) const {
   const Surface& s = solution_.surfaces[surface];
   const Polygon& p = polygons_[s.polygon];
@@ -578,16 +574,11 @@ ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) 
     const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * s.normal);
     const auto hit = vis_.intersect(origin + vis_.epsilon() * s.normal, dir, vis_.epsilon(),
                                     std::numeric_limits<double>::infinity());
-    const int32_t target = hit ? solution_.surface_of[hit->polygon][hit->back ? 1 : 0] : -1;
-    if (target < 0) escaped = true;  // to the sky, or onto a side that receives nothing
-    if (target >= 0 && static_cast<uint32_t>(target) != surface) seen.push_back(static_cast<uint32_t>(target));
-    // The ray may have met the hidden part of a polygon that smaller ones lie over, in the
-    // same place: they are the surface there.
-    if (hit)
-      for (const uint32_t over : polygons_[hit->polygon].hidden_by)
-        if (const int32_t r = solution_.surface_of[over][hit->back ? 1 : 0]; r >= 0 && static_cast<uint32_t>(r) != surface)
-          seen.push_back(static_cast<uint32_t>(r));
+    // To the sky, or onto a side that receives nothing.
+    if (!hit || solution_.surface_of[hit->polygon][hit->back ? 1 : 0] < 0) escaped = true;
+    if (hit) appendSurfacesAt(solution_, polygons_, *hit, seen);
   }
+  std::erase(seen, surface);
   std::sort(seen.begin(), seen.end());
   DiscoveredLinks links;
   links.enclosed = !escaped;

@@ -201,11 +201,24 @@ class ShootingSolver {
 
 size_t elementCount(const Solution& solution);
 
-// Irradiance (lux, RGB) at a point from every surface's radiosity and from the punctual
-// lights: the `illuminance` query and the residual estimate share it.
+// The surfaces a ray's hit stands for: the side of the polygon it met, and the polygons lying
+// over that place when the polygon is partly hidden under coplanar ones (repeats possible).
+void appendSurfacesAt(const Solution& solution, const std::vector<Polygon>& polygons, const RayHit& hit,
+                      std::vector<uint32_t>& out);
+
+// The rays per axis of surfacesSeenFrom's grid (GatherScope::seen).
+constexpr int kSeenRaysPerAxis = 64;
+
+// The surfaces that rays from x + eps·n over the hemisphere of n reach, sorted, once each.
+std::vector<uint32_t> surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
+                                       const Visibility& vis, const Vec3& x, const Vec3& n,
+                                       int rays_per_axis = kSeenRaysPerAxis);
+
+// Irradiance (lux, RGB) at a point from the surfaces' radiosity and from the punctual lights:
+// the `illuminance` query and the residual estimate share it.
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
                      const Solution& solution, const Visibility& vis, const Vec3& x,
-                     const Vec3& n, bool include_lights = true);
+                     const Vec3& n, bool include_lights = true, GatherScope scope = GatherScope::seen);
 
 Rgb lightIrradianceUnshadowed(const PunctualLight& light, const Vec3& x, const Vec3& n);
 Rgb punctualIrradiance(const PunctualLight& light, const Visibility& vis, const Vec3& x,

@@ -252,35 +252,74 @@ TEST_F(BuildingGenerator, CommandWritesTheGlbAndBothPointFilesAndRefusesBadUsage
   EXPECT_EQ(runGenerator("--seed 1 --target-triangles 10000 --out '" + glb + "' --ies '" + (out / "missing.ies").string() + "'"), 1);
 }
 
-// The leak test: a bake of a small building (four rooms, one sealed), read at the work plane.
-// Default options take 333 s on the 10k building and 114 s on this one (2-core machine), so
-// the bake is coarse: one pass, 0.25 m elements, a looser oracle and fewer link rays (4 s).
-// None of these can let light through a wall; they only blur what the lit rooms get.
-TEST_F(BuildingGenerator, NoLightReachesSealedRooms) {
-  const Generated g = generate(11, 1500, dir() / "bake_input");
-  ASSERT_GE(g.building.sealed_rooms, 1u);
-  const fs::path points = dir() / "bake_input/points.csv";
-  scenes::writeCalculationPoints(g.building, points);
-  const auto lit = readPointsCsv(points);
-  const auto dark = readPointsCsv(scenes::sealedPointsPath(points));
-  ASSERT_EQ(lit.size() + dark.size(), g.building.rooms.size());
+// A bake of a small building (four rooms, one sealed). Default options take 333 s on the 10k
+// building and 114 s on this one (2-core machine), so the bake is coarse: one pass, 0.25 m
+// elements, a looser oracle and fewer link rays (20 s). None of these can let light through a
+// wall; they only blur what the lit rooms get.
+struct SmallBake {
+  Generated g;
+  fs::path out;
+  BakeSummary summary;
+};
+
+SmallBake bakeSmallBuilding(const fs::path& dir) {
+  Generated g = generate(11, 1500, dir);
   BakeOptions options;
   options.residual = 0.05;
   options.passes = 1;
   options.min_element_size = 0.25;
   options.oracle_tolerance = 2e-3;
   options.link_rays = 512;
-  const fs::path out = dir() / "bake";
-  const BakeSummary summary = bake(g.glb, out, options, lit);
-  EXPECT_TRUE(summary.converged);
-  const std::vector<double> lit_lux = illuminanceFromBake(out, lit);
-  const std::vector<double> dark_lux = illuminanceFromBake(out, dark);
-  const double mean = std::accumulate(lit_lux.begin(), lit_lux.end(), 0.0) / static_cast<double>(lit_lux.size());
-  for (const double e : lit_lux) EXPECT_GT(e, 0.0);
-  const double leak = *std::max_element(dark_lux.begin(), dark_lux.end());
-  EXPECT_LT(leak, 1e-3 * mean) << "sealed room reads " << leak << " lux against a lit mean of " << mean;
-  std::cout << "[ leak ] lit mean " << mean << " lux, sealed max " << leak << " lux, ratio " << leak / mean
-            << ", bake " << summary.wall_s << " s\n";
+  const BakeSummary summary = bake(g.glb, dir / "bake", options, {});
+  return {std::move(g), dir / "bake", summary};
+}
+
+// The leak test: the small building read at the work plane. Then points in every room looking
+// up, down and at each wall (through its doors and windows): the query that gathers only from
+// the surfaces a point's rays reach gives what the query over every facing surface gives, each
+// of whose leaves is found hidden or not by its own rays. One test, so one bake under ctest.
+TEST_F(BuildingGenerator, NoLightReachesSealedRoomsAndPointsSeeWhatTheirRaysReach) {
+  const SmallBake b = bakeSmallBuilding(dir() / "small_bake");
+  ASSERT_GE(b.g.building.sealed_rooms, 1u);
+  EXPECT_TRUE(b.summary.converged);
+  {
+    const fs::path points = dir() / "small_bake/points.csv";
+    scenes::writeCalculationPoints(b.g.building, points);
+    const auto lit = readPointsCsv(points);
+    const auto dark = readPointsCsv(scenes::sealedPointsPath(points));
+    ASSERT_EQ(lit.size() + dark.size(), b.g.building.rooms.size());
+    const std::vector<double> lit_lux = illuminanceFromBake(b.out, lit);
+    const std::vector<double> dark_lux = illuminanceFromBake(b.out, dark);
+    const double mean = std::accumulate(lit_lux.begin(), lit_lux.end(), 0.0) / static_cast<double>(lit_lux.size());
+    for (const double e : lit_lux) EXPECT_GT(e, 0.0);
+    const double leak = *std::max_element(dark_lux.begin(), dark_lux.end());
+    EXPECT_LT(leak, 1e-3 * mean) << "sealed room reads " << leak << " lux against a lit mean of " << mean;
+    std::cout << "[ leak ] lit mean " << mean << " lux, sealed max " << leak << " lux, ratio " << leak / mean
+              << ", bake " << b.summary.wall_s << " s\n";
+  }
+  std::vector<IlluminancePoint> points;
+  const Vec3 normals[] = {{0, 1, 0}, {0, -1, 0}, {1, 0, 0}, {-1, 0, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const Room& r : b.g.building.rooms)
+    for (const double fx : {0.3, 0.7})
+      for (const Vec3& n : normals) points.push_back({r.origin + Vec3(fx * r.size.x, 1.2, 0.4 * r.size.z), n});
+  const std::vector<double> seen = illuminanceFromBake(b.out, points, GatherScope::seen);
+  const std::vector<double> facing = illuminanceFromBake(b.out, points, GatherScope::facing);
+  const double mean = std::accumulate(facing.begin(), facing.end(), 0.0) / static_cast<double>(facing.size());
+  ASSERT_GT(mean, 0.0);
+  // The sealed rooms' points: the leaf-by-leaf query lets up to 4.1e-5 of the mean through
+  // (shadow rays to leaves outside slipping past the shells' corners); the point's rays reach
+  // only the room's own unlit surfaces: 0.
+  const double floor = 1e-4 * mean;
+  double worst = 0.0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (facing[i] > 1e-3 * mean) worst = std::max(worst, std::abs(seen[i] - facing[i]) / facing[i]);
+    EXPECT_NEAR(seen[i], facing[i], 2e-3 * facing[i] + floor)
+        << "point " << i << " at (" << points[i].position.x << ", " << points[i].position.y << ", "
+        << points[i].position.z << ") facing (" << points[i].normal.x << ", " << points[i].normal.y << ", "
+        << points[i].normal.z << ")";
+  }
+  std::cout << "[ scope ] " << points.size() << " points, mean " << mean
+            << " lux, largest relative difference where lit " << worst << "\n";
 }
 
 }  // namespace

@@ -114,12 +114,12 @@ struct BakeOptions {
   int lightmap_page_size = 2048;
 };
 
-// Which surfaces a point gathers from. `seen`: those facing it that one of 64 × 64
-// stratified, cosine-weighted rays from the point reaches, and every emitting one facing it. A
-// surface they all miss is, in the usual case, seen through less than about one ray's share
-// (1/4096) of the point's projected hemisphere; a thin one seen edge-on can be missed with more.
-// `facing`: every surface facing it, each leaf then found hidden or not by its own shadow rays;
-// the point visits every leaf of the scene, so it costs points × leaves.
+// Which surfaces a point gathers from. `seen`: those facing it that one of 64 × 64 stratified,
+// cosine-weighted rays from the point reaches, those whose frame reaches into the box of the
+// rays' hit points (the small surfaces between the rays: chair legs, a desk's edge), and every
+// emitting one facing it; a room beyond the walls the rays stopped at is left out. `facing`:
+// every surface facing it, each leaf then found hidden or not by its own shadow rays; the point
+// visits every leaf of the scene, so it costs points × leaves.
 enum class GatherScope { seen, facing };
 
 }  // namespace rad

@@ -252,12 +252,12 @@ bool facesPoint(const Frame& f, const Vec3& emitter_normal, const Vec3& x, const
 
 }  // namespace
 
-std::vector<uint32_t> surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
-                                       const Visibility& vis, const Vec3& x, const Vec3& n, int rays_per_axis) {
+SeenFromPoint surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
+                               const Visibility& vis, const Vec3& x, const Vec3& n, int rays_per_axis) {
   Vec3 a, b;
   orthonormalBasis(n, a, b);
   const Vec3 origin = x + vis.epsilon() * n;
-  std::vector<uint32_t> seen;
+  SeenFromPoint seen;
   // One ray in each cell of a k × k grid over (sin²θ, φ): cosine-weighted, so every ray
   // stands for the same share of the projected hemisphere; jittered inside its cell.
   const int k = rays_per_axis;
@@ -268,22 +268,37 @@ std::vector<uint32_t> surfacesSeenFrom(const Solution& solution, const std::vect
       const double phi = 2.0 * std::numbers::pi * (j + radicalInverse(index, 3)) / k;
       const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
       const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * n);
-      if (const auto hit = vis.intersect(origin, dir, vis.epsilon(), std::numeric_limits<double>::infinity()))
-        appendSurfacesAt(solution, polygons, *hit, seen);
+      const auto hit = vis.intersect(origin, dir, vis.epsilon(), std::numeric_limits<double>::infinity());
+      if (!hit) continue;
+      appendSurfacesAt(solution, polygons, *hit, seen.surfaces);
+      seen.box_min = glm::min(seen.box_min, hit->point);
+      seen.box_max = glm::max(seen.box_max, hit->point);
     }
-  std::sort(seen.begin(), seen.end());
-  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  std::sort(seen.surfaces.begin(), seen.surfaces.end());
+  seen.surfaces.erase(std::unique(seen.surfaces.begin(), seen.surfaces.end()), seen.surfaces.end());
   return seen;
 }
 
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
                      const Solution& solution, const Visibility& vis, const Vec3& x,
                      const Vec3& n, bool include_lights, GatherScope scope) {
-  const std::vector<uint32_t> seen =
-      scope == GatherScope::seen ? surfacesSeenFrom(solution, polygons, vis, x, n) : std::vector<uint32_t>{};
+  const SeenFromPoint seen =
+      scope == GatherScope::seen ? surfacesSeenFrom(solution, polygons, vis, x, n) : SeenFromPoint{};
+  // Small surfaces between the rays (chair legs, a desk's edge) lie among what the rays hit: a
+  // surface whose frame reaches into the hit points' box is gathered too. Rooms beyond the
+  // walls the rays stopped at lie outside it.
+  const Vec3 grow(vis.epsilon());
+  const auto inBox = [&](const Frame& f) {
+    const Vec3 c[4] = {f.point(0, 0), f.point(1, 0), f.point(0, 1), f.point(1, 1)};
+    const Vec3 lo = glm::min(glm::min(c[0], c[1]), glm::min(c[2], c[3]));
+    const Vec3 hi = glm::max(glm::max(c[0], c[1]), glm::max(c[2], c[3]));
+    return glm::all(glm::lessThanEqual(lo, seen.box_max + grow)) &&
+           glm::all(glm::greaterThanEqual(hi, seen.box_min - grow));
+  };
   const auto gathered = [&](uint32_t si) {
     return scope == GatherScope::facing || solution.surfaces[si].exitance != Rgb(0.0) ||
-           std::binary_search(seen.begin(), seen.end(), si);
+           std::binary_search(seen.surfaces.begin(), seen.surfaces.end(), si) ||
+           inBox(polygons[solution.surfaces[si].polygon].frame);
   };
   // The surfaces that light the point, and its unoccluded irradiance from their mean radiosity:
   // the scale that says which parts carry enough of it to be seen adaptively.

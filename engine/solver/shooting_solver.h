@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -209,10 +210,16 @@ void appendSurfacesAt(const Solution& solution, const std::vector<Polygon>& poly
 // The rays per axis of surfacesSeenFrom's grid (GatherScope::seen).
 constexpr int kSeenRaysPerAxis = 64;
 
-// The surfaces that rays from x + eps·n over the hemisphere of n reach, sorted, once each.
-std::vector<uint32_t> surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
-                                       const Visibility& vis, const Vec3& x, const Vec3& n,
-                                       int rays_per_axis = kSeenRaysPerAxis);
+// What rays from x + eps·n over the hemisphere of n reach: the surfaces they hit (sorted, once
+// each) and the box around their hit points (empty when every ray escapes).
+struct SeenFromPoint {
+  std::vector<uint32_t> surfaces;
+  Vec3 box_min{std::numeric_limits<double>::infinity()};
+  Vec3 box_max{-std::numeric_limits<double>::infinity()};
+};
+SeenFromPoint surfacesSeenFrom(const Solution& solution, const std::vector<Polygon>& polygons,
+                               const Visibility& vis, const Vec3& x, const Vec3& n,
+                               int rays_per_axis = kSeenRaysPerAxis);
 
 // Irradiance (lux, RGB) at a point from the surfaces' radiosity and from the punctual lights:
 // the `illuminance` query and the residual estimate share it.

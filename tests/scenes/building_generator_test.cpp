@@ -276,8 +276,10 @@ SmallBake bakeSmallBuilding(const fs::path& dir) {
 
 // The leak test: the small building read at the work plane. Then points in every room looking
 // up, down and at each wall (through its doors and windows): the query that gathers only from
-// the surfaces a point's rays reach gives what the query over every facing surface gives, each
-// of whose leaves is found hidden or not by its own rays. One test, so one bake under ctest.
+// the surfaces a point's rays reach (and those inside the box of their hits) gives what the
+// query over every facing surface gives, each of whose leaves is found hidden or not by its own
+// rays: measured 1.1e-5 (8.2e-4 from the rays' surfaces alone, without the box). One test, so
+// one bake under ctest.
 TEST_F(BuildingGenerator, NoLightReachesSealedRoomsAndPointsSeeWhatTheirRaysReach) {
   const SmallBake b = bakeSmallBuilding(dir() / "small_bake");
   ASSERT_GE(b.g.building.sealed_rooms, 1u);
@@ -313,7 +315,7 @@ TEST_F(BuildingGenerator, NoLightReachesSealedRoomsAndPointsSeeWhatTheirRaysReac
   double worst = 0.0;
   for (size_t i = 0; i < points.size(); ++i) {
     if (facing[i] > 1e-3 * mean) worst = std::max(worst, std::abs(seen[i] - facing[i]) / facing[i]);
-    EXPECT_NEAR(seen[i], facing[i], 2e-3 * facing[i] + floor)
+    EXPECT_NEAR(seen[i], facing[i], 5e-4 * facing[i] + floor)
         << "point " << i << " at (" << points[i].position.x << ", " << points[i].position.y << ", "
         << points[i].position.z << ") facing (" << points[i].normal.x << ", " << points[i].normal.y << ", "
         << points[i].normal.z << ")";

@@ -229,14 +229,16 @@ TEST(Service, SubmitWaitFetchGivesTheLocalBake) {
 
 TEST(Service, SubmitSendsTheFilesTheSpecNames) {
   // The measured Cornell spectra, named by the spec next to it: submit must upload them, and the
-  // bake must use them (its plan names the files).
+  // bake must use them (its plan names the files). Six bands, not the default 81: what is checked
+  // is that the files arrive, and 81 band solves took 200 s of this test on CI.
   const fs::path dir = test::freshTempDir("service_spec_files");
   Server server(dir / "data", 1);
   const fs::path spectra = test::sharedData() / "spectra";
   fs::copy_file(spectra / "cornell_box_reflectance.csv", dir / "reflectance.csv");
   fs::copy_file(spectra / "cornell_box_light.csv", dir / "light.csv");
   std::ofstream(dir / "spec.json") << R"({"spectra": {"material:red": "reflectance.csv#red",
-      "material:green": "reflectance.csv#green", "light:light": "light.csv"}, "residual": 0.05})";
+      "material:green": "reflectance.csv#green", "light:light": "light.csv"},
+      "spectral": {"type": "bands", "bands": 6}, "residual": 0.05})";
   const fs::path log = dir / "client.log";
   ASSERT_EQ(runClient({"submit", cornell().string(), "--spec", (dir / "spec.json").string(), "--server", server.url(),
                        "--token-file", server.tokenFile().string(), "--wait"}, log), 0) << readText(log);

@@ -81,7 +81,10 @@ ComponentBake bakeWith(VisibilityKind kind, const std::string& name, const std::
   const auto out = test::freshTempDir("visibility-classroom-" + name);
   BakeOptions options;
   options.visibility = kind;
-  options.residual = 0.05;  // the components are compared with each other, not with a converged answer
+  // The components are compared with each other, not with a converged answer: a loose residual
+  // and oracle (five times the default tolerance) keep the three bakes to about a minute.
+  options.residual = 0.05;
+  options.oracle_tolerance = 1e-3;
   bake(scene, out, options, points);
   ComponentBake b;
   b.lux = readLux(out / "illuminance.csv");

@@ -49,7 +49,9 @@ std::unique_ptr<test::SolvedScene> solveStiffRoom(double rho, double residual) {
   options.oracle_tolerance = 1e-2;
   options.min_element_size = 2.0;
   options.passes = 1;
-  options.time_limit_s = 120.0;  // a guard: a solve that needs more fails below, it does not hang
+  // A guard against a hang, not a speed target: the ρ = 0.999 room takes ~25 s alone, and CI's
+  // parallel ctest on a shared machine stopped it at 120 s 4% short of its 15 900 shots.
+  options.time_limit_s = 900.0;
   auto s = test::solveScene(stiffRoom(rho), options);
   EXPECT_TRUE(s->stats.converged) << "stopped at unshot fraction " << s->stats.convergence.back().unshot_fraction
                                   << " after " << s->stats.shots << " shots";

@@ -25,4 +25,11 @@ inline void orthonormalBasis(const Vec3& n, Vec3& a, Vec3& b) {
   b = glm::cross(n, a);
 }
 
+// The direction above the frame (a, b, n) at sin²θ = u and azimuth phi: u uniform in [0, 1)
+// gives the cosine-weighted hemisphere, each direction standing for the same projected solid angle.
+inline Vec3 cosineDirection(const Vec3& a, const Vec3& b, const Vec3& n, double u, double phi) {
+  const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
+  return glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * n);
+}
+
 }  // namespace rad

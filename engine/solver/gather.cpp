@@ -266,8 +266,7 @@ SeenFromPoint surfacesSeenFrom(const Solution& solution, const std::vector<Polyg
       const auto index = static_cast<uint64_t>(i * k + j) + 1;
       const double u = (i + radicalInverse(index, 2)) / k;
       const double phi = 2.0 * std::numbers::pi * (j + radicalInverse(index, 3)) / k;
-      const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
-      const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * n);
+      const Vec3 dir = cosineDirection(a, b, n, u, phi);
       const auto hit = vis.intersect(origin, dir, vis.epsilon(), std::numeric_limits<double>::infinity());
       if (!hit) continue;
       appendSurfacesAt(solution, polygons, *hit, seen.surfaces);

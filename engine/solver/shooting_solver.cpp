@@ -570,8 +570,7 @@ ShootingSolver::DiscoveredLinks ShootingSolver::discoverLinks(uint32_t surface) 
     const double r1 = std::sqrt(radicalInverse(i, 3)), r2 = radicalInverse(i, 5);
     const Vec3 origin = (1.0 - r1) * tri.p[0] + r1 * (1.0 - r2) * tri.p[1] + r1 * r2 * tri.p[2];
     const double u = radicalInverse(i, 7), phi = 2.0 * std::numbers::pi * radicalInverse(i, 11);
-    const double sin_t = std::sqrt(u), cos_t = std::sqrt(1.0 - u);
-    const Vec3 dir = glm::normalize(sin_t * std::cos(phi) * a + sin_t * std::sin(phi) * b + cos_t * s.normal);
+    const Vec3 dir = cosineDirection(a, b, s.normal, u, phi);
     const auto hit = vis_.intersect(origin + vis_.epsilon() * s.normal, dir, vis_.epsilon(),
                                     std::numeric_limits<double>::infinity());
     // To the sky, or onto a side that receives nothing.

@@ -44,6 +44,9 @@ class Measurement:
     lit_lux: list
     sealed_lux: list
     convergence: list = field(default_factory=list)  # [(t_s, unshot_fraction)]
+    # The machine's speed when this was measured: seconds of a fixed workload (machine_reference_s);
+    # 0 where it was not measured.
+    reference_s: float = 0.0
 
     def to_json(self):
         return dict(self.__dict__)
@@ -85,6 +88,29 @@ def lux_difference(measured, baseline):
     return rms, worst
 
 
+def _reference_work(_):
+    """A fixed CPU-bound job that uses none of the code under test (a slowed build cannot slow it)."""
+    x, total = 1, 0.0
+    for i in range(1, 1_000_000):
+        x = (x * 1103515245 + 12345) % 2147483648
+        total += math.sqrt(x) / i
+    return total
+
+
+def machine_reference_s(workers, repeats=3):
+    """The median wall time of `workers` copies of _reference_work run side by side: the machine's
+    speed for a bake on that many threads, slowed alike by a slower clock or by other tenants'
+    steal. The nightly wall-time check divides by it (see compare)."""
+    import multiprocessing
+    times = []
+    with multiprocessing.get_context("fork").Pool(workers) as pool:
+        for _ in range(repeats):
+            start = time.monotonic()
+            pool.map(_reference_work, range(workers))
+            times.append(time.monotonic() - start)
+    return sorted(times)[len(times) // 2]
+
+
 def finite_lux(values):
     return all(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0 for v in values)
 
@@ -102,7 +128,12 @@ def compare(measured: Measurement, baseline: Measurement, tolerances: dict):
         "must hold", finite_lux(measured.lit_lux + measured.sealed_lux))
     for metric, kind in METRICS.items():
         base, value, tol = getattr(baseline, metric), getattr(measured, metric), tolerances[metric]
-        if kind == "ratio":
+        if metric == "wall_s" and measured.reference_s > 0 and baseline.reference_s > 0:
+            speed = measured.reference_s / baseline.reference_s
+            ratio = value / base / speed if base > 0 else math.inf
+            add(metric, base, value, f"ratio <= {tol} on this machine's speed (is {ratio:.3f}: {value / base:.3f} "
+                f"raw, the reference workload took {speed:.3f}x the baseline's)", ratio <= tol)
+        elif kind == "ratio":
             ratio = value / base if base > 0 else math.inf
             add(metric, base, value, f"ratio <= {tol} (is {ratio:.3f})", ratio <= tol)
         else:
@@ -188,9 +219,11 @@ def report_markdown(mode, checks, measurements, baselines, plots, notes):
         lines.append("")
         lines.append(f"- wall time {m.wall_s:.1f} s, peak RSS {m.peak_rss_mib:.0f} MiB (measured from outside the "
                      f"process), {m.elements} elements, {m.top_level_links} top-level links, "
-                     f"{m.rays_cast / 1e6:.1f} M rays, unshot {m.unshot_fraction:.4f}")
+                     f"{m.rays_cast / 1e6:.1f} M rays, unshot {m.unshot_fraction:.4f}; the machine's reference "
+                     f"workload {m.reference_s:.2f} s")
         if b:
-            lines.append(f"- baseline: {b.wall_s:.1f} s, {b.peak_rss_mib:.0f} MiB, {b.elements} elements")
+            lines.append(f"- baseline: {b.wall_s:.1f} s, {b.peak_rss_mib:.0f} MiB, {b.elements} elements, reference "
+                         f"workload {b.reference_s:.2f} s")
         if m.scene in plots:
             lines.append(f"- residual against time: ![residual]({plots[m.scene]})")
         lines.append("")
@@ -247,7 +280,10 @@ def bake(radiosity, glb, points, spec, out):
 
 
 def measure(scene, glb, points, lit_count, radiosity, out):
+    workers = int(scene["spec"].get("threads", os.cpu_count() or 1))
+    before = machine_reference_s(workers)
     wall, peak = bake(radiosity, glb, points, scene["spec"], out)
+    reference = (before + machine_reference_s(workers)) / 2.0
     report = json.loads((out / "report.json").read_text())
     lux = read_points_lux(out / "illuminance.csv")
     result = report["result"]
@@ -256,4 +292,5 @@ def measure(scene, glb, points, lit_count, radiosity, out):
         top_level_links=result["top_level_links"], rays_cast=float(result["rays_cast"]),
         converged=bool(result["converged"]), unshot_fraction=result["unshot_fraction"],
         lit_lux=lux[:lit_count], sealed_lux=lux[lit_count:],
-        convergence=[[r["t_s"], r["unshot_fraction"]] for r in report.get("convergence", [])])
+        convergence=[[r["t_s"], r["unshot_fraction"]] for r in report.get("convergence", [])],
+        reference_s=reference)

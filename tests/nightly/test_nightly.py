@@ -42,6 +42,23 @@ class Comparison(unittest.TestCase):
         slow.wall_s *= 2.0
         self.assertEqual(failed(nightly.compare(slow, baseline(), TOLERANCES)), ["wall_s"])
 
+    def test_wall_time_is_read_against_the_machines_speed(self):
+        base = baseline()
+        base.reference_s = 1.0
+        slower_machine = baseline()
+        slower_machine.wall_s *= 2.5
+        slower_machine.reference_s = 2.5
+        self.assertEqual(failed(nightly.compare(slower_machine, base, TOLERANCES)), [])
+        slowed_build = baseline()
+        slowed_build.wall_s *= 2.5 * 2.0
+        slowed_build.reference_s = 2.5
+        self.assertEqual(failed(nightly.compare(slowed_build, base, TOLERANCES)), ["wall_s"])
+        # A baseline without the reference falls back to the raw ratio.
+        self.assertEqual(failed(nightly.compare(slower_machine, baseline(), TOLERANCES)), ["wall_s"])
+
+    def test_the_reference_workload_takes_a_positive_time(self):
+        self.assertGreater(nightly.machine_reference_s(2, repeats=1), 0.0)
+
     def test_a_faster_or_smaller_run_passes(self):
         fast = baseline()
         fast.wall_s *= 0.5
@@ -148,7 +165,7 @@ class WholeScript(unittest.TestCase):
         self.assertTrue((self.tmp / "out" / "residual_small.svg").exists())
 
         real = self.build / "service" / "radiosity"
-        slowed = self.wrapper("slow-radiosity", f'sleep {max(stored["wall_s"], 1.0) * 1.4 + 2}; exec "{real}" "$@"')
+        slowed = self.wrapper("slow-radiosity", f'sleep {max(stored["wall_s"], 1.0) * 2 + 4}; exec "{real}" "$@"')
         slow = self.run_script(radiosity=slowed)
         self.assertEqual(slow.returncode, 1, slow.stdout + slow.stderr)
         self.assertIn("REGRESSION small wall_s", slow.stderr)

@@ -7,6 +7,7 @@ import csv
 import html
 import json
 import math
+import multiprocessing
 import os
 import shutil
 import subprocess
@@ -15,14 +16,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 # The metrics a run records for each scene, and how each is compared with the baseline:
-#   ratio:    measured / baseline must stay at or below the tolerance (time, memory: slower or
-#             larger is the regression; faster or smaller passes and is reported);
+#   ratio:    measured / baseline must stay at or below the tolerance (memory, rays: larger is
+#             the regression; smaller passes and is reported);
+#   speed:    a ratio of times, first divided by how much slower the machine ran its reference
+#             workload than when the baseline was recorded (machine_reference_s); the plain ratio
+#             where either side has no reference;
 #   relative: |measured - baseline| / baseline must stay at or below it (counts that a correct
 #             build reproduces: the solve is deterministic for fixed options);
 #   lux:      the calculation points' illuminance, rms and worst relative difference;
 #   ceiling:  the measured value itself must stay at or below it (light in sealed rooms).
 METRICS = {
-    "wall_s": "ratio",
+    "wall_s": "speed",
     "peak_rss_mib": "ratio",
     "elements": "relative",
     "top_level_links": "relative",
@@ -101,7 +105,6 @@ def machine_reference_s(workers, repeats=3):
     """The median wall time of `workers` copies of _reference_work run side by side: the machine's
     speed for a bake on that many threads, slowed alike by a slower clock or by other tenants'
     steal. The nightly wall-time check divides by it (see compare)."""
-    import multiprocessing
     times = []
     with multiprocessing.get_context("fork").Pool(workers) as pool:
         for _ in range(repeats):
@@ -128,12 +131,12 @@ def compare(measured: Measurement, baseline: Measurement, tolerances: dict):
         "must hold", finite_lux(measured.lit_lux + measured.sealed_lux))
     for metric, kind in METRICS.items():
         base, value, tol = getattr(baseline, metric), getattr(measured, metric), tolerances[metric]
-        if metric == "wall_s" and measured.reference_s > 0 and baseline.reference_s > 0:
+        if kind == "speed" and measured.reference_s > 0 and baseline.reference_s > 0:
             speed = measured.reference_s / baseline.reference_s
             ratio = value / base / speed if base > 0 else math.inf
             add(metric, base, value, f"ratio <= {tol} on this machine's speed (is {ratio:.3f}: {value / base:.3f} "
                 f"raw, the reference workload took {speed:.3f}x the baseline's)", ratio <= tol)
-        elif kind == "ratio":
+        elif kind in ("ratio", "speed"):
             ratio = value / base if base > 0 else math.inf
             add(metric, base, value, f"ratio <= {tol} (is {ratio:.3f})", ratio <= tol)
         else:

@@ -208,34 +208,40 @@ std::string lightmapPageUri(int page) {
   return std::string("lightmaps/") + name;
 }
 
-std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
-                                               const Solution& solution, const Atlas& atlas) {
+LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
+                                 const Atlas& atlas, int page) {
   const int size = atlas.pageSize();
-  std::vector<LightmapImage> pages(atlas.pageCount(), LightmapImage(size, size));
-  std::vector<std::vector<uint8_t>> filled(atlas.pageCount(),
-                                           std::vector<uint8_t>(size_t(size) * size, 0));
-  const auto& charts = atlas.charts();
+  LightmapImage image(size, size);
+  std::vector<uint8_t> filled(size_t(size) * size, 0);
+  std::vector<const Chart*> charts;
+  for (const Chart& chart : atlas.charts())
+    if (chart.page == page) charts.push_back(&chart);
   // Charts own disjoint cells of their page, so they render in parallel.
   tbb::parallel_for(size_t(0), charts.size(), [&](size_t c) {
-    const Chart& chart = charts[c];
-    if (!chart.baked()) return;
+    const Chart& chart = *charts[c];
     const Polygon& polygon = polygons.at(solution.surfaces.at(chart.surface).polygon);
-    renderChart(polygon, solution, chart, pages[chart.page], filled[chart.page]);
+    renderChart(polygon, solution, chart, image, filled);
   });
-  for (size_t p = 0; p < pages.size(); ++p)
-    floodFill(pages[p], filled[p], 0, 0, size, size, kFreeDilation);
+  floodFill(image, filled, 0, 0, size, size, kFreeDilation);
+  return image;
+}
+
+std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
+                                               const Solution& solution, const Atlas& atlas) {
+  std::vector<LightmapImage> pages;
+  for (int p = 0; p < atlas.pageCount(); ++p) pages.push_back(renderLightmapPage(polygons, solution, atlas, p));
   return pages;
 }
 
 std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,
                                             const std::filesystem::path& out_dir) {
-  const std::vector<LightmapImage> pages = renderLightmapPages(polygons, solution, atlas);
   std::filesystem::create_directories(out_dir / "lightmaps");
   std::vector<std::string> uris;
-  for (size_t p = 0; p < pages.size(); ++p) {
-    uris.push_back(lightmapPageUri(static_cast<int>(p)));
-    writeExr(out_dir / uris.back(), pages[p]);
+  // One page in memory at a time: a page is 48 MiB of float texels at 2048².
+  for (int p = 0; p < atlas.pageCount(); ++p) {
+    uris.push_back(lightmapPageUri(p));
+    writeExr(out_dir / uris.back(), renderLightmapPage(polygons, solution, atlas, p));
   }
   return uris;
 }

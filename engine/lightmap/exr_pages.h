@@ -37,10 +37,13 @@ std::string lightmapPageUri(int page);
 // polygon (texels of the frame rectangle outside the polygon take their nearest inside
 // texel), then dilation: each chart's padding ring copies the nearest chart texel outward,
 // and free page texels within a few texels of a chart copy the nearest filled texel.
+LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
+                                 const Atlas& atlas, int page);
+// Every page, all in memory (tests; the bake writes them one at a time).
 std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
                                                const Solution& solution, const Atlas& atlas);
 
-// Renders and writes every page under out_dir; returns the uris relative to out_dir.
+// Renders and writes every page under out_dir, holding one page at a time; returns the uris relative to out_dir.
 std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,
                                             const std::filesystem::path& out_dir);

@@ -204,6 +204,17 @@ struct CheckpointStore {
   bool resumed_from_file = false;
 };
 
+constexpr size_t kMiB = size_t{1} << 20;
+
+size_t budgetBytes(const BakeOptions& o) { return static_cast<size_t>(o.memory_budget_mib * double(kMiB)); }
+
+// What the element store may keep in memory: its record cache and SQLite's mapped read window
+// (mapped pages count as resident). Under a budget, a sixteenth of it each.
+size_t storeCacheBytes(const BakeOptions& o) {
+  const size_t budget = budgetBytes(o);
+  return budget > 0 ? budget / 16 : size_t{64} << 20;
+}
+
 CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const BakeOptions& options,
                                     std::vector<std::string>& warnings) {
   CheckpointStore c;
@@ -219,10 +230,66 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
   storage::SqliteStoreOptions store_options;
   // The solution itself is in memory; the cache only spares re-reading link lists.
-  store_options.cache_bytes = size_t{64} << 20;
+  store_options.cache_bytes = storeCacheBytes(options);
+  if (budgetBytes(options) > 0) store_options.mmap_bytes = storeCacheBytes(options);
   c.store = std::make_unique<storage::SqliteStore>(file, store_options);
   c.resumed_from_file = options.resume && exists;
   return c;
+}
+
+// How a memory budget is shared. `base` is measured once the scene, its ray-tracing index and
+// the solver's starting mesh are in memory; a lightmap page (float RGB and a fill mask) and the
+// outputs' working memory (the residual estimate, the glTF, the store's last commit: an
+// eighth of the budget) are set aside; the store's cache and mapped window are its own; the
+// rest is the mesh's (ShootingSolver::setMeshByteLimit), in whole MiB so that a few pages
+// more or less measured in `base` rarely move where the mesh stops.
+struct MemoryPlan {
+  size_t budget = 0, base = 0, page = 0, outputs = 0, store = 0, mesh = 0;
+  int page_size = 0;
+};
+
+size_t lightmapPageBytes(int size) { return size_t(size) * size * (3 * sizeof(float) + 1); }
+
+MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now) {
+  MemoryPlan m;
+  m.budget = budgetBytes(o);
+  m.base = base;
+  // A page takes at most an eighth of the budget (down to 256 × 256): more, smaller pages.
+  m.page_size = o.lightmap_page_size;
+  while (m.page_size > 256 && lightmapPageBytes(m.page_size) > m.budget / 8) m.page_size /= 2;
+  m.page = lightmapPageBytes(m.page_size);
+  m.outputs = m.budget / 8;
+  m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(o) : 0;
+  // Room for at least twice the starting mesh.
+  const size_t need = base + m.page + m.outputs + m.store + 2 * mesh_now;
+  if (m.budget < need) {
+    const auto mib = [](double bytes) { return std::to_string(static_cast<long long>(std::ceil(bytes / double(kMiB)))); };
+    // The smallest budget that passes: the outputs' and the store's shares grow with it.
+    const double shares = 1.0 - 1.0 / 8 - (o.checkpoint_interval_s > 0.0 ? 2.0 / 16 : 0.0);
+    throw InputError(scene_name + ": a memory budget of " + mib(double(m.budget)) + " MiB is too small: the scene, its "
+                     "ray-tracing index and the solver's starting mesh take " + mib(double(base)) + " MiB and a " +
+                     std::to_string(m.page_size) + "² lightmap page " + mib(double(m.page)) +
+                     " MiB; this bake needs at least " + mib(double(base + m.page + 2 * mesh_now) / shares) + " MiB");
+  }
+  const size_t share = m.budget - base - m.page - m.outputs - m.store;
+  // An in-memory store (no checkpoints) holds a copy of every hierarchy's record besides the
+  // hierarchy itself, which meshBytes counts twice (the vectors' spare capacity).
+  m.mesh = (o.checkpoint_interval_s > 0.0 ? share : share / 3 * 2) / kMiB * kMiB;
+  return m;
+}
+
+json memoryPlanJson(const MemoryPlan& m, const SolveStats& stats, size_t mesh_bytes) {
+  return {{"budget_bytes", m.budget},
+          {"measured_base_bytes", m.base},
+          {"lightmap_page_bytes", m.page},
+          {"lightmap_page_size", m.page_size},
+          {"outputs_bytes", m.outputs},
+          {"store_cache_bytes", m.store},
+          {"mesh_limit_bytes", m.mesh},
+          {"mesh_bytes", mesh_bytes},
+          {"mesh_frozen", stats.mesh_frozen_by_budget},
+          {"mesh_frozen_at_elements", stats.mesh_frozen_at_elements},
+          {"direct_coarsening", stats.direct_coarsening}};
 }
 
 json convergenceJson(const std::vector<ConvergencePoint>& series) {
@@ -346,6 +413,11 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   const CheckpointStore checkpoints = openCheckpointStore(out_dir, options, summary.warnings);
   storage::ElementStore& store = *checkpoints.store;
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
+  std::optional<MemoryPlan> memory;
+  if (budgetBytes(options) > 0) {
+    memory = planMemory(scene_path.filename().string(), options, currentRssBytes(), solver.meshBytes());
+    solver.setMeshByteLimit(memory->mesh);
+  }
   std::optional<PointSeries> series;
   if (options.points_series && !points.empty()) series.emplace(out_dir / "illuminance_series.csv", points);
   const auto report_progress = [&](const ConvergencePoint& c, size_t shots) {
@@ -385,13 +457,25 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (!stats.converged)
     summary.warnings.push_back("stopped by the time limit at unshot fraction " +
                                std::to_string(stats.convergence.back().unshot_fraction));
+  if (stats.direct_coarsening > 1.0)
+    summary.warnings.push_back("the memory budget of " + std::to_string(std::lround(options.memory_budget_mib)) +
+                               " MiB made the direct light's elements " + std::to_string(std::lround(stats.direct_coarsening)) +
+                               "x coarser than an unbounded bake's");
+  if (stats.mesh_frozen_by_budget)
+    summary.warnings.push_back("the memory budget of " + std::to_string(std::lround(options.memory_budget_mib)) +
+                               " MiB stopped the mesh at " + std::to_string(stats.mesh_frozen_at_elements) +
+                               " elements (its share, " + std::to_string(memory->mesh / kMiB) +
+                               " MiB, was used): the lightmaps are coarser than an unbounded bake's; a larger "
+                               "--memory-budget gives a finer mesh");
 
   clock.start("residual_estimate");
   summary.residual_estimate = estimateResidual(p.scene, p.polygons, solution, *p.visibility);
   clock.stop();
 
   clock.start("lightmaps");
-  const Atlas atlas = Atlas::build(p.polygons, solution, options);
+  BakeOptions lightmap_options = options;
+  if (memory) lightmap_options.lightmap_page_size = memory->page_size;
+  const Atlas atlas = Atlas::build(p.polygons, solution, lightmap_options);
   const auto pages = writeLightmapPages(p.polygons, solution, atlas, out_dir);
   const GlbExportStats glb = writeLightmappedGlb(p.scene, p.polygons, solution, atlas, out_dir / "scene.glb");
   clock.stop();
@@ -500,7 +584,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                      {"texels", atlas.texelCount()},
                      {"glb_primitives", glb.primitives},
                      {"glb_back_faces", glb.back_faces}}},
-      {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes}, {"store_bytes", store.byteCount()}}},
+      {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes},
+                  {"store_bytes", store.byteCount()},
+                  {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)}}},
       {"timings", clock.phases()},
       {"wall_s", summary.wall_s},
       {"warnings", summary.warnings},

@@ -53,6 +53,10 @@ struct BakeOptions {
   double residual = 0.01;  // stop when the unshot fraction of the injected power is below
   double time_limit_s = std::numeric_limits<double>::infinity();
   int threads = 0;         // 0: all cores
+  // The whole process's resident memory the bake keeps near (MiB; 0: no budget). See
+  // planMemory in engine/bake.cpp: what the scene and its ray-tracing index hold is measured,
+  // a lightmap page and the outputs are set aside, and the rest is the mesh's.
+  double memory_budget_mib = 0.0;
 
   // Oracle: refine an interaction when its estimated transfer error exceeds this fraction of
   // the total power injected into the scene.

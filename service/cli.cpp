@@ -97,6 +97,9 @@ constexpr std::string_view kBakeUsage =
     "                         triangles (each triangle its own polygon) (polygons)\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
     "  --time-limit S         stop after S seconds of solving (no limit)\n"
+    "  --memory-budget SIZE   keep the bake's resident memory within SIZE (512MiB, 2GiB):\n"
+    "                         a coarser mesh where its share runs out; a scene that cannot\n"
+    "                         fit is refused at once, saying what it needs (none)\n"
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
@@ -180,6 +183,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--checkpoint-interval", "checkpoint_interval_s"},
     SharedOption{"--voxel-size", "voxel_size"},
     SharedOption{"--strip-aspect", "strip_aspect"},
+    SharedOption{"--memory-budget", "memory_budget_mib"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",
@@ -235,7 +239,9 @@ void applySharedOption(BakeOptions& options, const SharedOption& option, const s
     if (jobs::isChoiceOption(option.key))
       jobs::setChoiceOption(options, option.key, text);
     else
-      jobs::setNumberOption(options, option.key, parseNumber(option.flag, text));
+      jobs::setNumberOption(options, option.key,
+                            option.key == "memory_budget_mib" ? double(parseSize(option.flag, text)) / 1048576.0
+                                                              : parseNumber(option.flag, text));
   } catch (const jobs::OptionValueError& e) {
     throw UsageError(std::string(option.flag) + ": " + e.what());
   }

@@ -44,7 +44,7 @@ file(GLOB_RECURSE INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 if(INTEGRATION_TESTS)
   add_executable(integration_tests ${INTEGRATION_TESTS} test_paths.cpp)
   pkg_check_modules(TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-  target_link_libraries(integration_tests PRIVATE radiosity_engine radiosity_jobs work_plane nlohmann_json::nlohmann_json PkgConfig::TEST_HTTPLIB GTest::gtest_main)
+  target_link_libraries(integration_tests PRIVATE radiosity_engine radiosity_jobs work_plane building_generator nlohmann_json::nlohmann_json PkgConfig::TEST_HTTPLIB GTest::gtest_main)
   target_compile_definitions(integration_tests PRIVATE
     RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
     RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -37,6 +37,10 @@ constexpr double kClearShaftRatio = 0.5;
 // the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
 constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
+// Surfaces the direct pass lights between two looks at the memory budget.
+constexpr size_t kDirectBlock = 256;
+// How many times a direct pass over the memory budget starts again, each time coarser.
+constexpr int kMaxDirectCoarsenings = 4;
 // A partly hidden deposit is re-traced through the penumbra grid only when its visibility error
 // bound exceeds this share of the oracle's tolerance. Measured (classroom, default options):
 // 55% of all deposits are partly hidden, 94% of those have a bound below 1% of the tolerance,
@@ -471,12 +475,12 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const double area = rectArea(f, rect);
   double error = area * spread;
   if (lit && shadowed) error = std::max(error, area * luminance(mean));
-  // A frozen mesh (refine_mesh false) still descends into the children it has.
-  const bool can_split = (options_.refine_mesh || !h.elements[element].isLeaf()) &&
-                         h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ &&
+  // A frozen mesh (refine_mesh false, or the memory budget reached) still descends into the children it has.
+  const bool can_split = (meshGrows() || !h.elements[element].isLeaf()) &&
+                         h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ * direct_coarsening_ &&
                          depth < kMaxDepth;
   if (can_split && source.light && lit != shadowed && error <= eps &&
-      probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_))
+      probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_ * direct_coarsening_))
     error = std::max(error, area * luminance(mean));
   if ((error > eps && can_split) ||
       (!h.elements[element].isLeaf() && spread > kDepositSpread * luminance(mean))) {
@@ -510,31 +514,76 @@ size_t ShootingSolver::directPass() {
   for (const auto& p : polygons_) scene_area += p.area;
   const size_t n = solution_.surfaces.size();
   std::atomic<size_t> pairs{0};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t si = range.begin(); si != range.end(); ++si) {
-      bool touched = false;
-      for (const PunctualLight& light : scene_.lights) {
-        if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
-        pairs.fetch_add(1, std::memory_order_relaxed);
-        // Direct light is most of what a lightmap shows and needs no links: it gets a
-        // tenth of the shooting tolerance.
-        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * lightFlux(light, scene_area);
-        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
-        touched = true;
-      }
-      // The sky reaches every surface that does not face straight down (through openings).
-      if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
-        const double eps = kDirectTolerance * solution_.surfaces[si].tolerance * 0.5 * scene_.sky->horizontalIlluminance() * scene_area;
-        directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
-        touched = true;
-      }
-      if (touched) {
-        pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
-        markDirty(static_cast<uint32_t>(si));
-      }
+  const auto lightSurface = [&](size_t si) {
+    // A coarser direct pass (the memory budget): twice the element size, four times the error.
+    const double coarsening2 = direct_coarsening_ * direct_coarsening_;
+    bool touched = false;
+    for (const PunctualLight& light : scene_.lights) {
+      if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
+      pairs.fetch_add(1, std::memory_order_relaxed);
+      // Direct light is most of what a lightmap shows and needs no links: it gets a
+      // tenth of the shooting tolerance.
+      const double eps = kDirectTolerance * coarsening2 * solution_.surfaces[si].tolerance * lightFlux(light, scene_area);
+      directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
+      touched = true;
     }
-  });
+    // The sky reaches every surface that does not face straight down (through openings).
+    if (scene_.sky && glm::dot(solution_.surfaces[si].normal, scene_.sky->up) > -1.0 + 1e-9) {
+      const double eps = kDirectTolerance * coarsening2 * solution_.surfaces[si].tolerance * 0.5 *
+                         scene_.sky->horizontalIlluminance() * scene_area;
+      directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {nullptr, &*scene_.sky}, eps, 0);
+      touched = true;
+    }
+    if (touched) {
+      pushPull(solution_.hierarchies[si], solution_.surfaces[si].reflectance);
+      markDirty(static_cast<uint32_t>(si));
+    }
+  };
+  // Under a memory budget the pass runs in fixed blocks of surfaces, the mesh measured between
+  // them. A first pass over the limit starts again from the roots with the refinement coarser
+  // (a uniformly coarser mesh, rather than fine surfaces first and root elements after); the
+  // last try lights every surface and freezes the mesh where the limit is reached.
+  const bool limited = mesh_byte_limit_ != std::numeric_limits<size_t>::max();
+  const bool restartable = limited && elementCount(solution_) == n;
+  const size_t block = limited ? kDirectBlock : std::max<size_t>(n, 1);
+  for (int attempt = 0;; ++attempt) {
+    const bool last_try = !restartable || attempt == kMaxDirectCoarsenings;
+    bool over = false;
+    for (size_t begin = 0; begin < n && !over; begin += block) {
+      if (last_try) freezeMeshOverLimit();
+      tbb::parallel_for(tbb::blocked_range<size_t>(begin, std::min(n, begin + block), 1),
+                        [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t si = range.begin(); si != range.end(); ++si) lightSurface(si);
+                        });
+      over = !last_try && meshBytes() >= mesh_byte_limit_;
+    }
+    if (!over) break;
+    for (uint32_t si = 0; si < n; ++si) {
+      const Surface& surface = solution_.surfaces[si];
+      solution_.hierarchies[si] = makeHierarchy(polygons_[surface.polygon], surface.basis);
+      rad::resetToEmission(solution_.hierarchies[si], surface.exitance);
+    }
+    std::fill(dirty_.begin(), dirty_.end(), 1);
+    pairs = 0;
+    direct_coarsening_ *= 2.0;
+  }
+  freezeMeshOverLimit();
   return pairs.load();
+}
+
+size_t ShootingSolver::meshBytes() const {
+  size_t bytes = kept_bytes_;
+  for (const auto& h : solution_.hierarchies) {
+    const size_t n = static_cast<size_t>(basisSize(h.basis));
+    bytes += 2 * h.elements.size() * (sizeof(Element) + (n - 1) * kFieldCount * sizeof(Rgb) + (n > 1 ? n * sizeof(double) : 0));
+  }
+  return bytes;
+}
+
+void ShootingSolver::freezeMeshOverLimit() {
+  if (mesh_frozen_ || mesh_byte_limit_ == std::numeric_limits<size_t>::max() || meshBytes() < mesh_byte_limit_) return;
+  mesh_frozen_ = true;
+  mesh_frozen_at_elements_ = elementCount(solution_);
 }
 
 void appendSurfacesAt(const Solution& solution, const std::vector<Polygon>& polygons, const RayHit& hit,
@@ -779,7 +828,7 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                                              : 0.0;
   const double error_source = area * mean * unshotSpread(shooter, sh);
 
-  const bool receiver_splittable = (options_.refine_mesh || !rh.elements[element].isLeaf()) &&
+  const bool receiver_splittable = (meshGrows() || !rh.elements[element].isLeaf()) &&
                                    rh.elements[element].coverage > 0.0 &&
                                    rectMaxEdge(rf, rect) > min_size_ && depth < kMaxDepth;
   const bool shooter_splittable = rectMaxEdge(sf, shooter.rect) > min_size_ && depth < kMaxDepth;
@@ -1056,7 +1105,12 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
     if (const auto state = loadCheckpoint(stats)) {
       // The series goes on from where the killed bake left it.
       t0 -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(state->elapsed_s));
-      if (state->finished) return stats;
+      if (state->finished) {
+        stats.mesh_frozen_by_budget = mesh_frozen_;
+        stats.mesh_frozen_at_elements = mesh_frozen_at_elements_;
+        stats.direct_coarsening = direct_coarsening_;
+        return stats;
+      }
       resumed = true;
     }
   }
@@ -1080,6 +1134,9 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
+  stats.mesh_frozen_by_budget = mesh_frozen_;
+  stats.mesh_frozen_at_elements = mesh_frozen_at_elements_;
+  stats.direct_coarsening = direct_coarsening_;
   std::fill(dirty_.begin(), dirty_.end(), 1);
   saveCheckpoint(stats, secondsSince(t0), true);
   return stats;
@@ -1134,6 +1191,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       break;
     }
     unshot_before_shot = unshot;
+    freezeMeshOverLimit();
     shoot(static_cast<uint32_t>(shooter), injected_, stats);
     ++stats.shots;
     if (options_.checkpoint_interval_s > 0.0 && secondsSince(last_checkpoint_) >= options_.checkpoint_interval_s) {
@@ -1182,6 +1240,9 @@ void ShootingSolver::saveCheckpoint(const SolveStats& stats, double elapsed_s, b
         {"mesh_before", mesh_before_},
         {"injected", injected_},
         {"refined_interactions", refined_interactions_},
+        {"mesh_frozen", mesh_frozen_},
+        {"direct_coarsening", direct_coarsening_},
+        {"mesh_frozen_at_elements", mesh_frozen_at_elements_},
         {"stats", {{"shots", stats.shots},
                    {"passes", stats.passes},
                    {"injected_flux_lm", stats.injected_flux_lm},
@@ -1225,6 +1286,9 @@ std::optional<ShootingSolver::Resumed> ShootingSolver::loadCheckpoint(SolveStats
     mesh_before_ = state.at("mesh_before").get<size_t>();
     injected_ = state.at("injected").get<double>();
     refined_interactions_ = state.at("refined_interactions").get<size_t>();
+    mesh_frozen_ = state.value("mesh_frozen", false);
+    direct_coarsening_ = state.value("direct_coarsening", 1.0);
+    mesh_frozen_at_elements_ = state.value("mesh_frozen_at_elements", size_t{0});
     const auto& j = state.at("stats");
     stats.shots = j.at("shots").get<size_t>();
     stats.passes = j.at("passes").get<int>();

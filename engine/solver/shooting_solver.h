@@ -44,6 +44,12 @@ struct SolveStats {
   double shooting_s = 0.0;
   bool converged = false;
   bool stopped_by_time = false;
+  // Under a memory budget (setMeshByteLimit): the mesh stopped growing, at this many elements.
+  bool mesh_frozen_by_budget = false;
+  size_t mesh_frozen_at_elements = 0;
+  // The direct pass's element size over the unbounded one's (1; 2, 4, ... when it started
+  // again coarser to fit the budget).
+  double direct_coarsening = 1.0;
   // Energy accounting: the largest flux received in one shot over the flux shot (the
   // shooter's form-factor sum; quadrature next to the shooter and coincident receivers can
   // push it over 1, and the shot is then scaled back to 1), and the largest rise of the total unshot
@@ -104,6 +110,13 @@ class ShootingSolver {
   const Solution& solution() const { return solution_; }
   Solution& solution() { return solution_; }
   double minElementSize() const { return min_size_; }
+  // A memory budget's share for the mesh: once the modelled bytes of the hierarchies and kept
+  // links (meshBytes) reach `bytes`, no element is split again. Checked between shots and
+  // between blocks of surfaces in the direct pass, so where the mesh stops does not depend on
+  // the thread count.
+  void setMeshByteLimit(size_t bytes) { mesh_byte_limit_ = bytes; }
+  // Each element's record and side arrays, twice over for the vectors' spare capacity.
+  size_t meshBytes() const;
 
   // Hooks the gathering solver builds on (the mesh, the direct pass and the oracle are one).
   // Resets every element to its emission and runs the direct pass; returns its (surface, light)
@@ -122,6 +135,8 @@ class ShootingSolver {
 
  private:
   void resetToEmission();
+  bool meshGrows() const { return options_.refine_mesh && !mesh_frozen_; }
+  void freezeMeshOverLimit();
   // `resumed`: the pass continues from a checkpoint (its direct light is in the hierarchies).
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
                  const std::function<void(const ConvergencePoint&, size_t shots)>& progress, bool resumed);
@@ -190,6 +205,10 @@ class ShootingSolver {
   std::vector<std::vector<ReceiverLinks>> kept_;
   std::vector<bool> kept_known_;
   size_t kept_count_ = 0, kept_bytes_ = 0;
+  size_t mesh_byte_limit_ = std::numeric_limits<size_t>::max();
+  bool mesh_frozen_ = false;
+  size_t mesh_frozen_at_elements_ = 0;
+  double direct_coarsening_ = 1.0;
   uint32_t shooter_surface_ = 0;  // the surface shooting now; read-only during a shot
   std::vector<Rgb> shooter_subtree_flux_;  // its subtreeUnshotFlux (not Haar); read-only during a shot
   // Checkpoint state: the pass being solved, the mesh size it began with, surfaces changed

@@ -1,0 +1,158 @@
+// `--memory-budget`: a bake under a budget that binds stays within 10% of it (resident memory
+// sampled from outside the process and the kernel's own peak), converges, and reads what an
+// unbounded bake reads at the calculation points; a budget the scene cannot fit is refused at
+// once, saying how much it needs.
+#include "jobs/process.h"
+#include "tests/scenes/building_generator.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SampledRun {
+  int status = -1;
+  uint64_t sampled_peak_bytes = 0;  // VmRSS read every 2 ms from this process
+};
+
+SampledRun runSampled(const std::vector<std::string>& argv, const fs::path& log) {
+  jobs::ChildProcess child(argv, fs::current_path(), log);
+  SampledRun run;
+  while (true) {
+    run.sampled_peak_bytes = std::max(run.sampled_peak_bytes, jobs::residentBytes(child.pid()));
+    if (const auto status = child.wait()) {
+      run.status = *status;
+      return run;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+std::vector<double> readLux(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> lux;
+  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  return lux;
+}
+
+nlohmann::json readJson(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string readText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class MemoryBudget : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::freshTempDir("memory_budget");
+    scenes::BuildingSpec spec;
+    spec.seed = 3;
+    spec.target_triangles = 1500;
+    const scenes::Building building = scenes::planBuilding(spec);
+    scenes::writeBuildingGlb(building, dir_ / "building.glb");
+    // The nightly quick bake's oracle: a tenth of the default's refinement, a minute's bake.
+    std::ofstream(dir_ / "spec.json") << R"({"oracle_tolerance": 0.002, "passes": 1})";
+    std::ofstream points(dir_ / "points.csv");
+    points << "x,y,z,nx,ny,nz\n";
+    for (const auto& room : building.rooms) {
+      if (room.sealed) continue;
+      const auto c = room.centre(0.8);
+      points << c.x << ',' << c.y << ',' << c.z << ",0,1,0\n";
+    }
+  }
+
+  std::vector<std::string> bakeArgs(const std::string& out, const std::string& budget) const {
+    return {RADIOSITY_CLI,  "bake", (dir_ / "building.glb").string(), "--out", (dir_ / out).string(),
+            "--points",     (dir_ / "points.csv").string(), "--config", (dir_ / "spec.json").string(),
+            "--residual", "0.1", "--threads", "1",
+            "--checkpoint-interval", "0", "--memory-budget", budget};
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIlluminance) {
+  // A budget far above the scene's needs changes nothing (the page stays 2048²): the reference,
+  // and the measured memory the binding budget is sized from.
+  const SampledRun wide = runSampled(bakeArgs("wide", "64GiB"), dir_ / "wide.log");
+  ASSERT_EQ(wide.status, 0) << readText(dir_ / "wide.log");
+  const auto wide_report = readJson(dir_ / "wide/report.json");
+  const auto& wide_budget = wide_report.at("memory").at("budget");
+  ASSERT_FALSE(wide_budget.at("mesh_frozen").get<bool>());
+  ASSERT_EQ(wide_budget.at("direct_coarsening").get<double>(), 1.0);
+  const std::vector<double> reference = readLux(dir_ / "wide/illuminance.csv");
+  ASSERT_GE(reference.size(), 3u);
+
+  // A budget whose mesh share is about a third of what the unbounded mesh took: the outputs
+  // take an eighth of it, a 512² page 3.25 MiB.
+  const double base = wide_budget.at("measured_base_bytes").get<double>();
+  const double mesh = wide_budget.at("mesh_bytes").get<double>();
+  const double budget_bytes = (base + 3.25 * 1048576.0 + 1.5 * mesh / 3.0) / (7.0 / 8.0);
+  const auto budget_mib = static_cast<long long>(std::ceil(budget_bytes / 1048576.0));
+  const SampledRun tight = runSampled(bakeArgs("tight", std::to_string(budget_mib) + "MiB"), dir_ / "tight.log");
+  ASSERT_EQ(tight.status, 0) << readText(dir_ / "tight.log");
+  const auto report = readJson(dir_ / "tight/report.json");
+  const auto& plan = report.at("memory").at("budget");
+  const double budget = plan.at("budget_bytes").get<double>();
+  EXPECT_EQ(budget, budget_mib * 1048576.0);
+  // The budget binds: the mesh is coarser than the unbounded one, and the report says why.
+  EXPECT_TRUE(plan.at("direct_coarsening").get<double>() > 1.0 || plan.at("mesh_frozen").get<bool>()) << plan;
+  EXPECT_LT(report.at("result").at("elements").get<double>(), wide_report.at("result").at("elements").get<double>());
+  EXPECT_NE(readText(dir_ / "tight.log").find("memory budget of " + std::to_string(budget_mib) + " MiB"),
+            std::string::npos);
+  EXPECT_TRUE(report.at("result").at("converged").get<bool>());
+  EXPECT_LE(double(tight.sampled_peak_bytes), 1.1 * budget) << "sampled from outside";
+  EXPECT_LE(report.at("memory").at("peak_rss_bytes").get<double>(), 1.1 * budget) << "getrusage";
+  // Measured (seed 3, 1,500 triangles): the coarser mesh moves the lit rooms' points by under
+  // 1%; 2% is the bound (the issue's 1% is for a store four times the budget, out of core).
+  const std::vector<double> lux = readLux(dir_ / "tight/illuminance.csv");
+  ASSERT_EQ(lux.size(), reference.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < lux.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(lux[i]));
+    EXPECT_NEAR(lux[i], reference[i], 0.02 * reference[i]) << "point " << i;
+    worst = std::max(worst, std::abs(lux[i] / reference[i] - 1.0));
+  }
+  std::cout << "budget " << budget_mib << " MiB: peak " << double(tight.sampled_peak_bytes) / 1048576.0
+            << " MiB sampled, " << report.at("memory").at("peak_rss_bytes").get<double>() / 1048576.0
+            << " MiB getrusage (unbounded " << double(wide.sampled_peak_bytes) / 1048576.0 << "); elements "
+            << report.at("result").at("elements") << " of " << wide_report.at("result").at("elements")
+            << ", direct coarsening " << plan.at("direct_coarsening") << ", mesh frozen " << plan.at("mesh_frozen")
+            << "; worst point " << 100.0 * worst << "% off\n";
+}
+
+TEST_F(MemoryBudget, ABudgetTheSceneCannotFitIsRefusedAtOnceSayingWhatItNeeds) {
+  const SampledRun run = runSampled(bakeArgs("small", "8MiB"), dir_ / "small.log");
+  ASSERT_TRUE(WIFEXITED(run.status));
+  EXPECT_NE(WEXITSTATUS(run.status), 0);
+  const std::string log = readText(dir_ / "small.log");
+  EXPECT_NE(log.find("building.glb: a memory budget of 8 MiB is too small"), std::string::npos) << log;
+  const auto at = log.find("needs at least ");
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_GT(std::stod(log.substr(at + 15)), 8.0);
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_FALSE(fs::exists(dir_ / "small/report.json"));
+}
+
+}  // namespace
+}  // namespace rad

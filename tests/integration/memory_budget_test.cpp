@@ -4,6 +4,7 @@
 // once, saying how much it needs.
 #include "jobs/process.h"
 #include "tests/scenes/building_generator.h"
+#include "tests/scenes/work_plane.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -38,15 +39,6 @@ SampledRun runSampled(const std::vector<std::string>& argv, const fs::path& log)
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-}
-
-std::vector<double> readLux(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<double> lux;
-  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
-  return lux;
 }
 
 nlohmann::json readJson(const fs::path& path) {
@@ -100,7 +92,7 @@ TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIllumi
   const auto& wide_budget = wide_report.at("memory").at("budget");
   ASSERT_FALSE(wide_budget.at("mesh_frozen").get<bool>());
   ASSERT_EQ(wide_budget.at("direct_coarsening").get<double>(), 1.0);
-  const std::vector<double> reference = readLux(dir_ / "wide/illuminance.csv");
+  const std::vector<double> reference = test::readLuxColumn(dir_ / "wide/illuminance.csv");
   ASSERT_GE(reference.size(), 3u);
 
   // A budget whose mesh share is about a third of what the unbounded mesh took: the outputs
@@ -125,7 +117,7 @@ TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIllumi
   EXPECT_LE(report.at("memory").at("peak_rss_bytes").get<double>(), 1.1 * budget) << "getrusage";
   // Measured (seed 3, 1,500 triangles): the coarser mesh moves the lit rooms' points by under
   // 1%; 2% is the bound (the 1% is for a store four times the budget, out of core).
-  const std::vector<double> lux = readLux(dir_ / "tight/illuminance.csv");
+  const std::vector<double> lux = test::readLuxColumn(dir_ / "tight/illuminance.csv");
   ASSERT_EQ(lux.size(), reference.size());
   double worst = 0.0;
   for (size_t i = 0; i < lux.size(); ++i) {

@@ -22,15 +22,6 @@ using Clock = std::chrono::steady_clock;
 
 const fs::path kScene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/cornell_box.gltf";
 
-std::vector<double> readLux(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<double> lux;
-  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
-  return lux;
-}
-
 void writePoints(const fs::path& path) {
   std::ofstream out(path);
   out << "x,y,z,nx,ny,nz\n";
@@ -70,7 +61,7 @@ TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
   const auto whole = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t_whole);
   ASSERT_TRUE(whole_ended);
   ASSERT_EQ(whole_status, 0);
-  const std::vector<double> reference = readLux(dir / "whole/illuminance.csv");
+  const std::vector<double> reference = test::readLuxColumn(dir / "whole/illuminance.csv");
   ASSERT_EQ(reference.size(), 25u);
 
   // Kill moments from a fixed seed, each a random 5% to 20% of the uninterrupted bake's time:
@@ -109,7 +100,7 @@ TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
   ASSERT_TRUE(ended);
   ASSERT_EQ(status, 0) << "the last resume failed";
   EXPECT_GE(kills, 3);
-  const std::vector<double> resumed = readLux(out / "illuminance.csv");
+  const std::vector<double> resumed = test::readLuxColumn(out / "illuminance.csv");
   ASSERT_EQ(resumed.size(), reference.size());
   for (size_t i = 0; i < reference.size(); ++i)
     EXPECT_NEAR(resumed[i], reference[i], 0.01 * reference[i]) << "point " << i;

@@ -3,6 +3,7 @@
 #include "engine/bake.h"
 #include "engine/scene/gltf_import.h"
 #include "engine/scene/polygon.h"
+#include "tests/scenes/work_plane.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -46,15 +47,6 @@ std::vector<IlluminancePoint> workPlanePoints(const std::filesystem::path& scene
   return points;
 }
 
-std::vector<double> readLux(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<double> lux;
-  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
-  return lux;
-}
-
 struct Difference {
   double mean_relative = 0.0;  // |mean(E) − mean(E_ref)| / mean(E_ref)
   double max_relative = 0.0;   // over the points where E_ref is at least 1% of its mean
@@ -87,7 +79,7 @@ ComponentBake bakeWith(VisibilityKind kind, const std::string& name, const std::
   options.oracle_tolerance = 1e-3;
   bake(scene, out, options, points);
   ComponentBake b;
-  b.lux = readLux(out / "illuminance.csv");
+  b.lux = test::readLuxColumn(out / "illuminance.csv");
   std::ifstream in(out / "report.json");
   in >> b.report;
   std::filesystem::remove_all(out);

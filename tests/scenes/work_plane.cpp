@@ -4,7 +4,9 @@
 
 #include <glm/glm.hpp>
 
+#include <fstream>
 #include <stdexcept>
+#include <string>
 
 namespace rad::test {
 
@@ -32,6 +34,15 @@ std::vector<IlluminancePoint> workPlanePoints(const std::filesystem::path& scene
                                               int count_t, double margin) {
   const Scene s = loadGltf(scene);
   return workPlanePoints(mergeCoplanarTriangles(s), height, count_s, count_t, margin);
+}
+
+std::vector<double> readLuxColumn(const std::filesystem::path& illuminance_csv) {
+  std::ifstream in(illuminance_csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> lux;
+  while (std::getline(in, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  return lux;
 }
 
 }  // namespace rad::test

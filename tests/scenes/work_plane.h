@@ -19,4 +19,7 @@ std::vector<IlluminancePoint> workPlanePoints(const std::vector<Polygon>& polygo
 std::vector<IlluminancePoint> workPlanePoints(const std::filesystem::path& scene, double height = 0.8,
                                               int count_s = 20, int count_t = 10, double margin = 0.5);
 
+// The last column (lux) of a bake's illuminance.csv, row by row after the header.
+std::vector<double> readLuxColumn(const std::filesystem::path& illuminance_csv);
+
 }  // namespace rad::test

@@ -250,26 +250,34 @@ struct MemoryPlan {
 
 size_t lightmapPageBytes(int size) { return size_t(size) * size * (3 * sizeof(float) + 1); }
 
-MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now) {
+// The shares of a budget of `budget` bytes, before the mesh's.
+MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base) {
   MemoryPlan m;
-  m.budget = budgetBytes(o);
+  m.budget = budget;
   m.base = base;
   // A page takes at most an eighth of the budget (down to 256 × 256): more, smaller pages.
   m.page_size = o.lightmap_page_size;
-  while (m.page_size > 256 && lightmapPageBytes(m.page_size) > m.budget / 8) m.page_size /= 2;
+  while (m.page_size > 256 && lightmapPageBytes(m.page_size) > budget / 8) m.page_size /= 2;
   m.page = lightmapPageBytes(m.page_size);
-  m.outputs = m.budget / 8;
-  m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(o) : 0;
-  // Room for at least twice the starting mesh.
-  const size_t need = base + m.page + m.outputs + m.store + 2 * mesh_now;
-  if (m.budget < need) {
-    const auto mib = [](double bytes) { return std::to_string(static_cast<long long>(std::ceil(bytes / double(kMiB)))); };
-    // The smallest budget that passes: the outputs' and the store's shares grow with it.
-    const double shares = 1.0 - 1.0 / 8 - (o.checkpoint_interval_s > 0.0 ? 2.0 / 16 : 0.0);
-    throw InputError(scene_name + ": a memory budget of " + mib(double(m.budget)) + " MiB is too small: the scene, its "
-                     "ray-tracing index and the solver's starting mesh take " + mib(double(base)) + " MiB and a " +
-                     std::to_string(m.page_size) + "² lightmap page " + mib(double(m.page)) +
-                     " MiB; this bake needs at least " + mib(double(base + m.page + 2 * mesh_now) / shares) + " MiB");
+  m.outputs = budget / 8;
+  m.store = o.checkpoint_interval_s > 0.0 ? 2 * (budget / 16) : 0;
+  return m;
+}
+
+// What the budget must hold besides the mesh's growth: room for at least twice the starting mesh.
+size_t memoryNeeded(const MemoryPlan& m, size_t mesh_now) { return m.base + m.page + m.outputs + m.store + 2 * mesh_now; }
+
+MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now) {
+  MemoryPlan m = memorySharesOf(budgetBytes(o), o, base);
+  if (m.budget < memoryNeeded(m, mesh_now)) {
+    // The smallest budget, in whole MiB, that holds its own shares (they grow with it).
+    size_t least = (base + 2 * mesh_now) / kMiB + 1;
+    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base), mesh_now)) ++least;
+    const auto mib = [](size_t bytes) { return std::to_string((bytes + kMiB - 1) / kMiB); };
+    throw InputError(scene_name + ": a memory budget of " + mib(m.budget) + " MiB is too small: the scene, its "
+                     "ray-tracing index and the solver's starting mesh take " + mib(base) + " MiB and a " +
+                     std::to_string(m.page_size) + "² lightmap page " + mib(m.page) +
+                     " MiB; this bake needs at least " + std::to_string(least) + " MiB");
   }
   const size_t share = m.budget - base - m.page - m.outputs - m.store;
   // An in-memory store (no checkpoints) holds a copy of every hierarchy's record besides the

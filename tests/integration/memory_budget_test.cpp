@@ -144,6 +144,12 @@ TEST_F(MemoryBudget, ABudgetTheSceneCannotFitIsRefusedAtOnceSayingWhatItNeeds) {
   EXPECT_GT(std::stod(log.substr(at + 15)), 8.0);
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
   EXPECT_FALSE(fs::exists(dir_ / "small/report.json"));
+  // What it says it needs is enough: that budget is not refused (the direct pass only; 1 MiB more
+  // for what a second process's measured base may differ by).
+  std::vector<std::string> args = bakeArgs("least", std::to_string(std::stoi(log.substr(at + 15)) + 1) + "MiB");
+  args.insert(args.end(), {"--residual", "1"});
+  const SampledRun least = runSampled(args, dir_ / "least.log");
+  EXPECT_EQ(least.status, 0) << readText(dir_ / "least.log");
 }
 
 }  // namespace

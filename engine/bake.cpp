@@ -210,10 +210,7 @@ size_t budgetBytes(const BakeOptions& o) { return static_cast<size_t>(o.memory_b
 
 // What the element store may keep in memory: its record cache and SQLite's mapped read window
 // (mapped pages count as resident). Under a budget, a sixteenth of it each.
-size_t storeCacheBytes(const BakeOptions& o) {
-  const size_t budget = budgetBytes(o);
-  return budget > 0 ? budget / 16 : size_t{64} << 20;
-}
+size_t storeCacheBytes(size_t budget) { return budget > 0 ? budget / 16 : size_t{64} << 20; }
 
 CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const BakeOptions& options,
                                     std::vector<std::string>& warnings) {
@@ -230,8 +227,8 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
   storage::SqliteStoreOptions store_options;
   // The solution itself is in memory; the cache only spares re-reading link lists.
-  store_options.cache_bytes = storeCacheBytes(options);
-  if (budgetBytes(options) > 0) store_options.mmap_bytes = storeCacheBytes(options);
+  store_options.cache_bytes = storeCacheBytes(budgetBytes(options));
+  if (budgetBytes(options) > 0) store_options.mmap_bytes = store_options.cache_bytes;
   c.store = std::make_unique<storage::SqliteStore>(file, store_options);
   c.resumed_from_file = options.resume && exists;
   return c;
@@ -260,7 +257,7 @@ MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base) {
   while (m.page_size > 256 && lightmapPageBytes(m.page_size) > budget / 8) m.page_size /= 2;
   m.page = lightmapPageBytes(m.page_size);
   m.outputs = budget / 8;
-  m.store = o.checkpoint_interval_s > 0.0 ? 2 * (budget / 16) : 0;
+  m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(budget) : 0;
   return m;
 }
 

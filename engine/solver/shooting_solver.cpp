@@ -558,12 +558,9 @@ size_t ShootingSolver::directPass() {
       over = !last_try && meshBytes() >= mesh_byte_limit_;
     }
     if (!over) break;
-    for (uint32_t si = 0; si < n; ++si) {
-      const Surface& surface = solution_.surfaces[si];
-      solution_.hierarchies[si] = makeHierarchy(polygons_[surface.polygon], surface.basis);
-      rad::resetToEmission(solution_.hierarchies[si], surface.exitance);
-    }
-    std::fill(dirty_.begin(), dirty_.end(), 1);
+    for (uint32_t si = 0; si < n; ++si)
+      solution_.hierarchies[si] = makeHierarchy(polygons_[solution_.surfaces[si].polygon], solution_.surfaces[si].basis);
+    resetToEmission();
     pairs = 0;
     direct_coarsening_ *= 2.0;
   }
@@ -578,6 +575,12 @@ size_t ShootingSolver::meshBytes() const {
     bytes += 2 * h.elements.size() * (sizeof(Element) + (n - 1) * kFieldCount * sizeof(Rgb) + (n > 1 ? n * sizeof(double) : 0));
   }
   return bytes;
+}
+
+void ShootingSolver::recordMeshBudget(SolveStats& stats) const {
+  stats.mesh_frozen_by_budget = mesh_frozen_;
+  stats.mesh_frozen_at_elements = mesh_frozen_at_elements_;
+  stats.direct_coarsening = direct_coarsening_;
 }
 
 void ShootingSolver::freezeMeshOverLimit() {
@@ -1106,9 +1109,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
       // The series goes on from where the killed bake left it.
       t0 -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(state->elapsed_s));
       if (state->finished) {
-        stats.mesh_frozen_by_budget = mesh_frozen_;
-        stats.mesh_frozen_at_elements = mesh_frozen_at_elements_;
-        stats.direct_coarsening = direct_coarsening_;
+        recordMeshBudget(stats);
         return stats;
       }
       resumed = true;
@@ -1134,9 +1135,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
-  stats.mesh_frozen_by_budget = mesh_frozen_;
-  stats.mesh_frozen_at_elements = mesh_frozen_at_elements_;
-  stats.direct_coarsening = direct_coarsening_;
+  recordMeshBudget(stats);
   std::fill(dirty_.begin(), dirty_.end(), 1);
   saveCheckpoint(stats, secondsSince(t0), true);
   return stats;

@@ -137,6 +137,7 @@ class ShootingSolver {
   void resetToEmission();
   bool meshGrows() const { return options_.refine_mesh && !mesh_frozen_; }
   void freezeMeshOverLimit();
+  void recordMeshBudget(SolveStats& stats) const;
   // `resumed`: the pass continues from a checkpoint (its direct light is in the hierarchies).
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
                  const std::function<void(const ConvergencePoint&, size_t shots)>& progress, bool resumed);

@@ -10,6 +10,12 @@
 
 namespace rad {
 
+// atan2(y, x) for y >= 0: the angle in [0, π] between two vectors, from the length of their cross
+// product and their dot product. Within 2 ulp of std::atan2; the contour integral calls it per
+// edge per quadrature point, and glibc's atan2 took a quarter of a bake's time (its special
+// cases and correctly rounded slow path are what the kernel does not need).
+double angleFromSinCos(double y, double x);
+
 // Form factor from the differential area at x (normal n) to the planar polygon `poly`
 // (world space, any winding), restricted to the part above x's tangent plane. The polygon
 // emits from the side its normal `emitter_normal` points to; x behind it gets 0.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 namespace rad {
 namespace {
@@ -26,6 +27,33 @@ TEST(FormFactor, GaussLegendreIntegratesPolynomialsExactly) {
       EXPECT_NEAR(sum, 1.0 / (degree + 1), 1e-13) << "n=" << n << " degree=" << degree;
     }
   }
+}
+
+// The kernel's own arctangent against libm's, over the angles an edge can subtend (y >= 0) and
+// over magnitudes from millimetres squared to kilometres squared.
+TEST(FormFactor, AngleFromSinCosAgreesWithAtan2) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(0.0, std::numbers::pi), exponent(-12.0, 12.0);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double g = angle(rng), r = std::pow(10.0, exponent(rng));
+    const double y = r * std::sin(g), x = r * std::cos(g);
+    const double expected = std::atan2(y, x);
+    worst = std::max(worst, std::abs(angleFromSinCos(y, x) - expected) / std::max(expected, 1e-300));
+  }
+  EXPECT_LT(worst, 4.5e-16);  // 2 ulp
+  for (const double tiny : {1e-300, 1e-18, 1e-9})
+    for (const double x : {1.0, -1.0, 0.66, -0.66, 1.0 / 0.66}) {
+      EXPECT_NEAR(angleFromSinCos(tiny, x), std::atan2(tiny, x), 4.5e-16 * std::abs(std::atan2(tiny, x)) + 1e-300)
+          << tiny << " " << x;
+      EXPECT_NEAR(angleFromSinCos(x > 0 ? x : -x, tiny), std::atan2(std::abs(x), tiny), 1e-15);
+    }
+  EXPECT_EQ(angleFromSinCos(0.0, 0.0), 0.0);
+  EXPECT_EQ(angleFromSinCos(0.0, 2.0), 0.0);
+  EXPECT_NEAR(angleFromSinCos(0.0, -2.0), std::numbers::pi, 1e-16);
+  EXPECT_NEAR(angleFromSinCos(3.0, 0.0), std::numbers::pi / 2, 1e-16);
+  EXPECT_NEAR(angleFromSinCos(1.0, 1.0), std::numbers::pi / 4, 1e-16);
+  EXPECT_TRUE(std::isnan(angleFromSinCos(std::nan(""), 1.0)));
 }
 
 TEST(FormFactor, DifferentialElementToCoaxialDisk) {

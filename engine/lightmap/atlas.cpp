@@ -60,6 +60,29 @@ class ShelfPacker {
   int x_ = 0, y_ = 0, shelf_height_ = 0;
 };
 
+// A page is not halved below this (nor is one smaller asked for made smaller).
+constexpr int kSmallestShrunkPage = 256;
+
+bool fitsOnOnePage(std::vector<Chart> charts, const std::vector<uint32_t>& order, int page_size) {
+  ShelfPacker packer(page_size);
+  for (uint32_t s : order) {
+    Chart& c = charts[s];
+    if (c.width + 2 * Atlas::kPadding > page_size || c.height + 2 * Atlas::kPadding > page_size) return false;
+    packer.place(c);
+  }
+  return packer.pageCount() == 1;
+}
+
+// The page side: the largest allowed, halved while every chart still fits one page. The
+// default texel budget (2^19 texels) fills about a third of a 2048² page, and a page of float
+// RGB is the outputs' largest allocation (48 MiB at 2048², 12 MiB at 1024²), so most bakes
+// write a quarter of the image for the same texels.
+int pageSideFor(const std::vector<Chart>& charts, const std::vector<uint32_t>& order, int largest) {
+  int side = largest;
+  while (side / 2 >= kSmallestShrunkPage && fitsOnOnePage(charts, order, side / 2)) side /= 2;
+  return side;
+}
+
 }  // namespace
 
 double chooseTexelSize(const std::vector<Polygon>& polygons, const Solution& solution,
@@ -114,6 +137,7 @@ Atlas Atlas::build(const std::vector<Polygon>& polygons, const Solution& solutio
     if (ca.height != cb.height) return ca.height > cb.height;
     return ca.width > cb.width;
   });
+  atlas.page_size_ = pageSideFor(atlas.charts_, order, options.lightmap_page_size);
   ShelfPacker packer(atlas.page_size_);
   for (uint32_t s : order) packer.place(atlas.charts_[s]);
   atlas.page_count_ = order.empty() ? 0 : packer.pageCount();

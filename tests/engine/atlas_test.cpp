@@ -94,6 +94,45 @@ TEST(Atlas, PackedChartsNeverOverlapAndStayOnTheirPage) {
   EXPECT_GT(double(used) / (double(atlas.pageCount() - 1) * 256 * 256), 0.7);
 }
 
+// The charts' texels are fixed by the texel size; the page is the smallest halving of the
+// allowed one that holds them all on one page (a quarter of the image for the same lightmap).
+TEST(Atlas, ChartsThatFitASmallerPageGetIt) {
+  const test::LitScene lit = randomRectangles(300, 7);
+  BakeOptions options;
+  options.texel_size = 0.05;
+  options.lightmap_page_size = 256;
+  const Atlas packed = Atlas::build(lit.polygons, lit.solution, options);
+  ASSERT_GT(packed.pageCount(), 1);  // more than one 256² page: nothing to shrink
+  EXPECT_EQ(packed.pageSize(), 256);
+  size_t padded = 0;
+  for (const Chart& c : packed.charts()) padded += size_t(c.width + 2 * Atlas::kPadding) * (c.height + 2 * Atlas::kPadding);
+
+  options.lightmap_page_size = 4096;
+  const Atlas shrunk = Atlas::build(lit.polygons, lit.solution, options);
+  EXPECT_EQ(shrunk.pageCount(), 1);
+  EXPECT_LT(shrunk.pageSize(), 4096);
+  EXPECT_GE(shrunk.pageSize(), 256);
+  EXPECT_EQ(shrunk.texelSize(), packed.texelSize());
+  EXPECT_EQ(shrunk.texelCount(), packed.texelCount());
+  // It holds the padded charts, and half of it would not have.
+  EXPECT_GE(double(shrunk.pageSize()) * shrunk.pageSize(), double(padded));
+  std::vector<Cell> cells;
+  for (const Chart& c : shrunk.charts()) {
+    const Cell cell = cellOf(c);
+    ASSERT_EQ(cell.page, 0);
+    ASSERT_GE(cell.x0, 0);
+    ASSERT_GE(cell.y0, 0);
+    ASSERT_LE(cell.x1, shrunk.pageSize());
+    ASSERT_LE(cell.y1, shrunk.pageSize());
+    cells.push_back(cell);
+  }
+  for (size_t a = 0; a < cells.size(); ++a)
+    for (size_t b = a + 1; b < cells.size(); ++b)
+      ASSERT_FALSE(overlap(cells[a], cells[b])) << "charts " << a << " and " << b;
+  options.lightmap_page_size = shrunk.pageSize() / 2;
+  EXPECT_GT(Atlas::build(lit.polygons, lit.solution, options).pageCount(), 1);
+}
+
 TEST(Atlas, IsDeterministic) {
   const test::LitScene lit = randomRectangles(100, 3);
   BakeOptions options;

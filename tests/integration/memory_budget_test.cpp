@@ -84,7 +84,7 @@ class MemoryBudget : public ::testing::Test {
 };
 
 TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIlluminance) {
-  // A budget far above the scene's needs changes nothing (the page stays 2048²): the reference,
+  // A budget far above the scene's needs changes nothing (the page is the atlas's own): the reference,
   // and the measured memory the binding budget is sized from.
   const SampledRun wide = runSampled(bakeArgs("wide", "64GiB"), dir_ / "wide.log");
   ASSERT_EQ(wide.status, 0) << readText(dir_ / "wide.log");

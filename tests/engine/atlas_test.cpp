@@ -22,6 +22,24 @@ bool overlap(const Cell& a, const Cell& b) {
   return a.page == b.page && a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
 
+// Every chart with its padding inside its page, and no two overlapping; returns the cells.
+std::vector<Cell> expectChartsOnTheirPagesApart(const Atlas& atlas) {
+  std::vector<Cell> cells;
+  for (const Chart& c : atlas.charts()) {
+    const Cell cell = cellOf(c);
+    EXPECT_GE(cell.x0, 0);
+    EXPECT_GE(cell.y0, 0);
+    EXPECT_LE(cell.x1, atlas.pageSize());
+    EXPECT_LE(cell.y1, atlas.pageSize());
+    EXPECT_LT(c.page, atlas.pageCount());
+    cells.push_back(cell);
+  }
+  for (size_t a = 0; a < cells.size(); ++a)
+    for (size_t b = a + 1; b < cells.size(); ++b)
+      EXPECT_FALSE(overlap(cells[a], cells[b])) << "charts " << a << " and " << b;
+  return cells;
+}
+
 // Many random rectangles, as single-surface polygons.
 test::LitScene randomRectangles(int count, unsigned seed) {
   test::LitScene lit;
@@ -74,19 +92,7 @@ TEST(Atlas, PackedChartsNeverOverlapAndStayOnTheirPage) {
   options.lightmap_page_size = 256;
   const Atlas atlas = Atlas::build(lit.polygons, lit.solution, options);
   EXPECT_GT(atlas.pageCount(), 1);
-  std::vector<Cell> cells;
-  for (const Chart& c : atlas.charts()) {
-    const Cell cell = cellOf(c);
-    ASSERT_GE(cell.x0, 0);
-    ASSERT_GE(cell.y0, 0);
-    ASSERT_LE(cell.x1, atlas.pageSize());
-    ASSERT_LE(cell.y1, atlas.pageSize());
-    ASSERT_LT(c.page, atlas.pageCount());
-    cells.push_back(cell);
-  }
-  for (size_t a = 0; a < cells.size(); ++a)
-    for (size_t b = a + 1; b < cells.size(); ++b)
-      ASSERT_FALSE(overlap(cells[a], cells[b])) << "charts " << a << " and " << b;
+  const std::vector<Cell> cells = expectChartsOnTheirPagesApart(atlas);
   // Shelf packing fills every page but the last one well.
   size_t used = 0;
   for (const Cell& c : cells)
@@ -116,19 +122,7 @@ TEST(Atlas, ChartsThatFitASmallerPageGetIt) {
   EXPECT_EQ(shrunk.texelCount(), packed.texelCount());
   // It holds the padded charts, and half of it would not have.
   EXPECT_GE(double(shrunk.pageSize()) * shrunk.pageSize(), double(padded));
-  std::vector<Cell> cells;
-  for (const Chart& c : shrunk.charts()) {
-    const Cell cell = cellOf(c);
-    ASSERT_EQ(cell.page, 0);
-    ASSERT_GE(cell.x0, 0);
-    ASSERT_GE(cell.y0, 0);
-    ASSERT_LE(cell.x1, shrunk.pageSize());
-    ASSERT_LE(cell.y1, shrunk.pageSize());
-    cells.push_back(cell);
-  }
-  for (size_t a = 0; a < cells.size(); ++a)
-    for (size_t b = a + 1; b < cells.size(); ++b)
-      ASSERT_FALSE(overlap(cells[a], cells[b])) << "charts " << a << " and " << b;
+  expectChartsOnTheirPagesApart(shrunk);
   options.lightmap_page_size = shrunk.pageSize() / 2;
   EXPECT_GT(Atlas::build(lit.polygons, lit.solution, options).pageCount(), 1);
 }

@@ -104,8 +104,4 @@ double overlapArea(const Polygon2& a, const Polygon2& b) {
   return std::abs(signedArea(rest));
 }
 
-std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& poly, const Vec3& x, const Vec3& n) {
-  return clipPass(poly, [&](const Vec3& y) { return glm::dot(n, y - x); });
-}
-
 }  // namespace rad

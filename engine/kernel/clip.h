@@ -20,7 +20,4 @@ std::vector<Polygon2> subtractConvex(const Polygon2& a, const Polygon2& b, doubl
 // Area of the intersection of two convex polygons.
 double overlapArea(const Polygon2& a, const Polygon2& b);
 
-// Clips a planar polygon to the half-space n · (y − x) >= 0.
-std::vector<Vec3> clipToHalfSpace(const std::vector<Vec3>& poly, const Vec3& x, const Vec3& n);
-
 }  // namespace rad

@@ -25,7 +25,7 @@ double atanUnit(double t) {
 }
 
 // Lambert: F = 1/(2π) Σ_k γ_k n · (R_k × R_k+1)/|R_k × R_k+1|, γ_k the angle between R_k, R_k+1.
-// `r` holds the corners relative to x, and `r2` their squared squared_lengths.
+// `r` holds the corners relative to x, and `r2` their squared lengths.
 double lambertContour(const Vec3& n, std::span<const Vec3> r, std::span<const double> r2) {
   double sum = 0.0;
   for (size_t k = 0; k < r.size(); ++k) {
@@ -48,8 +48,8 @@ double lambertContour(const Vec3& n, std::span<const Vec3> r, std::span<const do
 // of the hierarchy have few corners; a larger polygon takes the heap.
 constexpr size_t kStackCorners = 16;
 
-// The corners of `r` (relative to x) on or above the plane through x with normal n, in the
-// order Sutherland–Hodgman's pass gives them (the same as clipToHalfSpace's).
+// The corners of `r` (relative to x) on or above the plane through x with normal n: one
+// Sutherland–Hodgman pass (clip.cpp's clipPass, into a caller's buffer).
 size_t clipAbove(std::span<const Vec3> r, const Vec3& n, std::span<Vec3> out) {
   size_t count = 0;
   for (size_t i = 0; i < r.size(); ++i) {

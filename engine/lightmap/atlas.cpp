@@ -69,8 +69,9 @@ bool fitsOnOnePage(std::vector<Chart> charts, const std::vector<uint32_t>& order
     Chart& c = charts[s];
     if (c.width + 2 * Atlas::kPadding > page_size || c.height + 2 * Atlas::kPadding > page_size) return false;
     packer.place(c);
+    if (c.page > 0) return false;
   }
-  return packer.pageCount() == 1;
+  return true;
 }
 
 // The page side: the largest allowed, halved while every chart still fits one page. The

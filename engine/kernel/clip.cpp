@@ -6,23 +6,11 @@
 namespace rad {
 namespace {
 
-// One Sutherland–Hodgman pass against the half-plane inside(p) >= 0, inside affine.
+// One pass into a new polygon; fewer than three corners left is no polygon.
 template <typename Point, typename Inside>
 std::vector<Point> clipPass(const std::vector<Point>& poly, Inside inside) {
-  std::vector<Point> out;
-  if (poly.empty()) return out;
-  out.reserve(poly.size() + 2);
-  for (size_t i = 0; i < poly.size(); ++i) {
-    const Point& a = poly[i];
-    const Point& b = poly[(i + 1) % poly.size()];
-    const double da = inside(a);
-    const double db = inside(b);
-    if (da >= 0.0) out.push_back(a);
-    if ((da >= 0.0) != (db >= 0.0)) {
-      const double t = da / (da - db);
-      out.push_back(a + t * (b - a));
-    }
-  }
+  std::vector<Point> out(2 * poly.size());
+  out.resize(clipPassInto<Point>(poly, inside, out));
   return out.size() >= 3 ? out : std::vector<Point>{};
 }
 

@@ -1,5 +1,7 @@
 #include "engine/kernel/form_factor.h"
 
+#include "engine/kernel/clip.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -48,31 +50,14 @@ double lambertContour(const Vec3& n, std::span<const Vec3> r, std::span<const do
 // of the hierarchy have few corners; a larger polygon takes the heap.
 constexpr size_t kStackCorners = 16;
 
-// The corners of `r` (relative to x) on or above the plane through x with normal n: one
-// Sutherland–Hodgman pass (clip.cpp's clipPass, into a caller's buffer).
-size_t clipAbove(std::span<const Vec3> r, const Vec3& n, std::span<Vec3> out) {
-  size_t count = 0;
-  for (size_t i = 0; i < r.size(); ++i) {
-    const Vec3& a = r[i];
-    const Vec3& b = r[i + 1 == r.size() ? 0 : i + 1];
-    const double da = glm::dot(n, a);
-    const double db = glm::dot(n, b);
-    if (da >= 0.0) out[count++] = a;
-    if ((da >= 0.0) != (db >= 0.0)) {
-      const double t = da / (da - db);
-      out[count++] = a + t * (b - a);
-    }
-  }
-  return count;
-}
-
 double contourAboveTangentPlane(const Vec3& n, std::span<Vec3> r, std::span<Vec3> clipped,
                                 std::span<double> squared_lengths) {
   bool all_above = true;
   for (const Vec3& v : r) all_above = all_above && glm::dot(n, v) >= 0.0;
   std::span<const Vec3> contour = r;
   if (!all_above) {
-    const size_t count = clipAbove(r, n, clipped);
+    // The part above x's tangent plane.
+    const size_t count = clipPassInto<Vec3>(r, [&](const Vec3& a) { return glm::dot(n, a); }, clipped);
     if (count < 3) return 0.0;
     contour = clipped.first(count);
   }

@@ -197,6 +197,17 @@ json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, 
   return plan;
 }
 
+// The shooting solve's paged working set: how well it held the hierarchies each shot needed.
+json meshCacheJson(const BakeOptions& o, const PagerCounters& c) {
+  return {{"limit_bytes", static_cast<size_t>(o.mesh_cache_mib * double(size_t{1} << 20))},
+          {"peak_resident_bytes", c.peak_resident_bytes},
+          {"hits", c.hits},
+          {"misses", c.misses},
+          {"hit_rate", c.hitRate()},
+          {"evictions", c.evictions},
+          {"records_put", c.puts}};
+}
+
 // The element store of a bake: the checkpoint file in the output folder, or memory when
 // checkpoints are off. A new bake starts a new file; a resumed one continues the old.
 struct CheckpointStore {
@@ -229,6 +240,12 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
   // The solution itself is in memory; the cache only spares re-reading link lists.
   store_options.cache_bytes = storeCacheBytes(budgetBytes(options));
   if (budgetBytes(options) > 0) store_options.mmap_bytes = store_options.cache_bytes;
+  // Paged, the evicted hierarchies pass through the store: its cache and mapped window would
+  // otherwise hold in memory what the mesh cache put out of it.
+  if (const auto mesh_cache = static_cast<size_t>(options.mesh_cache_mib * double(kMiB)); mesh_cache > 0) {
+    store_options.cache_bytes = std::min(store_options.cache_bytes, std::max<size_t>(mesh_cache / 4, size_t{1} << 16));
+    store_options.mmap_bytes = store_options.cache_bytes;
+  }
   c.store = std::make_unique<storage::SqliteStore>(file, store_options);
   c.resumed_from_file = options.resume && exists;
   return c;
@@ -403,6 +420,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (spectral_solve && p.scene.sky)
     throw InputError(scene_path.filename().string() +
                      ": the overcast sky has no spectrum yet: bake it with --spectral rgb, or without the sky");
+  if (options.mesh_cache_mib > 0.0 && options.checkpoint_interval_s <= 0.0)
+    throw InputError(scene_path.filename().string() + ": mesh_cache_mib pages hierarchies out to the SQLite element "
+                     "store, which checkpoints off leave in memory: set checkpoint_interval_s above 0");
+  if (options.mesh_cache_mib > 0.0 && options.points_series)
+    throw InputError(scene_path.filename().string() + ": points_series reads every hierarchy while the solve runs, "
+                     "which mesh_cache_mib keeps out of memory: use one or the other");
   // The plan culls luminaires, so it comes before anything indexes the scene's lights.
   const size_t imported_lights = p.scene.lights.size();
   clock.start("plan");
@@ -591,7 +614,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                      {"glb_back_faces", glb.back_faces}}},
       {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes},
                   {"store_bytes", store.byteCount()},
-                  {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)}}},
+                  {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)},
+                  {"mesh_cache", options.mesh_cache_mib > 0.0 ? meshCacheJson(options, solver.pagerCounters()) : json(nullptr)}}},
       {"timings", clock.phases()},
       {"wall_s", summary.wall_s},
       {"warnings", summary.warnings},

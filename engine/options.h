@@ -57,6 +57,14 @@ struct BakeOptions {
   // planMemory in engine/bake.cpp: what the scene and its ray-tracing index hold is measured,
   // a lightmap page and the outputs are set aside, and the rest is the mesh's.
   double memory_budget_mib = 0.0;
+  // The shooting solve's resident hierarchies (MiB of ShootingSolver::meshBytes; 0: all in
+  // memory). The others are paged out to the element store, so it needs checkpoints on (the
+  // SQLite store). The outputs still read every hierarchy back once the solve ends.
+  double mesh_cache_mib = 0.0;
+  // Paged, the next shooter is chosen among the surfaces with at least (1 − this) × the largest
+  // unshot flux, the one whose shot reads the fewest hierarchies from the store (Teller et al.'s
+  // ordered shooting); 0: always the largest.
+  double locality_window = 0.1;
 
   // Oracle: refine an interaction when its estimated transfer error exceeds this fraction of
   // the total power injected into the scene.

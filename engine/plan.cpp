@@ -210,6 +210,10 @@ json planReport(const BakePlan& plan, const Scene& scene, const BakeOptions& opt
       {"element_store", options.checkpoint_interval_s > 0.0
                             ? "SQLite file checkpoint.sqlite (WAL), the solver's state committed every " +
                                   std::to_string(options.checkpoint_interval_s) + " s; `radiosity resume` continues it"
+                                  + (options.mesh_cache_mib > 0.0
+                                         ? "; the solve's hierarchies paged out to it beyond " +
+                                               std::to_string(options.mesh_cache_mib) + " MiB in memory"
+                                         : std::string())
                             : "in memory (checkpoints off)"},
       {"interreflection", plan.interreflection},
       {"voxel_grid", plan.voxel_grid},

@@ -76,7 +76,7 @@ constexpr std::string_view kBakeUsage =
     "                         residual, time_limit_s, threads, texel_size, oracle_tolerance,\n"
     "                         min_element_size, voxel_size, link_rays, mutual_link_share,\n"
     "                         passes, max_links,\n"
-    "                         strip_aspect,\n"
+    "                         strip_aspect, mesh_cache_mib, locality_window,\n"
     "                         checkpoint_interval_s, input_geometry, points, spectra,\n"
     "                         bands, lights, sky, limits, version)\n"
     "  --light NODE=FILE      photometric file (.ies or .ldt) for the glTF nodes named NODE;\n"
@@ -100,6 +100,8 @@ constexpr std::string_view kBakeUsage =
     "  --memory-budget SIZE   keep the bake's resident memory within SIZE (512MiB, 2GiB):\n"
     "                         a coarser mesh where its share runs out; a scene that cannot\n"
     "                         fit is refused at once, saying what it needs (none)\n"
+    "  --mesh-cache SIZE      keep at most SIZE of the shooting solve's hierarchies in memory,\n"
+    "                         the rest paged to DIR/checkpoint.sqlite (needs checkpoints on)\n"
     "  --threads N            worker threads, 0 for all cores (0)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
@@ -184,6 +186,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--voxel-size", "voxel_size"},
     SharedOption{"--strip-aspect", "strip_aspect"},
     SharedOption{"--memory-budget", "memory_budget_mib"},
+    SharedOption{"--mesh-cache", "mesh_cache_mib"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",
@@ -240,7 +243,7 @@ void applySharedOption(BakeOptions& options, const SharedOption& option, const s
       jobs::setChoiceOption(options, option.key, text);
     else
       jobs::setNumberOption(options, option.key,
-                            option.key == "memory_budget_mib" ? double(parseSize(option.flag, text)) / 1048576.0
+                            option.key == "memory_budget_mib" || option.key == "mesh_cache_mib" ? double(parseSize(option.flag, text)) / 1048576.0
                                                               : parseNumber(option.flag, text));
   } catch (const jobs::OptionValueError& e) {
     throw UsageError(std::string(option.flag) + ": " + e.what());

@@ -39,6 +39,8 @@ constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
 // Surfaces the direct pass lights between two looks at the memory budget.
 constexpr size_t kDirectBlock = 256;
+// ... when paged (ShootingSolver::directPass, resetToEmission).
+constexpr size_t kPagedDirectBlock = 16;
 // How many times a direct pass over the memory budget starts again, each time coarser.
 constexpr int kMaxDirectCoarsenings = 4;
 // A partly hidden deposit is re-traced through the penumbra grid only when its visibility error
@@ -373,7 +375,8 @@ double unshotSpread(const ShooterNode& node, const SurfaceHierarchy& h) {
 ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons,
                                const Visibility& visibility, storage::ElementStore& store,
                                const BakeOptions& options)
-    : scene_(scene), polygons_(polygons), vis_(visibility), store_(store), options_(options) {
+    : scene_(scene), polygons_(polygons), vis_(visibility), store_(store), options_(options),
+      pager_(solution_, polygons, store, dirty_, static_cast<size_t>(options.mesh_cache_mib * 1048576.0)) {
   min_size_ = options.min_element_size > 0.0 ? options.min_element_size : scene.diagonal() / 400.0;
   solution_.surface_of.assign(polygons.size(), {-1, -1});
   for (uint32_t pi = 0; pi < polygons.size(); ++pi) {
@@ -409,6 +412,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
                          " basis need --links top or none");
   kept_.resize(solution_.surfaces.size());
   kept_known_.assign(solution_.surfaces.size(), false);
+  pager_.adoptAll();
 }
 
 void ShootingSolver::setSurfaceBasis(uint32_t surface, BasisKind basis) {
@@ -417,20 +421,25 @@ void ShootingSolver::setSurfaceBasis(uint32_t surface, BasisKind basis) {
   SurfaceHierarchy h = makeHierarchy(polygons_[s.polygon], basis);
   rad::resetToEmission(h, s.exitance);
   solution_.hierarchies[surface] = std::move(h);
+  pager_.adoptAll();
 }
 
 void ShootingSolver::loadHierarchies() {
-  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    const std::string what = "element store: surface " + std::to_string(s);
-    const auto bytes = store_.get({storage::RecordKind::hierarchy, s});
-    if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
-    solution_.hierarchies[s] = readHierarchyRecord(*bytes, solution_.surfaces[s].basis, what);
-    const auto& elements = solution_.hierarchies[s].elements;
-    for (const Element& e : elements)
-      if (e.first_child >= static_cast<int32_t>(elements.size()) ||
-          e.first_child + e.child_count > static_cast<int32_t>(elements.size()))
-        throw std::runtime_error("element store: surface " + std::to_string(s) + " has a broken hierarchy");
+  if (pager_.enabled()) {
+    // Paged in as the solve asks for them; read once here for their counts (and to check them).
+    pager_.reloadFromStore();
+    return;
   }
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
+    solution_.hierarchies[s] = readStoredHierarchy(store_, s, solution_.surfaces[s].basis);
+    dirty_[s] = 0;  // as the store has it
+  }
+}
+
+size_t ShootingSolver::meshElements() const {
+  size_t n = 0;
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) n += pager_.elementCount(s);
+  return n;
 }
 
 
@@ -544,22 +553,27 @@ size_t ShootingSolver::directPass() {
   // (a uniformly coarser mesh, rather than fine surfaces first and root elements after); the
   // last try lights every surface and freezes the mesh where the limit is reached.
   const bool limited = mesh_byte_limit_ != std::numeric_limits<size_t>::max();
-  const bool restartable = limited && elementCount(solution_) == n;
-  const size_t block = limited ? kDirectBlock : std::max<size_t>(n, 1);
+  const bool restartable = limited && meshElements() == n;
+  // Paged, a block's hierarchies are pinned while it is lit: a small block keeps the working set
+  // near the limit (the answer does not depend on the block unless the mesh is limited too).
+  const size_t block = limited ? kDirectBlock : pager_.enabled() ? kPagedDirectBlock : std::max<size_t>(n, 1);
   for (int attempt = 0;; ++attempt) {
     const bool last_try = !restartable || attempt == kMaxDirectCoarsenings;
     bool over = false;
     for (size_t begin = 0; begin < n && !over; begin += block) {
       if (last_try) freezeMeshOverLimit();
-      tbb::parallel_for(tbb::blocked_range<size_t>(begin, std::min(n, begin + block), 1),
-                        [&](const tbb::blocked_range<size_t>& range) {
-                          for (size_t si = range.begin(); si != range.end(); ++si) lightSurface(si);
-                        });
+      const size_t end = std::min(n, begin + block);
+      for (size_t si = begin; si < end; ++si) pager_.pin(static_cast<uint32_t>(si));
+      tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 1), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t si = range.begin(); si != range.end(); ++si) lightSurface(si);
+      });
+      pager_.release();
       over = !last_try && meshBytes() >= mesh_byte_limit_;
     }
     if (!over) break;
     for (uint32_t si = 0; si < n; ++si)
       solution_.hierarchies[si] = makeHierarchy(polygons_[solution_.surfaces[si].polygon], solution_.surfaces[si].basis);
+    pager_.adoptAll();
     resetToEmission();
     pairs = 0;
     direct_coarsening_ *= 2.0;
@@ -570,10 +584,7 @@ size_t ShootingSolver::directPass() {
 
 size_t ShootingSolver::meshBytes() const {
   size_t bytes = kept_bytes_;
-  for (const auto& h : solution_.hierarchies) {
-    const size_t n = static_cast<size_t>(basisSize(h.basis));
-    bytes += 2 * h.elements.size() * (sizeof(Element) + (n - 1) * kFieldCount * sizeof(Rgb) + (n > 1 ? n * sizeof(double) : 0));
-  }
+  for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) bytes += pager_.modelledBytes(s);
   return bytes;
 }
 
@@ -586,7 +597,7 @@ void ShootingSolver::recordMeshBudget(SolveStats& stats) const {
 void ShootingSolver::freezeMeshOverLimit() {
   if (mesh_frozen_ || mesh_byte_limit_ == std::numeric_limits<size_t>::max() || meshBytes() < mesh_byte_limit_) return;
   mesh_frozen_ = true;
-  mesh_frozen_at_elements_ = elementCount(solution_);
+  mesh_frozen_at_elements_ = meshElements();
 }
 
 void appendSurfacesAt(const Solution& solution, const std::vector<Polygon>& polygons, const RayHit& hit,
@@ -1008,6 +1019,9 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
       for (const auto& r : kept_[shooter]) receivers.push_back(r.receiver);
     }
   }
+  // The transfer runs in parallel over the receivers: every hierarchy it touches is in memory first.
+  pager_.pin(shooter);
+  for (const uint32_t r : receivers) pager_.pin(r);
   std::vector<ReceiverLinks> keep;
   transfer(shooter, receivers, enclosed, injected_flux, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
@@ -1018,6 +1032,7 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
   });
   clearUnshot(solution_.hierarchies[shooter]);
   markDirty(shooter);
+  pager_.release();
   if (reuse) ++stats.reused_shots;
   if (keep_all && !reuse) {
     dropEmpty(keep);
@@ -1047,7 +1062,9 @@ std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double inj
 
 size_t ShootingSolver::startFromEmission() {
   resetToEmission();
-  return directPass();
+  const size_t pairs = directPass();
+  pager_.makeAllResident();  // the gathering solver reads every hierarchy
+  return pairs;
 }
 
 void ShootingSolver::storeHierarchies() {
@@ -1058,7 +1075,8 @@ void ShootingSolver::storeHierarchies() {
 
 void ShootingSolver::putDirtyHierarchies() {
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
-    if (!dirty_[s]) continue;
+    // A paged-out hierarchy was put when it was evicted.
+    if (!dirty_[s] || !pager_.resident(s)) continue;
     store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution_.hierarchies[s]));
     dirty_[s] = 0;
   }
@@ -1068,8 +1086,11 @@ int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
   int32_t best = -1;
   double best_lm = 0.0;
   total_unshot_lm = 0.0;
+  const bool local = pager_.enabled() && options_.locality_window > 0.0;
+  if (local) unshot_scratch_.resize(solution_.surfaces.size());
   for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
-    const double u = luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
+    const double u = pager_.unshotLumens(s);
+    if (local) unshot_scratch_[s] = u;
     total_unshot_lm += u;
     // Surfaces within rounding of each other (a symmetric room's equal walls) go in index
     // order: a plain > would let the last bits, which move with the emission's scale, pick
@@ -1079,7 +1100,31 @@ int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
       best = static_cast<int32_t>(s);
     }
   }
-  return best;
+  return local && best >= 0 ? localShooter(best_lm) : best;
+}
+
+// Teller et al.'s ordering, for a store larger than the cache: among the surfaces with nearly
+// the most unshot flux, the one whose shot reads the fewest hierarchies back from the store
+// (itself and its receivers, where its links are known); ties to the larger flux, then the
+// lower index, so the order does not depend on the thread count.
+int32_t ShootingSolver::localShooter(double best_lm) const {
+  const double floor_lm = best_lm * (1.0 - options_.locality_window);
+  int32_t chosen = -1;
+  size_t chosen_misses = 0;
+  double chosen_lm = 0.0;
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
+    const double u = unshot_scratch_[s];
+    if (!(u > 0.0) || u < floor_lm) continue;
+    size_t misses = pager_.resident(s) ? 0 : 1;
+    if (links_known_[s])
+      for (const uint32_t r : links_[s]) misses += pager_.resident(r) ? 0 : 1;
+    if (chosen < 0 || misses < chosen_misses || (misses == chosen_misses && u > chosen_lm * (1.0 + kShooterTie))) {
+      chosen = static_cast<int32_t>(s);
+      chosen_misses = misses;
+      chosen_lm = u;
+    }
+  }
+  return chosen;
 }
 
 double ShootingSolver::totalUnshot() const {
@@ -1095,9 +1140,14 @@ size_t elementCount(const Solution& solution) {
 }
 
 void ShootingSolver::resetToEmission() {
-  std::fill(dirty_.begin(), dirty_.end(), 1);  // every value changes
-  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s)
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
+    pager_.pin(s);
     rad::resetToEmission(solution_.hierarchies[s], solution_.surfaces[s].exitance);
+    // Marked after the change: a surface evicted before its turn came was put as it was.
+    markDirty(s);
+    if ((s + 1) % kPagedDirectBlock == 0) pager_.release();
+  }
+  pager_.release();
 }
 
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
@@ -1110,6 +1160,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
       t0 -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(state->elapsed_s));
       if (state->finished) {
         recordMeshBudget(stats);
+        pager_.makeAllResident();
         return stats;
       }
       resumed = true;
@@ -1125,17 +1176,19 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
       kept_.assign(solution_.surfaces.size(), {});
       kept_known_.assign(solution_.surfaces.size(), false);
       kept_count_ = kept_bytes_ = 0;
-      mesh_before_ = elementCount(solution_);
+      mesh_before_ = meshElements();
     }
     solvePass(stats, t0, progress, resumed);
     resumed = false;
     ++stats.passes;
     // A pass that refined less than 1% more leaves the mesh as good as settled.
-    if (stats.stopped_by_time || elementCount(solution_) <= mesh_before_ + mesh_before_ / 100) break;
+    if (stats.stopped_by_time || meshElements() <= mesh_before_ + mesh_before_ / 100) break;
   }
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
   recordMeshBudget(stats);
+  // The outputs read every hierarchy (they are not paged yet).
+  pager_.makeAllResident();
   std::fill(dirty_.begin(), dirty_.end(), 1);
   saveCheckpoint(stats, secondsSince(t0), true);
   return stats;
@@ -1156,7 +1209,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     p.t_s = secondsSince(t0);
     p.unshot_fraction = injected_ > 0.0 ? unshot / injected_ : 0.0;
     p.residual = p.unshot_fraction;
-    p.elements = elementCount(solution_);
+    p.elements = meshElements();
     p.rss_bytes = currentRssBytes();
     p.pass = stats.passes + 1;
     // Keep the series short: every shot early on, then a geometric thinning.

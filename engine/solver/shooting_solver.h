@@ -6,6 +6,7 @@
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 #include "engine/solver/hierarchy.h"
+#include "engine/solver/hierarchy_pager.h"
 #include "engine/solver/solution.h"
 #include "engine/visibility/visibility.h"
 #include "storage/element_store.h"
@@ -132,6 +133,10 @@ class ShootingSolver {
   void storeHierarchies();
   size_t topLevelLinks() const { return total_links_; }
   size_t refinedInteractions() const { return refined_interactions_; }
+  // The bounded working set of the shooting solve (options.mesh_cache_mib).
+  const PagerCounters& pagerCounters() const { return pager_.counters(); }
+  // Every element of every surface, resident or paged out.
+  size_t meshElements() const;
 
  private:
   void resetToEmission();
@@ -185,6 +190,7 @@ class ShootingSolver {
               double eps, int depth, Interactions& interactions, bool unoccluded);
   // The surface with the most unshot flux (-1 when none has any); also sums all of it.
   int32_t selectShooter(double& total_unshot_lm) const;
+  int32_t localShooter(double best_lm) const;  // options.locality_window, when paged
   double totalUnshot() const;
 
   const Scene& scene_;
@@ -218,6 +224,9 @@ class ShootingSolver {
   size_t mesh_before_ = 0;
   std::vector<char> dirty_;
   std::chrono::steady_clock::time_point last_checkpoint_{};
+  // After solution_ and dirty_, which it holds by reference.
+  HierarchyPager pager_;
+  mutable std::vector<double> unshot_scratch_;  // selectShooter's per-surface flux, for localShooter
 };
 
 size_t elementCount(const Solution& solution);

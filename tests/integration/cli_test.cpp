@@ -525,6 +525,25 @@ TEST(Cli, GatheringRefusesASpectralBakeInOneLine) {
   EXPECT_EQ(linesOf(r.err).size(), 1u) << r.err;
 }
 
+TEST(Cli, MeshCacheWithoutTheSqliteStoreOrWithThePointSeriesIsRefusedInOneLine) {
+  const fs::path dir = test::freshTempDir("cli_mesh_cache");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  const CliResult off = runCli({"bake", scene.string(), "--out", (dir / "a").string(), "--mesh-cache", "1MiB",
+                                "--checkpoint-interval", "0"}, dir);
+  EXPECT_EQ(off.exit_code, 1) << off.err;
+  EXPECT_TRUE(contains(off.err, "cornell_box.gltf: mesh_cache_mib pages hierarchies out to the SQLite element store"))
+      << off.err;
+  EXPECT_EQ(linesOf(off.err).size(), 1u) << off.err;
+  std::ofstream(dir / "points.csv") << "x,y,z,nx,ny,nz\n0.278,0.001,0.28,0,1,0\n";
+  const CliResult series = runCli({"bake", scene.string(), "--out", (dir / "b").string(), "--mesh-cache", "1MiB",
+                                   "--points", (dir / "points.csv").string(), "--points-series"}, dir);
+  EXPECT_EQ(series.exit_code, 1) << series.err;
+  EXPECT_TRUE(contains(series.err, "points_series reads every hierarchy")) << series.err;
+  EXPECT_EQ(linesOf(series.err).size(), 1u) << series.err;
+  const CliResult bad = runCli({"bake", scene.string(), "--out", (dir / "c").string(), "--mesh-cache", "lots"}, dir);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+}
+
 // ---- spectra --------------------------------------------------------------------------------
 
 TEST(Cli, MalformedSpectrumFlagIsBadUsage) {

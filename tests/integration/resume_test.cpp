@@ -29,9 +29,11 @@ void writePoints(const fs::path& path) {
     out << p.position.x << ',' << p.position.y << ',' << p.position.z << ",0,1,0\n";
 }
 
-std::vector<std::string> bakeArgs(const fs::path& out, const fs::path& points) {
-  return {RADIOSITY_CLI, "bake", kScene.string(), "--out", out.string(), "--points", points.string(),
-          "--residual", "0.001", "--checkpoint-interval", "0.1"};
+std::vector<std::string> bakeArgs(const fs::path& out, const fs::path& points, const std::vector<std::string>& extra) {
+  std::vector<std::string> args{RADIOSITY_CLI, "bake", kScene.string(), "--out", out.string(), "--points", points.string(),
+                                "--residual", "0.001", "--checkpoint-interval", "0.1"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
 }
 
 // Runs the command; kills it after `kill_after` (when it is still running). Returns whether it
@@ -51,13 +53,13 @@ std::pair<bool, int> runOrKill(const std::vector<std::string>& argv, const fs::p
   }
 }
 
-TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
-  const fs::path dir = test::freshTempDir("resume_kill");
+// `extra`: more bake flags, the same for the uninterrupted bake (into dir/whole) and the killed one.
+void killAndResume(const fs::path& dir, const std::vector<std::string>& extra) {
   const fs::path points = dir / "points.csv";
   writePoints(points);
 
   const auto t_whole = Clock::now();
-  const auto [whole_ended, whole_status] = runOrKill(bakeArgs(dir / "whole", points), dir / "whole.log", std::nullopt);
+  const auto [whole_ended, whole_status] = runOrKill(bakeArgs(dir / "whole", points, extra), dir / "whole.log", std::nullopt);
   const auto whole = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t_whole);
   ASSERT_TRUE(whole_ended);
   ASSERT_EQ(whole_status, 0);
@@ -84,7 +86,7 @@ TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
     kills = 0;
     ended = false;
     for (int run = 0; run < 10 && !ended; ++run) {
-      const auto argv = run == 0 ? bakeArgs(out, points) : std::vector<std::string>{RADIOSITY_CLI, "resume", out.string()};
+      const auto argv = run == 0 ? bakeArgs(out, points, extra) : std::vector<std::string>{RADIOSITY_CLI, "resume", out.string()};
       std::tie(ended, status) = runOrKill(argv, dir / ("round" + std::to_string(round) + "_run" + std::to_string(run) + ".log"),
                                           run < 5 ? std::optional(moment()) : std::nullopt);
       if (!ended) {
@@ -108,6 +110,20 @@ TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
   std::ifstream(out / "report.json") >> report;
   EXPECT_TRUE(report["result"]["resumed_from_checkpoint"].get<bool>());
   EXPECT_LE(report["result"]["unshot_fraction"].get<double>(), 0.001);
+}
+
+TEST(Resume, ABakeKilledAtRandomMomentsAndResumedGivesTheUninterruptedAnswer) {
+  killAndResume(test::freshTempDir("resume_kill"), {});
+}
+
+// Paged: hierarchies evicted between checkpoints are in the store's open transaction, which a
+// kill rolls back with the rest, so the resumed bake starts from one consistent checkpoint.
+TEST(Resume, APagedBakeKilledAndResumedGivesTheUninterruptedAnswer) {
+  const fs::path dir = test::freshTempDir("resume_kill_paged");
+  killAndResume(dir, {"--mesh-cache", "64KiB"});
+  nlohmann::json whole;
+  std::ifstream(dir / "whole/report.json") >> whole;
+  EXPECT_GT(whole["memory"]["mesh_cache"]["misses"].get<uint64_t>(), 0u) << "nothing was paged";
 }
 
 TEST(Resume, AChangedSceneIsRefused) {

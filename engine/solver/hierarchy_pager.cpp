@@ -1,0 +1,152 @@
+#include "engine/solver/hierarchy_pager.h"
+
+#include "engine/solver/hierarchy.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace rad {
+
+size_t hierarchyBytes(const SurfaceHierarchy& h) {
+  const size_t n = static_cast<size_t>(basisSize(h.basis));
+  return 2 * h.elements.size() * (sizeof(Element) + (n - 1) * kFieldCount * sizeof(Rgb) + (n > 1 ? n * sizeof(double) : 0));
+}
+
+SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis) {
+  const std::string what = "element store: surface " + std::to_string(s);
+  const auto bytes = store.get({storage::RecordKind::hierarchy, s});
+  if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
+  SurfaceHierarchy h = readHierarchyRecord(*bytes, basis, what);
+  const auto count = static_cast<int32_t>(h.elements.size());
+  for (const Element& e : h.elements)
+    if (e.first_child >= count || e.first_child + e.child_count > count)
+      throw std::runtime_error(what + " has a broken hierarchy");
+  return h;
+}
+
+HierarchyPager::HierarchyPager(Solution& solution, const std::vector<Polygon>& polygons, storage::ElementStore& store,
+                               std::vector<char>& dirty, size_t limit_bytes)
+    : solution_(solution), polygons_(polygons), store_(store), dirty_(dirty), limit_(limit_bytes) {
+  adoptAll();
+}
+
+void HierarchyPager::adoptAll() {
+  state_.assign(solution_.hierarchies.size(), State{});
+  pinned_.clear();
+  unpinned_.clear();
+  resident_bytes_ = 0;
+  if (!enabled()) return;
+  for (uint32_t s = 0; s < state_.size(); ++s) {
+    state_[s].bytes = hierarchyBytes(solution_.hierarchies[s]);
+    resident_bytes_ += state_[s].bytes;
+    unpinned_.insert({0, s});
+  }
+  counters_.peak_resident_bytes = std::max(counters_.peak_resident_bytes, resident_bytes_);
+}
+
+void HierarchyPager::pin(uint32_t s) {
+  if (!enabled()) return;
+  State& st = state_[s];
+  if (st.pinned) return;
+  if (st.resident) {
+    ++counters_.hits;
+    unpinned_.erase({st.last_use, s});
+  } else {
+    ++counters_.misses;
+    solution_.hierarchies[s] = readStoredHierarchy(store_, s, solution_.surfaces[s].basis);
+    st.resident = true;
+    st.bytes = hierarchyBytes(solution_.hierarchies[s]);
+    resident_bytes_ += st.bytes;
+  }
+  st.pinned = true;
+  pinned_.push_back(s);
+}
+
+void HierarchyPager::release() {
+  if (!enabled()) return;
+  for (const uint32_t s : pinned_) {
+    State& st = state_[s];
+    // A shot refines its receivers: their size is measured again.
+    resident_bytes_ -= st.bytes;
+    st.bytes = hierarchyBytes(solution_.hierarchies[s]);
+    resident_bytes_ += st.bytes;
+    st.pinned = false;
+    st.last_use = ++clock_;
+    unpinned_.insert({st.last_use, s});
+  }
+  pinned_.clear();
+  counters_.peak_resident_bytes = std::max(counters_.peak_resident_bytes, resident_bytes_);
+  evictOverLimit();
+}
+
+void HierarchyPager::makeAllResident() {
+  if (!enabled()) return;
+  // Pinned until the next release(), which measures them again; not counted in the hit rate,
+  // which is the solve's.
+  const PagerCounters solve_counts = counters_;
+  for (uint32_t s = 0; s < state_.size(); ++s) pin(s);
+  counters_.hits = solve_counts.hits;
+  counters_.misses = solve_counts.misses;
+}
+
+void HierarchyPager::reloadFromStore() {
+  const PagerCounters solve_counts = counters_;
+  pinned_.clear();
+  unpinned_.clear();
+  resident_bytes_ = 0;
+  for (uint32_t s = 0; s < state_.size(); ++s) {
+    state_[s] = State{};
+    state_[s].resident = false;
+    solution_.hierarchies[s] = SurfaceHierarchy{};
+    dirty_[s] = 0;  // the store's record is the hierarchy
+  }
+  constexpr uint32_t kBlock = 256;
+  for (uint32_t s = 0; s < state_.size(); ++s) {
+    pin(s);
+    if ((s + 1) % kBlock == 0) release();
+  }
+  release();
+  counters_.hits = solve_counts.hits;
+  counters_.misses = solve_counts.misses;
+}
+
+void HierarchyPager::evictOverLimit() {
+  while (resident_bytes_ > limit_ && !unpinned_.empty()) {
+    const uint32_t s = unpinned_.begin()->second;
+    unpinned_.erase(unpinned_.begin());
+    evict(s);
+  }
+}
+
+void HierarchyPager::evict(uint32_t s) {
+  State& st = state_[s];
+  SurfaceHierarchy& h = solution_.hierarchies[s];
+  if (dirty_[s]) {
+    store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(h));
+    dirty_[s] = 0;
+    ++counters_.puts;
+  }
+  st.elements = h.elements.size();
+  st.unshot_lm = luminance(unshotFlux(h, polygons_[solution_.surfaces[s].polygon].frame));
+  const BasisKind basis = h.basis;
+  h = SurfaceHierarchy{};  // gives the memory back, where clear() would keep the capacity
+  h.basis = basis;
+  st.resident = false;
+  resident_bytes_ -= st.bytes;
+  ++counters_.evictions;
+}
+
+double HierarchyPager::unshotLumens(uint32_t s) const {
+  if (enabled() && !state_[s].resident) return state_[s].unshot_lm;
+  return luminance(unshotFlux(solution_.hierarchies[s], polygons_[solution_.surfaces[s].polygon].frame));
+}
+
+size_t HierarchyPager::elementCount(uint32_t s) const {
+  return enabled() && !state_[s].resident ? state_[s].elements : solution_.hierarchies[s].elements.size();
+}
+
+size_t HierarchyPager::modelledBytes(uint32_t s) const {
+  return enabled() && !state_[s].resident ? state_[s].bytes : hierarchyBytes(solution_.hierarchies[s]);
+}
+
+}  // namespace rad

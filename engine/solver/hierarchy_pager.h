@@ -1,0 +1,91 @@
+#pragma once
+// The shooting solve's bounded working set (issue 5): at most a byte limit of surfaces'
+// hierarchies stay in memory, the others live in the element store and are read back when a
+// shot needs them. A shot pins its shooter and receivers first (serially), so the parallel
+// transfer only touches resident hierarchies; eviction runs between shots, least recently
+// used first, putting a hierarchy's record when it changed since it was last put. An evicted
+// hierarchy reads back bit for bit, so a paged solve gives the answer of an unpaged one.
+#include "engine/scene/polygon.h"
+#include "engine/solver/solution.h"
+#include "storage/element_store.h"
+
+#include <cstdint>
+#include <set>
+#include <utility>
+#include <vector>
+
+namespace rad {
+
+struct PagerCounters {
+  uint64_t hits = 0;       // pins of a surface that was resident
+  uint64_t misses = 0;     // ... that had to be read from the store
+  uint64_t evictions = 0;  // hierarchies dropped from memory
+  uint64_t puts = 0;       // ... of which changed since last put, so written to the store
+  size_t peak_resident_bytes = 0;  // modelled bytes (hierarchyBytes), measured after each shot
+  double hitRate() const { return hits + misses > 0 ? double(hits) / double(hits + misses) : 0.0; }
+};
+
+// The modelled bytes of one hierarchy: its records and side arrays, twice over for the
+// vectors' spare capacity (ShootingSolver::meshBytes sums them).
+size_t hierarchyBytes(const SurfaceHierarchy& h);
+
+// Reads surface `s`'s hierarchy from `store`; throws std::runtime_error naming the surface
+// when the record is missing, of another basis or its child indices leave the array.
+SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis);
+
+class HierarchyPager {
+ public:
+  // `dirty` is the solver's per-surface flag: set when a hierarchy changed since it was put.
+  // `limit_bytes` 0: everything stays resident and nothing is counted.
+  HierarchyPager(Solution& solution, const std::vector<Polygon>& polygons, storage::ElementStore& store,
+                 std::vector<char>& dirty, size_t limit_bytes);
+
+  bool enabled() const { return limit_ > 0; }
+  bool resident(uint32_t s) const { return state_[s].resident; }
+  // Makes surface `s` resident and keeps it so until release(); counts a hit or a miss.
+  void pin(uint32_t s);
+  // Unpins every pinned surface, then evicts down to the limit.
+  void release();
+  // Every hierarchy back in memory and pinned (what the outputs, the gathering solver and the
+  // spectral channel groups read) until the next release().
+  void makeAllResident();
+  // Every hierarchy read from the store once (a resumed or channel-group solve), evicting over
+  // the limit as it goes, so each surface's counts are known.
+  void reloadFromStore();
+  // After the solver replaced every hierarchy in memory (a direct pass started again coarser).
+  void adoptAll();
+
+  // The unshot flux (lm, luminance) of surface `s`: computed when resident, else as it was
+  // when evicted (an evicted hierarchy cannot change).
+  double unshotLumens(uint32_t s) const;
+  size_t elementCount(uint32_t s) const;
+  size_t modelledBytes(uint32_t s) const;
+  size_t residentBytes() const { return resident_bytes_; }
+  const PagerCounters& counters() const { return counters_; }
+
+ private:
+  struct State {
+    bool resident = true;
+    bool pinned = false;
+    uint64_t last_use = 0;
+    size_t bytes = 0;     // modelled bytes when last measured (release or eviction)
+    size_t elements = 0;  // when evicted
+    double unshot_lm = 0.0;  // when evicted
+  };
+  void evict(uint32_t s);
+  void evictOverLimit();
+
+  Solution& solution_;
+  const std::vector<Polygon>& polygons_;
+  storage::ElementStore& store_;
+  std::vector<char>& dirty_;
+  size_t limit_ = 0;
+  std::vector<State> state_;
+  std::vector<uint32_t> pinned_;
+  std::set<std::pair<uint64_t, uint32_t>> unpinned_;  // resident and evictable, by last use
+  uint64_t clock_ = 0;
+  size_t resident_bytes_ = 0;
+  PagerCounters counters_;
+};
+
+}  // namespace rad

@@ -199,7 +199,7 @@ json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, 
 
 // The shooting solve's paged working set: how well it held the hierarchies each shot needed.
 json meshCacheJson(const BakeOptions& o, const PagerCounters& c) {
-  return {{"limit_bytes", static_cast<size_t>(o.mesh_cache_mib * double(size_t{1} << 20))},
+  return {{"limit_bytes", o.meshCacheBytes()},
           {"peak_resident_bytes", c.peak_resident_bytes},
           {"hits", c.hits},
           {"misses", c.misses},
@@ -242,7 +242,7 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
   if (budgetBytes(options) > 0) store_options.mmap_bytes = store_options.cache_bytes;
   // Paged, the evicted hierarchies pass through the store: its cache and mapped window would
   // otherwise hold in memory what the mesh cache put out of it.
-  if (const auto mesh_cache = static_cast<size_t>(options.mesh_cache_mib * double(kMiB)); mesh_cache > 0) {
+  if (const size_t mesh_cache = options.meshCacheBytes(); mesh_cache > 0) {
     store_options.cache_bytes = std::min(store_options.cache_bytes, std::max<size_t>(mesh_cache / 4, size_t{1} << 16));
     store_options.mmap_bytes = store_options.cache_bytes;
   }

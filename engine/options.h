@@ -61,6 +61,7 @@ struct BakeOptions {
   // memory). The others are paged out to the element store, so it needs checkpoints on (the
   // SQLite store). The outputs still read every hierarchy back once the solve ends.
   double mesh_cache_mib = 0.0;
+  size_t meshCacheBytes() const { return static_cast<size_t>(mesh_cache_mib * 1048576.0); }
   // Paged, the next shooter is chosen among the surfaces with at least (1 − this) × the largest
   // unshot flux, the one whose shot reads the fewest hierarchies from the store (Teller et al.'s
   // ordered shooting); 0: always the largest.

@@ -44,15 +44,17 @@ void HierarchyPager::adoptAll() {
   counters_.peak_resident_bytes = std::max(counters_.peak_resident_bytes, resident_bytes_);
 }
 
-void HierarchyPager::pin(uint32_t s) {
+void HierarchyPager::pin(uint32_t s) { pinAs(s, true); }
+
+void HierarchyPager::pinAs(uint32_t s, bool counted) {
   if (!enabled()) return;
   State& st = state_[s];
   if (st.pinned) return;
   if (st.resident) {
-    ++counters_.hits;
+    counters_.hits += counted ? 1 : 0;
     unpinned_.erase({st.last_use, s});
   } else {
-    ++counters_.misses;
+    counters_.misses += counted ? 1 : 0;
     solution_.hierarchies[s] = readStoredHierarchy(store_, s, solution_.surfaces[s].basis);
     st.resident = true;
     st.bytes = hierarchyBytes(solution_.hierarchies[s]);
@@ -81,16 +83,11 @@ void HierarchyPager::release() {
 
 void HierarchyPager::makeAllResident() {
   if (!enabled()) return;
-  // Pinned until the next release(), which measures them again; not counted in the hit rate,
-  // which is the solve's.
-  const PagerCounters solve_counts = counters_;
-  for (uint32_t s = 0; s < state_.size(); ++s) pin(s);
-  counters_.hits = solve_counts.hits;
-  counters_.misses = solve_counts.misses;
+  // Pinned until the next release(), which measures them again.
+  for (uint32_t s = 0; s < state_.size(); ++s) pinAs(s, false);
 }
 
 void HierarchyPager::reloadFromStore() {
-  const PagerCounters solve_counts = counters_;
   pinned_.clear();
   unpinned_.clear();
   resident_bytes_ = 0;
@@ -102,12 +99,10 @@ void HierarchyPager::reloadFromStore() {
   }
   constexpr uint32_t kBlock = 256;
   for (uint32_t s = 0; s < state_.size(); ++s) {
-    pin(s);
+    pinAs(s, false);
     if ((s + 1) % kBlock == 0) release();
   }
   release();
-  counters_.hits = solve_counts.hits;
-  counters_.misses = solve_counts.misses;
 }
 
 void HierarchyPager::evictOverLimit() {

@@ -60,7 +60,6 @@ class HierarchyPager {
   double unshotLumens(uint32_t s) const;
   size_t elementCount(uint32_t s) const;
   size_t modelledBytes(uint32_t s) const;
-  size_t residentBytes() const { return resident_bytes_; }
   const PagerCounters& counters() const { return counters_; }
 
  private:
@@ -72,6 +71,8 @@ class HierarchyPager {
     size_t elements = 0;  // when evicted
     double unshot_lm = 0.0;  // when evicted
   };
+  // pin(), counted in the hit rate or not (the outputs' and a resume's reads are not the solve's).
+  void pinAs(uint32_t s, bool counted);
   void evict(uint32_t s);
   void evictOverLimit();
 

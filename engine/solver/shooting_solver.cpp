@@ -376,7 +376,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
                                const Visibility& visibility, storage::ElementStore& store,
                                const BakeOptions& options)
     : scene_(scene), polygons_(polygons), vis_(visibility), store_(store), options_(options),
-      pager_(solution_, polygons, store, dirty_, static_cast<size_t>(options.mesh_cache_mib * 1048576.0)) {
+      pager_(solution_, polygons, store, dirty_, options.meshCacheBytes()) {
   min_size_ = options.min_element_size > 0.0 ? options.min_element_size : scene.diagonal() / 400.0;
   solution_.surface_of.assign(polygons.size(), {-1, -1});
   for (uint32_t pi = 0; pi < polygons.size(); ++pi) {

@@ -198,14 +198,16 @@ json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, 
 }
 
 // The shooting solve's paged working set: how well it held the hierarchies each shot needed.
-json meshCacheJson(const BakeOptions& o, const PagerCounters& c) {
+// ... and how the outputs read them back afterwards (through a cache of the same limit).
+json meshCacheJson(const BakeOptions& o, const PagerCounters& c, const OutputCacheCounters& outputs) {
   return {{"limit_bytes", o.meshCacheBytes()},
           {"peak_resident_bytes", c.peak_resident_bytes},
           {"hits", c.hits},
           {"misses", c.misses},
           {"hit_rate", c.hitRate()},
           {"evictions", c.evictions},
-          {"records_put", c.puts}};
+          {"records_put", c.puts},
+          {"outputs", {{"hits", outputs.hits}, {"misses", outputs.misses}, {"peak_resident_bytes", outputs.peak_bytes}}}};
 }
 
 // The element store of a bake: the checkpoint file in the output folder, or memory when
@@ -544,7 +546,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summary.input_triangles = p.scene.input_triangles;
   summary.polygons = p.polygons.size();
   summary.surfaces = solution.surfaces.size();
-  summary.elements = elementCount(solution);
+  summary.elements = solver.meshElements();
   summary.top_level_links = stats.top_level_links;
   summary.stored_links = stats.stored_links;
   summary.stored_link_bytes = stats.stored_link_bytes;
@@ -589,7 +591,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                   {"residual_estimate", summary.residual_estimate},
                   {"injected_flux_lm", stats.injected_flux_lm},
                   {"elements", summary.elements},
-                  {"leaves", [&] { size_t n = 0; for (const auto& h : solution.hierarchies) n += h.leafCount(); return n; }()},
+                  {"leaves", [&] { size_t n = 0; for (uint32_t s = 0; s < solution.surfaces.size(); ++s) n += solution.leafCount(s); return n; }()},
                   {"solver", solverName(options)},
                   {"iterations", stats.iterations},
                   {"links", linkPolicyName(options)},
@@ -615,7 +617,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
       {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes},
                   {"store_bytes", store.byteCount()},
                   {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)},
-                  {"mesh_cache", options.mesh_cache_mib > 0.0 ? meshCacheJson(options, solver.pagerCounters()) : json(nullptr)}}},
+                  {"mesh_cache", options.mesh_cache_mib > 0.0 ? meshCacheJson(options, solver.pagerCounters(), solver.outputCacheCounters()) : json(nullptr)}}},
       {"timings", clock.phases()},
       {"wall_s", summary.wall_s},
       {"warnings", summary.warnings},

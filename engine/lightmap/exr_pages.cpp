@@ -128,7 +128,7 @@ std::vector<ChartTexel> classifyTexels(const Polygon& polygon, const Chart& char
   return texels;
 }
 
-Rgb texelIrradiance(const Solution& solution, const Chart& chart, int i, int j,
+Rgb texelIrradiance(const SurfaceHierarchy& h, const Chart& chart, int i, int j,
                     const ChartTexel& texel) {
   const Vec2 inv(1.0 / chart.width, 1.0 / chart.height);
   Rgb sum(0.0);
@@ -136,12 +136,12 @@ Rgb texelIrradiance(const Solution& solution, const Chart& chart, int i, int j,
   for (size_t k = 0; k < kSubSamples.size(); ++k) {
     if (!(texel.inside_samples & (1u << k))) continue;
     const Vec2 st = (Vec2(i, j) + kSubSamples[k]) * inv;
-    sum += solution.irradianceAt(chart.surface, st.x, st.y);
+    sum += h.valueAt(Field::irradiance, st.x, st.y);
     ++n;
   }
   if (n == 0) {
     const Vec2 st = texel.fallback * inv;
-    return solution.irradianceAt(chart.surface, st.x, st.y);
+    return h.valueAt(Field::irradiance, st.x, st.y);
   }
   return sum / double(n);
 }
@@ -177,12 +177,13 @@ void renderChart(const Polygon& polygon, const Solution& solution, const Chart& 
   const std::vector<ChartTexel> texels = classifyTexels(polygon, chart);
   const bool any_inside =
       std::any_of(texels.begin(), texels.end(), [](const ChartTexel& t) { return t.overlaps; });
+  const auto hierarchy = solution.hierarchy(chart.surface);
   for (int j = 0; j < chart.height; ++j)
     for (int i = 0; i < chart.width; ++i) {
       ChartTexel t = texels[static_cast<size_t>(j) * chart.width + i];
       if (!t.overlaps && any_inside) continue;
       if (!any_inside) t = {0xF, true, Vec2(i + 0.5, j + 0.5)};  // degenerate outline
-      page.set(chart.x + i, chart.y + j, texelIrradiance(solution, chart, i, j, t));
+      page.set(chart.x + i, chart.y + j, texelIrradiance(*hierarchy, chart, i, j, t));
       filled[static_cast<size_t>(chart.y + j) * page.width + chart.x + i] = 1;
     }
   // The chart's own cell: frame texels outside the polygon, then the padding ring.

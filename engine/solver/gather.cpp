@@ -301,17 +301,18 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
   };
   // The surfaces that light the point, and its unoccluded irradiance from their mean radiosity:
   // the scale that says which parts carry enough of it to be seen adaptively.
+  // Only the gathered surfaces' hierarchies are read: a paged-out one costs a read.
   std::vector<uint32_t> facing;
   double unoccluded = 0.0;
   for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
     const Surface& s = solution.surfaces[si];
     const Polygon& p = polygons[s.polygon];
-    const SurfaceHierarchy& h = solution.hierarchies[si];
-    if (h.elements[0].radiosity == Rgb(0.0) || !gathered(si)) continue;
+    const Rgb mean_radiosity = solution.meanRadiosity(si);
+    if (mean_radiosity == Rgb(0.0) || !gathered(si)) continue;
     if (!facesPoint(p.frame, s.normal, x, n, 0.1 * vis.epsilon())) continue;
     facing.push_back(si);
     for (const auto& piece : polygonPieces(p))
-      unoccluded += luminance(h.elements[0].radiosity) *
+      unoccluded += luminance(mean_radiosity) *
                     std::max(0.0, pointPolygonFormFactor(x, n, toWorld(p.frame, piece), s.normal));
   }
   Rgb total(0.0);
@@ -319,7 +320,7 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
     const Surface& s = solution.surfaces[si];
     const Polygon& p = polygons[s.polygon];
     const GatherContext c{vis, p.frame, s.normal, x, n, x + vis.epsilon() * n, kAdaptiveShare * unoccluded};
-    total += gatherFrom(c, solution.hierarchies[si], 0, polygonPieces(p));
+    total += gatherFrom(c, *solution.hierarchy(si), 0, polygonPieces(p));
   }
   if (include_lights) {
     for (const auto& light : scene.lights) total += punctualIrradiance(light, vis, x, n);
@@ -330,28 +331,31 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
 
 double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
                         const Solution& solution, const Visibility& vis, size_t samples) {
-  struct Leaf {
-    uint32_t surface;
-    int32_t element;
-  };
-  std::vector<Leaf> leaves;
+  // The leaves sampled are every stride-th, counted surface by surface in element order. The
+  // hierarchies may be paged out, so the count reads each once and keeps none.
+  const auto sampled = [](const Element& e) { return e.isLeaf() && e.coverage > 0.5; };
+  std::vector<size_t> first_leaf(solution.surfaces.size() + 1, 0);
   for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
-    const auto& elements = solution.hierarchies[si].elements;
-    for (int32_t e = 0; e < static_cast<int32_t>(elements.size()); ++e)
-      if (elements[e].isLeaf() && elements[e].coverage > 0.5) leaves.push_back({si, e});
+    const auto h = solution.hierarchy(si);
+    first_leaf[si + 1] = first_leaf[si] + size_t(std::count_if(h->elements.begin(), h->elements.end(), sampled));
   }
-  if (leaves.empty()) return 0.0;
-  const size_t stride = std::max<size_t>(1, leaves.size() / samples);
+  const size_t leaves = first_leaf.back();
+  if (leaves == 0) return 0.0;
+  const size_t stride = std::max<size_t>(1, leaves / samples);
   double residual = 0.0, norm = 0.0;
-  for (size_t i = stride / 2; i < leaves.size(); i += stride) {
-    const Surface& s = solution.surfaces[leaves[i].surface];
+  for (size_t i = stride / 2; i < leaves; i += stride) {
+    const auto si = uint32_t(std::upper_bound(first_leaf.begin(), first_leaf.end(), i) - first_leaf.begin() - 1);
+    const Surface& s = solution.surfaces[si];
     const Frame& f = polygons[s.polygon].frame;
-    const Element& e = solution.hierarchies[leaves[i].surface].elements[leaves[i].element];
+    const auto h = solution.hierarchy(si);
+    auto it = std::find_if(h->elements.begin(), h->elements.end(), sampled);
+    for (size_t k = first_leaf[si]; k < i; ++k) it = std::find_if(std::next(it), h->elements.end(), sampled);
+    const Element& e = *it;
     const double sc = 0.5 * (e.s0 + e.s1), tc = 0.5 * (e.t0 + e.t1);
     const Vec3 centre = f.point(sc, tc);
     const Rgb gathered = gatherIrradiance(scene, polygons, solution, vis, centre, s.normal);
     const double area = elementArea(f, e);
-    const Rgb held = solution.irradianceAt(leaves[i].surface, sc, tc);
+    const Rgb held = h->valueAt(Field::irradiance, sc, tc);
     residual += area * std::abs(luminance(s.reflectance * (gathered - held)));
     norm += area * luminance(e.radiosity);
   }

@@ -2,6 +2,7 @@
 
 #include "engine/solver/hierarchy.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -13,8 +14,11 @@ size_t hierarchyBytes(const SurfaceHierarchy& h) {
 }
 
 SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis) {
+  return decodeStoredHierarchy(store.get({storage::RecordKind::hierarchy, s}), s, basis);
+}
+
+SurfaceHierarchy decodeStoredHierarchy(const std::optional<std::vector<std::byte>>& bytes, uint32_t s, BasisKind basis) {
   const std::string what = "element store: surface " + std::to_string(s);
-  const auto bytes = store.get({storage::RecordKind::hierarchy, s});
   if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
   SurfaceHierarchy h = readHierarchyRecord(*bytes, basis, what);
   const auto count = static_cast<int32_t>(h.elements.size());
@@ -123,12 +127,74 @@ void HierarchyPager::evict(uint32_t s) {
   }
   st.elements = h.elements.size();
   st.unshot_lm = luminance(unshotFlux(h, polygons_[solution_.surfaces[s].polygon].frame));
+  st.summary = {h.elements.empty() ? Rgb(0.0) : h.elements[0].radiosity, h.leafCount()};
   const BasisKind basis = h.basis;
   h = SurfaceHierarchy{};  // gives the memory back, where clear() would keep the capacity
   h.basis = basis;
   st.resident = false;
   resident_bytes_ -= st.bytes;
   ++counters_.evictions;
+}
+
+std::shared_ptr<StoredHierarchyCache> HierarchyPager::pageOutForReading(size_t cache_bytes) {
+  release();
+  for (uint32_t s = 0; s < state_.size(); ++s)
+    if (state_[s].resident) {
+      unpinned_.erase({state_[s].last_use, s});
+      evict(s);
+    }
+  std::vector<BasisKind> bases;
+  std::vector<PagedOutSummary> summaries;
+  for (uint32_t s = 0; s < state_.size(); ++s) {
+    bases.push_back(solution_.surfaces[s].basis);
+    summaries.push_back(state_[s].summary);
+  }
+  return std::make_shared<StoredHierarchyCache>(store_, std::move(bases), std::move(summaries), cache_bytes);
+}
+
+StoredHierarchyCache::StoredHierarchyCache(const storage::ElementStore& store, std::vector<BasisKind> bases,
+                                           std::vector<PagedOutSummary> summaries, size_t limit_bytes)
+    : store_(store), bases_(std::move(bases)), summaries_(std::move(summaries)), limit_(limit_bytes) {}
+
+std::shared_ptr<const SurfaceHierarchy> StoredHierarchyCache::read(uint32_t s) const {
+  {
+    const std::lock_guard lock(mutex_);
+    if (const auto it = entries_.find(s); it != entries_.end()) {
+      ++counters_.hits;
+      by_use_.erase({it->second.last_use, s});
+      it->second.last_use = ++clock_;
+      by_use_.insert({it->second.last_use, s});
+      return it->second.hierarchy;
+    }
+    ++counters_.misses;
+  }
+  std::optional<std::vector<std::byte>> bytes;
+  {
+    const std::lock_guard lock(store_mutex_);
+    bytes = store_.get({storage::RecordKind::hierarchy, s});
+  }
+  auto h = std::make_shared<const SurfaceHierarchy>(decodeStoredHierarchy(bytes, s, bases_.at(s)));
+  const std::lock_guard lock(mutex_);
+  // Another reader may have read it meanwhile: one copy is kept.
+  const auto [it, inserted] = entries_.try_emplace(s, Entry{h, hierarchyBytes(*h), 0});
+  if (!inserted) by_use_.erase({it->second.last_use, s});
+  else bytes_ += it->second.bytes;
+  it->second.last_use = ++clock_;
+  by_use_.insert({it->second.last_use, s});
+  counters_.peak_bytes = std::max(counters_.peak_bytes, bytes_);
+  const std::shared_ptr<const SurfaceHierarchy> kept = it->second.hierarchy;
+  while (bytes_ > limit_ && by_use_.size() > 1) {
+    const uint32_t oldest = by_use_.begin()->second;
+    by_use_.erase(by_use_.begin());
+    bytes_ -= entries_.at(oldest).bytes;
+    entries_.erase(oldest);
+  }
+  return kept;
+}
+
+OutputCacheCounters StoredHierarchyCache::counters() const {
+  const std::lock_guard lock(mutex_);
+  return counters_;
 }
 
 double HierarchyPager::unshotLumens(uint32_t s) const {

@@ -10,7 +10,11 @@
 #include "storage/element_store.h"
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <set>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -32,6 +36,50 @@ size_t hierarchyBytes(const SurfaceHierarchy& h);
 // Reads surface `s`'s hierarchy from `store`; throws std::runtime_error naming the surface
 // when the record is missing, of another basis or its child indices leave the array.
 SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis);
+// The same check and decoding of a record already read.
+SurfaceHierarchy decodeStoredHierarchy(const std::optional<std::vector<std::byte>>& bytes, uint32_t s, BasisKind basis);
+
+// What the outputs keep of a surface whose hierarchy is out of memory.
+struct PagedOutSummary {
+  Rgb mean_radiosity{0.0};
+  size_t leaves = 0;
+};
+
+struct OutputCacheCounters {
+  uint64_t hits = 0, misses = 0;
+  size_t peak_bytes = 0;  // modelled bytes (hierarchyBytes) the cache held at most
+};
+
+// The outputs' read-only view of hierarchies put out to the store: the least recently used
+// beyond `limit_bytes` are dropped (a reader still holding one keeps it alive). Reads of the
+// store are serialised, decoding is not.
+class StoredHierarchyCache final : public PagedOutHierarchies {
+ public:
+  StoredHierarchyCache(const storage::ElementStore& store, std::vector<BasisKind> bases,
+                       std::vector<PagedOutSummary> summaries, size_t limit_bytes);
+  std::shared_ptr<const SurfaceHierarchy> read(uint32_t surface) const override;
+  Rgb meanRadiosity(uint32_t surface) const override { return summaries_[surface].mean_radiosity; }
+  size_t leafCount(uint32_t surface) const override { return summaries_[surface].leaves; }
+  OutputCacheCounters counters() const;
+
+ private:
+  struct Entry {
+    std::shared_ptr<const SurfaceHierarchy> hierarchy;
+    size_t bytes = 0;
+    uint64_t last_use = 0;
+  };
+  const storage::ElementStore& store_;
+  const std::vector<BasisKind> bases_;
+  const std::vector<PagedOutSummary> summaries_;
+  const size_t limit_;
+  mutable std::mutex store_mutex_;  // the store is read by one thread at a time
+  mutable std::mutex mutex_;        // guards the members below
+  mutable std::unordered_map<uint32_t, Entry> entries_;
+  mutable std::set<std::pair<uint64_t, uint32_t>> by_use_;
+  mutable uint64_t clock_ = 0;
+  mutable size_t bytes_ = 0;
+  mutable OutputCacheCounters counters_;
+};
 
 class HierarchyPager {
  public:
@@ -54,6 +102,9 @@ class HierarchyPager {
   void reloadFromStore();
   // After the solver replaced every hierarchy in memory (a direct pass started again coarser).
   void adoptAll();
+  // Puts every hierarchy out of memory (the changed ones into the store first) and returns
+  // the outputs' view of them, which keeps at most `cache_bytes` in memory.
+  std::shared_ptr<StoredHierarchyCache> pageOutForReading(size_t cache_bytes);
 
   // The unshot flux (lm, luminance) of surface `s`: computed when resident, else as it was
   // when evicted (an evicted hierarchy cannot change).
@@ -70,6 +121,7 @@ class HierarchyPager {
     size_t bytes = 0;     // modelled bytes when last measured (release or eviction)
     size_t elements = 0;  // when evicted
     double unshot_lm = 0.0;  // when evicted
+    PagedOutSummary summary;  // when evicted
   };
   // pin(), counted in the hit rate or not (the outputs' and a resume's reads are not the solve's).
   void pinAs(uint32_t s, bool counted);

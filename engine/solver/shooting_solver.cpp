@@ -1154,13 +1154,16 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   SolveStats stats;
   auto t0 = Clock::now();
   bool resumed = false;
+  // A solve changes the hierarchies a previous one put out: they page back in as it asks.
+  solution_.paged_out.reset();
+  output_cache_.reset();
   if (options_.resume) {
     if (const auto state = loadCheckpoint(stats)) {
       // The series goes on from where the killed bake left it.
       t0 -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(state->elapsed_s));
       if (state->finished) {
         recordMeshBudget(stats);
-        pager_.makeAllResident();
+        pageOutForOutputs();
         return stats;
       }
       resumed = true;
@@ -1187,11 +1190,17 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
   stats.top_level_links = total_links_;
   stats.refined_interactions = refined_interactions_;
   recordMeshBudget(stats);
-  // The outputs read every hierarchy (they are not paged yet).
-  pager_.makeAllResident();
   std::fill(dirty_.begin(), dirty_.end(), 1);
+  pageOutForOutputs();
   saveCheckpoint(stats, secondsSince(t0), true);
   return stats;
+}
+
+void ShootingSolver::pageOutForOutputs() {
+  if (!pager_.enabled()) return;
+  // The outputs read the hierarchies through a cache as large as the solve's.
+  output_cache_ = pager_.pageOutForReading(options_.meshCacheBytes());
+  solution_.paged_out = output_cache_;
 }
 
 void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,

@@ -135,6 +135,8 @@ class ShootingSolver {
   size_t refinedInteractions() const { return refined_interactions_; }
   // The bounded working set of the shooting solve (options.mesh_cache_mib).
   const PagerCounters& pagerCounters() const { return pager_.counters(); }
+  // The outputs' reads of the paged-out hierarchies, once a paged solve has ended.
+  OutputCacheCounters outputCacheCounters() const { return output_cache_ ? output_cache_->counters() : OutputCacheCounters{}; }
   // Every element of every surface, resident or paged out.
   size_t meshElements() const;
 
@@ -143,6 +145,9 @@ class ShootingSolver {
   bool meshGrows() const { return options_.refine_mesh && !mesh_frozen_; }
   void freezeMeshOverLimit();
   void recordMeshBudget(SolveStats& stats) const;
+  // Paged: every hierarchy put out to the store, and the solution reads them back through
+  // a cache of the mesh cache's size (unpaged: nothing to do).
+  void pageOutForOutputs();
   // `resumed`: the pass continues from a checkpoint (its direct light is in the hierarchies).
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0,
                  const std::function<void(const ConvergencePoint&, size_t shots)>& progress, bool resumed);
@@ -226,6 +231,7 @@ class ShootingSolver {
   std::chrono::steady_clock::time_point last_checkpoint_{};
   // After solution_ and dirty_, which it holds by reference.
   HierarchyPager pager_;
+  std::shared_ptr<StoredHierarchyCache> output_cache_;
   mutable std::vector<double> unshot_scratch_;  // selectShooter's per-surface flux, for localShooter
 };
 

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <type_traits>
 #include <vector>
 
@@ -94,15 +95,42 @@ struct SurfaceHierarchy {
   size_t leafCount() const;
 };
 
+// Where a paged solve's hierarchies are read back from once it has put them out of memory
+// (hierarchy_pager.h). Thread-safe: the outputs read in parallel.
+class PagedOutHierarchies {
+ public:
+  virtual ~PagedOutHierarchies() = default;
+  virtual std::shared_ptr<const SurfaceHierarchy> read(uint32_t surface) const = 0;
+  // What the outputs ask of every surface, kept when it was put out: no read needed.
+  virtual Rgb meanRadiosity(uint32_t surface) const = 0;
+  virtual size_t leafCount(uint32_t surface) const = 0;
+};
+
 struct Solution {
   std::vector<Surface> surfaces;
-  std::vector<SurfaceHierarchy> hierarchies;  // one per surface
+  // One per surface. Empty (no root) where a paged solve put it out to `paged_out`: read
+  // through hierarchy(), not directly, once a solve has ended.
+  std::vector<SurfaceHierarchy> hierarchies;
+  std::shared_ptr<const PagedOutHierarchies> paged_out;
   // surface_of[polygon][side] is the surface index, or -1 when that side receives nothing
   // (the back of a single-sided polygon).
   std::vector<std::array<int32_t, 2>> surface_of;
 
+  bool inMemory(uint32_t surface) const { return !paged_out || !hierarchies[surface].elements.empty(); }
+  // Surface `surface`'s hierarchy, in memory or read back; hold the handle while reading it.
+  std::shared_ptr<const SurfaceHierarchy> hierarchy(uint32_t surface) const {
+    // In memory: a handle that owns nothing (the solution outlives its readers).
+    if (inMemory(surface)) return {std::shared_ptr<const void>(), &hierarchies[surface]};
+    return paged_out->read(surface);
+  }
+  Rgb meanRadiosity(uint32_t surface) const {
+    return inMemory(surface) ? hierarchies[surface].elements[0].radiosity : paged_out->meanRadiosity(surface);
+  }
+  size_t leafCount(uint32_t surface) const {
+    return inMemory(surface) ? hierarchies[surface].leafCount() : paged_out->leafCount(surface);
+  }
   Rgb irradianceAt(uint32_t surface, double s, double t) const {
-    return hierarchies[surface].valueAt(Field::irradiance, s, t);
+    return hierarchy(surface)->valueAt(Field::irradiance, s, t);
   }
 };
 

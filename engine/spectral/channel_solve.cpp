@@ -67,8 +67,8 @@ bool groupHasLight(const std::vector<double>& scale, size_t first) {
 
 std::vector<SurfaceHierarchy> zeroedCopy(const Solution& solution) {
   std::vector<SurfaceHierarchy> out;
-  for (const auto& h : solution.hierarchies) {
-    SurfaceHierarchy copy = h;
+  for (uint32_t s = 0; s < solution.surfaces.size(); ++s) {
+    SurfaceHierarchy copy = *solution.hierarchy(s);
     for (Element& e : copy.elements) e.irradiance = e.radiosity = e.unshot = e.gathered = Rgb(0.0);
     std::fill(copy.higher.begin(), copy.higher.end(), Rgb(0.0));
     out.push_back(std::move(copy));
@@ -82,7 +82,8 @@ std::vector<SurfaceHierarchy> zeroedCopy(const Solution& solution) {
 void accumulate(std::vector<SurfaceHierarchy>& sum, const Solution& group, const SpectralBasis& basis,
                 size_t first, const std::vector<double>& scale) {
   for (size_t s = 0; s < sum.size(); ++s) {
-    const SurfaceHierarchy& h = group.hierarchies[s];
+    const auto held = group.hierarchy(uint32_t(s));
+    const SurfaceHierarchy& h = *held;
     const auto& elements = h.elements;
     if (elements.size() != sum[s].elements.size() || h.higher.size() != sum[s].higher.size())
       throw std::logic_error("spectral solve: the mesh changed between channel groups (surface " + std::to_string(s) + ")");
@@ -145,6 +146,7 @@ ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& 
     ++stats.group_solves;
   }
   for (size_t s = 0; s < sum.size(); ++s) solution.hierarchies[s] = std::move(sum[s]);
+  solution.paged_out.reset();  // every hierarchy is the sum in memory
   storeHierarchies(store, solution);
   return stats;
 }

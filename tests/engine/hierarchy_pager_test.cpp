@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 namespace rad {
@@ -59,16 +60,17 @@ BakeOptions roomOptions(BasisKind basis) {
 
 void expectSameHierarchies(const Solution& a, const Solution& b) {
   ASSERT_EQ(a.hierarchies.size(), b.hierarchies.size());
-  for (size_t s = 0; s < a.hierarchies.size(); ++s) {
-    const auto& ea = a.hierarchies[s].elements;
-    const auto& eb = b.hierarchies[s].elements;
+  for (uint32_t s = 0; s < a.hierarchies.size(); ++s) {
+    const auto ha = a.hierarchy(s), hb = b.hierarchy(s);
+    const auto& ea = ha->elements;
+    const auto& eb = hb->elements;
     ASSERT_EQ(ea.size(), eb.size()) << "surface " << s;
     for (size_t i = 0; i < ea.size(); ++i) {
       ASSERT_EQ(ea[i].irradiance, eb[i].irradiance) << "surface " << s << " element " << i;
       ASSERT_EQ(ea[i].radiosity, eb[i].radiosity) << "surface " << s << " element " << i;
       ASSERT_EQ(ea[i].first_child, eb[i].first_child) << "surface " << s << " element " << i;
     }
-    ASSERT_EQ(a.hierarchies[s].higher, b.hierarchies[s].higher) << "surface " << s;
+    ASSERT_EQ(ha->higher, hb->higher) << "surface " << s;
   }
 }
 
@@ -96,6 +98,19 @@ TEST_P(HierarchyPagerBasis, APagedSolveGivesTheUnpagedAnswerBitForBit) {
   // The working set stayed below the mesh the unpaged solve held.
   EXPECT_LT(c.peak_resident_bytes, mesh_bytes);
   EXPECT_EQ(paged->solver->meshBytes(), mesh_bytes);
+
+  // The outputs read the solution through a cache of the same size: none of it stays in
+  // memory past the solve, and the cache held at most its limit and one hierarchy more.
+  size_t largest = 0;
+  for (uint32_t s = 0; s < paged->solver->solution().surfaces.size(); ++s) {
+    EXPECT_FALSE(paged->solver->solution().inMemory(s)) << "surface " << s;
+    largest = std::max(largest, hierarchyBytes(*whole->solver->solution().hierarchy(s)));
+  }
+  const OutputCacheCounters reads = paged->solver->outputCacheCounters();
+  EXPECT_GT(reads.misses, 0u);
+  EXPECT_LE(reads.peak_bytes, paged_options.meshCacheBytes() + largest);
+  EXPECT_EQ(paged->solver->solution().leafCount(0), whole->solver->solution().leafCount(0));
+  EXPECT_EQ(paged->solver->solution().meanRadiosity(5), whole->solver->solution().meanRadiosity(5));
 
   // A resumed solve of the finished bake reads every hierarchy back, paged, and has the answer.
   paged_options.resume = true;

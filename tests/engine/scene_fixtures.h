@@ -72,7 +72,7 @@ inline double meanLeafLux(const Solution& s, const std::vector<Polygon>& polygon
   double sum = 0.0, area = 0.0;
   for (uint32_t i = 0; i < s.surfaces.size(); ++i) {
     const Frame& f = polygons[s.surfaces[i].polygon].frame;
-    for (const Element& e : s.hierarchies[i].elements)
+    for (const Element& e : s.hierarchy(i)->elements)
       if (e.isLeaf()) {
         const double a = elementArea(f, e) * e.coverage;
         sum += a * luminance(e.irradiance);

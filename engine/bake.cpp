@@ -199,8 +199,8 @@ json withSolveNumbers(json plan, const BakeOptions& o, const SolveStats& stats, 
 
 // The shooting solve's paged working set: how well it held the hierarchies each shot needed.
 // ... and how the outputs read them back afterwards (through a cache of the same limit).
-json meshCacheJson(const BakeOptions& o, const PagerCounters& c, const OutputCacheCounters& outputs) {
-  return {{"limit_bytes", o.meshCacheBytes()},
+json meshCacheJson(size_t limit_bytes, const PagerCounters& c, const OutputCacheCounters& outputs) {
+  return {{"limit_bytes", limit_bytes},
           {"peak_resident_bytes", c.peak_resident_bytes},
           {"hits", c.hits},
           {"misses", c.misses},
@@ -446,7 +446,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   std::optional<MemoryPlan> memory;
   if (budgetBytes(options) > 0) {
     memory = planMemory(scene_path.filename().string(), options, currentRssBytes(), solver.meshBytes());
-    solver.setMeshByteLimit(memory->mesh);
+    if (options.pagedUnderBudget()) {
+      const size_t asked = options.meshCacheBytes();
+      solver.setMeshCacheBytes(asked > 0 ? std::min(asked, memory->mesh) : memory->mesh);
+    } else {
+      solver.setMeshByteLimit(memory->mesh);
+    }
   }
   std::optional<PointSeries> series;
   if (options.points_series && !points.empty()) series.emplace(out_dir / "illuminance_series.csv", points);
@@ -617,7 +622,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
       {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes},
                   {"store_bytes", store.byteCount()},
                   {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)},
-                  {"mesh_cache", options.mesh_cache_mib > 0.0 ? meshCacheJson(options, solver.pagerCounters(), solver.outputCacheCounters()) : json(nullptr)}}},
+                  {"mesh_cache", solver.paged() ? meshCacheJson(solver.meshCacheBytes(), solver.pagerCounters(), solver.outputCacheCounters()) : json(nullptr)}}},
       {"timings", clock.phases()},
       {"wall_s", summary.wall_s},
       {"warnings", summary.warnings},

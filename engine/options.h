@@ -59,9 +59,15 @@ struct BakeOptions {
   double memory_budget_mib = 0.0;
   // The shooting solve's resident hierarchies (MiB of ShootingSolver::meshBytes; 0: all in
   // memory). The others are paged out to the element store, so it needs checkpoints on (the
-  // SQLite store). The outputs still read every hierarchy back once the solve ends.
+  // SQLite store). The outputs read them back through a cache of the same size.
   double mesh_cache_mib = 0.0;
   size_t meshCacheBytes() const { return static_cast<size_t>(mesh_cache_mib * 1048576.0); }
+  // Under a memory budget, the mesh's share is the paged solve's cache where the hierarchies
+  // have the SQLite store to go to (and no reader needs them all while the solve runs: the
+  // point series, the gathering solver); else the mesh stops refining at it.
+  bool pagedUnderBudget() const {
+    return memory_budget_mib > 0.0 && checkpoint_interval_s > 0.0 && !points_series && solver == SolverKind::shooting;
+  }
   // Paged, the next shooter is chosen among the surfaces with at least (1 − this) × the largest
   // unshot flux, the one whose shot reads the fewest hierarchies from the store (Teller et al.'s
   // ordered shooting); 0: always the largest.

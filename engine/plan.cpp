@@ -213,7 +213,9 @@ json planReport(const BakePlan& plan, const Scene& scene, const BakeOptions& opt
                                   + (options.mesh_cache_mib > 0.0
                                          ? "; the solve's hierarchies paged out to it beyond " +
                                                std::to_string(options.mesh_cache_mib) + " MiB in memory"
-                                         : std::string())
+                                         : options.pagedUnderBudget()
+                                               ? "; the solve's hierarchies paged out to it beyond the memory budget's mesh share"
+                                               : std::string())
                             : "in memory (checkpoints off)"},
       {"interreflection", plan.interreflection},
       {"voxel_grid", plan.voxel_grid},

@@ -48,6 +48,13 @@ void HierarchyPager::adoptAll() {
   counters_.peak_resident_bytes = std::max(counters_.peak_resident_bytes, resident_bytes_);
 }
 
+void HierarchyPager::setLimit(size_t limit_bytes) {
+  const bool was_enabled = enabled();
+  limit_ = limit_bytes;
+  if (!was_enabled) adoptAll();
+  evictOverLimit();
+}
+
 void HierarchyPager::pin(uint32_t s) { pinAs(s, true); }
 
 void HierarchyPager::pinAs(uint32_t s, bool counted) {

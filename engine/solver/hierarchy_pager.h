@@ -89,6 +89,9 @@ class HierarchyPager {
                  std::vector<char>& dirty, size_t limit_bytes);
 
   bool enabled() const { return limit_ > 0; }
+  size_t limit() const { return limit_; }
+  // Pages from now on with `limit_bytes` (before the solve: a memory budget's mesh share).
+  void setLimit(size_t limit_bytes);
   bool resident(uint32_t s) const { return state_[s].resident; }
   // Makes surface `s` resident and keeps it so until release(); counts a hit or a miss.
   void pin(uint32_t s);

@@ -1199,7 +1199,7 @@ SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint
 void ShootingSolver::pageOutForOutputs() {
   if (!pager_.enabled()) return;
   // The outputs read the hierarchies through a cache as large as the solve's.
-  output_cache_ = pager_.pageOutForReading(options_.meshCacheBytes());
+  output_cache_ = pager_.pageOutForReading(pager_.limit());
   solution_.paged_out = output_cache_;
 }
 

@@ -116,6 +116,11 @@ class ShootingSolver {
   // between blocks of surfaces in the direct pass, so where the mesh stops does not depend on
   // the thread count.
   void setMeshByteLimit(size_t bytes) { mesh_byte_limit_ = bytes; }
+  // ... or, with the SQLite store, the share the paged solve keeps in memory (mesh_cache_mib's
+  // limit): the mesh refines on, what does not fit lives in the store.
+  void setMeshCacheBytes(size_t bytes) { pager_.setLimit(bytes); }
+  bool paged() const { return pager_.enabled(); }
+  size_t meshCacheBytes() const { return pager_.limit(); }
   // Each element's record and side arrays, twice over for the vectors' spare capacity.
   size_t meshBytes() const;
 

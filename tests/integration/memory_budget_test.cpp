@@ -73,11 +73,23 @@ class MemoryBudget : public ::testing::Test {
     }
   }
 
-  std::vector<std::string> bakeArgs(const std::string& out, const std::string& budget) const {
+  // `checkpoint_interval` "0": the store in memory, so the budget freezes the mesh; above 0 the
+  // SQLite store, and the budget's mesh share is the paged solve's cache.
+  std::vector<std::string> bakeArgs(const std::string& out, const std::string& budget,
+                                    const std::string& checkpoint_interval = "0") const {
     return {RADIOSITY_CLI,  "bake", (dir_ / "building.glb").string(), "--out", (dir_ / out).string(),
             "--points",     (dir_ / "points.csv").string(), "--config", (dir_ / "spec.json").string(),
             "--residual", "0.1", "--threads", "1",
-            "--checkpoint-interval", "0", "--memory-budget", budget};
+            "--checkpoint-interval", checkpoint_interval, "--memory-budget", budget};
+  }
+
+  // A budget whose mesh share is about a third of the mesh an unbounded bake took: the outputs
+  // take an eighth of it, the SQLite store's cache and mapped window another, a 512² page 3.25 MiB.
+  static long long thirdOfTheMeshBudgetMib(const nlohmann::json& wide_budget, bool sqlite = false) {
+    const double base = wide_budget.at("measured_base_bytes").get<double>();
+    const double mesh = wide_budget.at("mesh_bytes").get<double>();
+    const double left = sqlite ? 6.0 / 8.0 : 7.0 / 8.0;
+    return static_cast<long long>(std::ceil((base + 3.25 * 1048576.0 + 1.5 * mesh / 3.0) / left / 1048576.0));
   }
 
   fs::path dir_;
@@ -95,12 +107,7 @@ TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIllumi
   const std::vector<double> reference = test::readLuxColumn(dir_ / "wide/illuminance.csv");
   ASSERT_GE(reference.size(), 3u);
 
-  // A budget whose mesh share is about a third of what the unbounded mesh took: the outputs
-  // take an eighth of it, a 512² page 3.25 MiB.
-  const double base = wide_budget.at("measured_base_bytes").get<double>();
-  const double mesh = wide_budget.at("mesh_bytes").get<double>();
-  const double budget_bytes = (base + 3.25 * 1048576.0 + 1.5 * mesh / 3.0) / (7.0 / 8.0);
-  const auto budget_mib = static_cast<long long>(std::ceil(budget_bytes / 1048576.0));
+  const long long budget_mib = thirdOfTheMeshBudgetMib(wide_budget);
   const SampledRun tight = runSampled(bakeArgs("tight", std::to_string(budget_mib) + "MiB"), dir_ / "tight.log");
   ASSERT_EQ(tight.status, 0) << readText(dir_ / "tight.log");
   const auto report = readJson(dir_ / "tight/report.json");
@@ -131,6 +138,48 @@ TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIllumi
             << report.at("result").at("elements") << " of " << wide_report.at("result").at("elements")
             << ", direct coarsening " << plan.at("direct_coarsening") << ", mesh frozen " << plan.at("mesh_frozen")
             << "; worst point " << 100.0 * worst << "% off\n";
+}
+
+TEST_F(MemoryBudget, WithTheSqliteStoreTheBudgetPagesTheWholeMeshInsteadOfCoarseningIt) {
+  // The reference opens the SQLite store too, so its measured base is the paged bake's.
+  const SampledRun wide = runSampled(bakeArgs("wide", "64GiB", "1000"), dir_ / "wide.log");
+  ASSERT_EQ(wide.status, 0) << readText(dir_ / "wide.log");
+  const auto wide_report = readJson(dir_ / "wide/report.json");
+  const auto& wide_budget = wide_report.at("memory").at("budget");
+  const std::vector<double> reference = test::readLuxColumn(dir_ / "wide/illuminance.csv");
+  ASSERT_GE(reference.size(), 3u);
+
+  // The shooting order of the unbounded bake (locality window 0), so the same mesh and light.
+  std::ofstream(dir_ / "paged.json") << R"({"oracle_tolerance": 0.002, "passes": 1, "locality_window": 0})";
+  const long long budget_mib = thirdOfTheMeshBudgetMib(wide_budget, true);
+  std::vector<std::string> args = bakeArgs("paged", std::to_string(budget_mib) + "MiB", "1000");
+  *(std::find(args.begin(), args.end(), "--config") + 1) = (dir_ / "paged.json").string();
+  const SampledRun paged = runSampled(args, dir_ / "paged.log");
+  ASSERT_EQ(paged.status, 0) << readText(dir_ / "paged.log");
+  const auto report = readJson(dir_ / "paged/report.json");
+  const auto& plan = report.at("memory").at("budget");
+  const auto& cache = report.at("memory").at("mesh_cache");
+  ASSERT_TRUE(cache.is_object()) << report.at("memory");
+  // The whole mesh, not a coarser one: the hierarchies beyond the share were in the store.
+  EXPECT_FALSE(plan.at("mesh_frozen").get<bool>()) << plan;
+  EXPECT_EQ(plan.at("direct_coarsening").get<double>(), 1.0);
+  EXPECT_EQ(report.at("result").at("elements"), wide_report.at("result").at("elements"));
+  EXPECT_EQ(cache.at("limit_bytes").get<double>(), plan.at("mesh_limit_bytes").get<double>());
+  EXPECT_GT(plan.at("mesh_bytes").get<double>(), plan.at("mesh_limit_bytes").get<double>()) << plan;
+  EXPECT_GT(cache.at("evictions").get<double>(), 0.0);
+  EXPECT_GT(cache.at("outputs").at("misses").get<double>(), 0.0);
+  const double budget = plan.at("budget_bytes").get<double>();
+  EXPECT_LE(double(paged.sampled_peak_bytes), 1.1 * budget) << "sampled from outside";
+  EXPECT_LE(report.at("memory").at("peak_rss_bytes").get<double>(), 1.1 * budget) << "getrusage";
+  const std::vector<double> lux = test::readLuxColumn(dir_ / "paged/illuminance.csv");
+  ASSERT_EQ(lux.size(), reference.size());
+  for (size_t i = 0; i < lux.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-9 * reference[i]) << "point " << i;
+  std::cout << "paged budget " << budget_mib << " MiB: peak " << double(paged.sampled_peak_bytes) / 1048576.0
+            << " MiB sampled (unbounded " << double(wide.sampled_peak_bytes) / 1048576.0 << "); mesh "
+            << plan.at("mesh_bytes").get<double>() / 1048576.0 << " MiB modelled, share "
+            << plan.at("mesh_limit_bytes").get<double>() / 1048576.0 << " MiB, store "
+            << report.at("memory").at("store_bytes").get<double>() / 1048576.0 << " MiB; hit rate "
+            << cache.at("hit_rate") << "\n";
 }
 
 TEST_F(MemoryBudget, ABudgetTheSceneCannotFitIsRefusedAtOnceSayingWhatItNeeds) {

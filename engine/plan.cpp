@@ -82,7 +82,7 @@ void planSidesAndSources(const Scene& scene, const std::vector<Polygon>& polygon
     plan.left_out.push_back({"many-band spectra", spectra.reason});
   if (!plan.voxel_grid)
     plan.left_out.push_back({"voxel grid", "visibility '" + std::string(selectedComponent(options, "visibility")) +
-                                               "' casts exact rays; no component reads the OpenVDB grid"});
+                                               "' casts exact rays; no component reads the OpenVDB grid (OpenVDB not loaded)"});
 }
 
 // ---- the report -----------------------------------------------------------------------------

@@ -37,14 +37,21 @@ std::string readText(const fs::path& path) {
   return text.str();
 }
 
-// Runs `radiosity args...` with stdout and stderr captured to files in `dir`.
-CliResult runCli(const std::vector<std::string>& args, const fs::path& dir) {
+// Runs `radiosity args...` with stdout and stderr captured to files in `dir`, and `extra_env`
+// ("NAME=value") added to the environment.
+CliResult runCli(const std::vector<std::string>& args, const fs::path& dir,
+                 const std::vector<std::string>& extra_env = {}) {
   const std::string program = test::cliPath().string();
   std::vector<std::string> argv_text{program};
   argv_text.insert(argv_text.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& arg : argv_text) argv.push_back(arg.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env_text(extra_env);
+  std::vector<char*> envp;
+  for (auto& entry : env_text) envp.push_back(entry.data());
+  for (char** e = environ; *e; ++e) envp.push_back(*e);
+  envp.push_back(nullptr);
 
   const fs::path out_file = dir / "cli.stdout";
   const fs::path err_file = dir / "cli.stderr";
@@ -54,7 +61,7 @@ CliResult runCli(const std::vector<std::string>& args, const fs::path& dir) {
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_file.c_str(), kFlags, 0644);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(), kFlags, 0644);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+  const int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
     ADD_FAILURE() << "cannot start " << program;
@@ -481,6 +488,30 @@ double openFloorLux(const fs::path& bake_dir, const fs::path& dir) {
   EXPECT_EQ(lit.exit_code, 0) << lit.err;
   const auto lines = linesOf(lit.out);
   return lines.size() == 2 ? std::stod(lines[1].substr(lines[1].rfind(',') + 1)) : -1.0;
+}
+
+// OpenVDB costs ~27 MiB of resident memory once loaded: only the visibility that reads the voxel
+// grid loads it. The dynamic linker's own record (LD_DEBUG=files) is the witness.
+TEST(Cli, OpenVdbIsLoadedOnlyByTheVisibilityThatReadsTheVoxelGrid) {
+  const fs::path dir = test::freshTempDir("cli_openvdb_module");
+  const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
+  for (const std::string visibility : {"embree", "voxel"}) {
+    SCOPED_TRACE(visibility);
+    const fs::path out = dir / visibility;
+    const CliResult baked = runCli({"bake", scene.string(), "--out", out.string(), "--visibility", visibility,
+                                    "--residual", "0.05", "--texel-size", "0.05"},
+                                   dir, {"LD_DEBUG=files"});
+    ASSERT_EQ(baked.exit_code, 0) << baked.err;
+    ASSERT_TRUE(contains(baked.err, "file=libtbb.so")) << "LD_DEBUG=files took no effect:\n" << baked.err;
+    const bool reads_grid = visibility == "voxel";
+    EXPECT_EQ(contains(baked.err, "file=libopenvdb.so"), reads_grid);
+    EXPECT_EQ(contains(baked.err, "libradiosity_openvdb.so"), reads_grid);
+    const auto report = nlohmann::json::parse(readText(out / "report.json"));
+    bool left_out = false;
+    for (const auto& entry : report["plan"]["left_out"]) left_out = left_out || entry["what"] == "voxel grid";
+    EXPECT_EQ(left_out, !reads_grid);
+    EXPECT_GT(openFloorLux(out, dir), 0.0);
+  }
 }
 
 // The solver and link policy chosen in the spec and on the command line are named in the plan

@@ -280,15 +280,24 @@ MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base) {
   return m;
 }
 
-// What the budget must hold besides the mesh's growth: room for at least twice the starting mesh.
-size_t memoryNeeded(const MemoryPlan& m, size_t mesh_now) { return m.base + m.page + m.outputs + m.store + 2 * mesh_now; }
+// The least mesh share of a paged solve: the cache holds at least the hierarchies a shot pins
+// (the shooter and each thread's receiver), beyond its limit if need be; the rest is the store's.
+constexpr size_t kLeastMeshCacheBytes = size_t{1} << 20;
+
+// What the budget must hold besides the mesh's growth: room for at least twice the starting mesh,
+// or, paged, the least cache (the starting mesh, counted in `base`, goes out to the store as the
+// solve's hierarchies come in, and they reuse its memory).
+size_t memoryNeeded(const MemoryPlan& m, size_t mesh_now, bool paged) {
+  return m.base + m.page + m.outputs + m.store + (paged ? kLeastMeshCacheBytes : 2 * mesh_now);
+}
 
 MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now) {
   MemoryPlan m = memorySharesOf(budgetBytes(o), o, base);
-  if (m.budget < memoryNeeded(m, mesh_now)) {
+  const bool paged = o.pagedUnderBudget();
+  if (m.budget < memoryNeeded(m, mesh_now, paged)) {
     // The smallest budget, in whole MiB, that holds its own shares (they grow with it).
-    size_t least = (base + 2 * mesh_now) / kMiB + 1;
-    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base), mesh_now)) ++least;
+    size_t least = base / kMiB + 1;
+    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base), mesh_now, paged)) ++least;
     const auto mib = [](size_t bytes) { return std::to_string((bytes + kMiB - 1) / kMiB); };
     throw InputError(scene_name + ": a memory budget of " + mib(m.budget) + " MiB is too small: the scene, its "
                      "ray-tracing index and the solver's starting mesh take " + mib(base) + " MiB and a " +

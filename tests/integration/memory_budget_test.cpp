@@ -182,23 +182,37 @@ TEST_F(MemoryBudget, WithTheSqliteStoreTheBudgetPagesTheWholeMeshInsteadOfCoarse
             << cache.at("hit_rate") << "\n";
 }
 
+// Checkpoints off, the mesh needs room to refine in memory; on, it pages to the SQLite store and
+// needs only a least cache, but the store's own cache and mapped window. Either way, what the
+// refusal says is needed is enough.
 TEST_F(MemoryBudget, ABudgetTheSceneCannotFitIsRefusedAtOnceSayingWhatItNeeds) {
-  const SampledRun run = runSampled(bakeArgs("small", "8MiB"), dir_ / "small.log");
-  ASSERT_TRUE(WIFEXITED(run.status));
-  EXPECT_NE(WEXITSTATUS(run.status), 0);
-  const std::string log = readText(dir_ / "small.log");
-  EXPECT_NE(log.find("building.glb: a memory budget of 8 MiB is too small"), std::string::npos) << log;
-  const auto at = log.find("needs at least ");
-  ASSERT_NE(at, std::string::npos) << log;
-  EXPECT_GT(std::stod(log.substr(at + 15)), 8.0);
-  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
-  EXPECT_FALSE(fs::exists(dir_ / "small/report.json"));
-  // What it says it needs is enough: that budget is not refused (the direct pass only; 1 MiB more
-  // for what a second process's measured base may differ by).
-  std::vector<std::string> args = bakeArgs("least", std::to_string(std::stoi(log.substr(at + 15)) + 1) + "MiB");
-  args.insert(args.end(), {"--residual", "1"});
-  const SampledRun least = runSampled(args, dir_ / "least.log");
-  EXPECT_EQ(least.status, 0) << readText(dir_ / "least.log");
+  for (const std::string checkpoints : {"0", "1000"}) {
+    SCOPED_TRACE("checkpoint interval " + checkpoints);
+    const SampledRun run = runSampled(bakeArgs("small" + checkpoints, "8MiB", checkpoints), dir_ / "small.log");
+    ASSERT_TRUE(WIFEXITED(run.status));
+    EXPECT_NE(WEXITSTATUS(run.status), 0);
+    const std::string log = readText(dir_ / "small.log");
+    EXPECT_NE(log.find("building.glb: a memory budget of 8 MiB is too small"), std::string::npos) << log;
+    const auto at = log.find("needs at least ");
+    ASSERT_NE(at, std::string::npos) << log;
+    EXPECT_GT(std::stod(log.substr(at + 15)), 8.0);
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    EXPECT_FALSE(fs::exists(dir_ / ("small" + checkpoints) / "report.json"));
+    // That budget is not refused, and holds (the direct pass only; 1 MiB more for what a second
+    // process's measured base may differ by).
+    const int mib = std::stoi(log.substr(at + 15)) + 1;
+    std::vector<std::string> args = bakeArgs("least" + checkpoints, std::to_string(mib) + "MiB", checkpoints);
+    args.insert(args.end(), {"--residual", "1"});
+    const SampledRun least = runSampled(args, dir_ / "least.log");
+    EXPECT_EQ(least.status, 0) << readText(dir_ / "least.log");
+    // Paged, the least budget holds the peak too; frozen in memory at its least, a bake has been
+    // measured 16% over (22 MiB: 25.5 sampled), which the plan's outputs share does not cover.
+    if (checkpoints != "0") {
+      EXPECT_LE(double(least.sampled_peak_bytes), 1.1 * mib * 1048576.0) << "sampled from outside";
+    }
+    std::cout << "checkpoint interval " << checkpoints << ": least budget " << mib << " MiB, peak "
+              << double(least.sampled_peak_bytes) / 1048576.0 << " MiB sampled\n";
+  }
 }
 
 }  // namespace

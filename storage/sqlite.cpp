@@ -64,7 +64,7 @@ SqliteStatement& SqliteStatement::bind(int index, double value) {
 SqliteStatement& SqliteStatement::bind(int index, std::span<const std::byte> blob) {
   // A zero-length blob still binds a blob (not NULL): an empty record is a record.
   check(sqlite3_bind_blob64(stmt_, index, blob.empty() ? "" : static_cast<const void*>(blob.data()),
-                            blob.size(), SQLITE_TRANSIENT));
+                            blob.size(), SQLITE_STATIC));
   return *this;
 }
 SqliteStatement& SqliteStatement::bindNull(int index) {

@@ -41,6 +41,7 @@ class SqliteStatement {
   SqliteStatement& bind(int index, std::string_view text);
   SqliteStatement& bind(int index, int64_t value);
   SqliteStatement& bind(int index, double value);
+  // Not copied (SQLITE_STATIC): `blob` must outlive the run; a large record is not held twice.
   SqliteStatement& bind(int index, std::span<const std::byte> blob);
   SqliteStatement& bindNull(int index);
   // True while there is a row to read.

@@ -91,21 +91,22 @@ void SqliteStore::beginWrite() const {
   in_write_ = true;
 }
 
-void SqliteStore::writeRecord(const Entry& e) const {
+void SqliteStore::writeRecord(RecordKey key, std::span<const std::byte> bytes) const {
   beginWrite();
   SqliteStatement& s = *insert_;
   s.reset();
-  s.bind(1, static_cast<int64_t>(e.key.kind)).bind(2, static_cast<int64_t>(e.key.id));
-  s.bind(3, asStored(checksumOf(e.bytes.data(), e.bytes.size()))).bind(4, std::span<const std::byte>(e.bytes));
+  s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id));
+  s.bind(3, asStored(checksumOf(bytes.data(), bytes.size()))).bind(4, bytes);
   s.run();
+  s.reset();  // lets go of `bytes`, bound without a copy
   ++counters_.writes;
-  counters_.bytes_written += e.bytes.size();
+  counters_.bytes_written += bytes.size();
 }
 
 void SqliteStore::flushDirty() const {
   for (Entry& e : lru_)
     if (e.dirty) {
-      writeRecord(e);
+      writeRecord(e.key, e.bytes);
       e.dirty = false;
     }
 }
@@ -124,10 +125,10 @@ void SqliteStore::insertCached(Entry entry) const {
 }
 
 void SqliteStore::evictOverBudget() const {
-  // The newest record stays even when it alone is over the budget: it was just asked for.
+  // The newest record stays: it was just asked for (one larger than the whole budget never enters).
   while (cached_bytes_ > options_.cache_bytes && lru_.size() > 1) {
     const Entry& victim = lru_.back();
-    if (victim.dirty) writeRecord(victim);
+    if (victim.dirty) writeRecord(victim.key, victim.bytes);
     cached_bytes_ -= victim.bytes.size();
     index_.erase(victim.key);
     lru_.pop_back();
@@ -152,6 +153,17 @@ std::optional<std::vector<std::byte>> SqliteStore::readRecord(RecordKey key) con
 
 void SqliteStore::put(RecordKey key, std::span<const std::byte> bytes) {
   const std::scoped_lock lock(mutex_);
+  if (bytes.size() > options_.cache_bytes) {
+    // Larger than the whole cache: written through, so that memory holds no copy of it beside
+    // the caller's (a paged solve's largest hierarchies would otherwise stay twice).
+    if (const auto it = index_.find(key); it != index_.end()) {
+      cached_bytes_ -= it->second->bytes.size();
+      lru_.erase(it->second);
+      index_.erase(it);
+    }
+    writeRecord(key, bytes);
+    return;
+  }
   insertCached({key, std::vector<std::byte>(bytes.begin(), bytes.end()), true});
 }
 
@@ -164,7 +176,7 @@ std::optional<std::vector<std::byte>> SqliteStore::get(RecordKey key) const {
   }
   ++counters_.misses;
   auto bytes = readRecord(key);
-  if (bytes) insertCached({key, *bytes, false});
+  if (bytes && bytes->size() <= options_.cache_bytes) insertCached({key, *bytes, false});
   return bytes;
 }
 

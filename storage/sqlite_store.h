@@ -75,7 +75,7 @@ class SqliteStore final : public ElementStore {
 
   void openChecked();
   void beginWrite() const;
-  void writeRecord(const Entry& e) const;
+  void writeRecord(RecordKey key, std::span<const std::byte> bytes) const;
   void flushDirty() const;
   void insertCached(Entry entry) const;
   void evictOverBudget() const;

@@ -75,9 +75,13 @@ void HierarchyPager::pinAs(uint32_t s, bool counted) {
   pinned_.push_back(s);
 }
 
-void HierarchyPager::release() {
+void HierarchyPager::release() { releaseAllBut(static_cast<uint32_t>(state_.size())); }
+
+void HierarchyPager::releaseAllBut(uint32_t keep) {
   if (!enabled()) return;
+  const bool keeping = keep < state_.size() && state_[keep].pinned;
   for (const uint32_t s : pinned_) {
+    if (s == keep) continue;
     State& st = state_[s];
     // A shot refines its receivers: their size is measured again.
     resident_bytes_ -= st.bytes;
@@ -88,8 +92,24 @@ void HierarchyPager::release() {
     unpinned_.insert({st.last_use, s});
   }
   pinned_.clear();
+  if (keeping) pinned_.push_back(keep);
+  resident_at_last_release_ = resident_bytes_;
   counters_.peak_resident_bytes = std::max(counters_.peak_resident_bytes, resident_bytes_);
   evictOverLimit();
+}
+
+size_t HierarchyPager::blockEnd(const std::vector<uint32_t>& surfaces, size_t begin) const {
+  if (!enabled()) return surfaces.size();
+  size_t bytes = 0;
+  for (const uint32_t s : pinned_) bytes += state_[s].bytes;
+  size_t end = begin;
+  for (; end < surfaces.size(); ++end) {
+    const State& st = state_[surfaces[end]];
+    const size_t more = st.pinned ? 0 : st.bytes;
+    if (end > begin && bytes + more > limit_) break;
+    bytes += more;
+  }
+  return end;
 }
 
 void HierarchyPager::makeAllResident() {
@@ -108,12 +128,10 @@ void HierarchyPager::reloadFromStore() {
     solution_.hierarchies[s] = SurfaceHierarchy{};
     dirty_[s] = 0;  // the store's record is the hierarchy
   }
-  constexpr uint32_t kBlock = 256;
   for (uint32_t s = 0; s < state_.size(); ++s) {
     pinAs(s, false);
-    if ((s + 1) % kBlock == 0) release();
+    release();  // one at a time: a hierarchy may be large
   }
-  release();
 }
 
 void HierarchyPager::evictOverLimit() {

@@ -97,6 +97,14 @@ class HierarchyPager {
   void pin(uint32_t s);
   // Unpins every pinned surface, then evicts down to the limit.
   void release();
+  // The same, but `keep` stays pinned (a shot's shooter, between blocks of its receivers).
+  void releaseAllBut(uint32_t keep);
+  // The modelled bytes in memory when the last release() had measured what it unpinned, before
+  // it evicted down to the limit: what that block grew the working set to.
+  size_t residentAtLastRelease() const { return resident_at_last_release_; }
+  // Where the block of `surfaces` from `begin` ends so that, pinned beside what is pinned now,
+  // it fits the limit by their last measured sizes: at least one surface; all when not paging.
+  size_t blockEnd(const std::vector<uint32_t>& surfaces, size_t begin) const;
   // Every hierarchy back in memory and pinned (what the outputs, the gathering solver and the
   // spectral channel groups read) until the next release().
   void makeAllResident();
@@ -117,6 +125,7 @@ class HierarchyPager {
   const PagerCounters& counters() const { return counters_; }
 
  private:
+  size_t resident_at_last_release_ = 0;
   struct State {
     bool resident = true;
     bool pinned = false;

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -556,18 +557,28 @@ size_t ShootingSolver::directPass() {
   const bool restartable = limited && meshElements() == n;
   // Paged, a block's hierarchies are pinned while it is lit: a small block keeps the working set
   // near the limit (the answer does not depend on the block unless the mesh is limited too).
+  // What a surface grows to is known only once it is lit, so the paged block starts at two
+  // surfaces and doubles (up to kPagedDirectBlock) while the blocks lit leave the cache within
+  // its limit, halving when one does not; it never holds more than fits by the sizes so far.
   const size_t block = limited ? kDirectBlock : pager_.enabled() ? kPagedDirectBlock : std::max<size_t>(n, 1);
+  std::vector<uint32_t> surfaces(pager_.enabled() ? n : 0);
+  std::iota(surfaces.begin(), surfaces.end(), 0u);
+  size_t paged_block = 2;
   for (int attempt = 0;; ++attempt) {
     const bool last_try = !restartable || attempt == kMaxDirectCoarsenings;
     bool over = false;
-    for (size_t begin = 0; begin < n && !over; begin += block) {
+    for (size_t begin = 0, end = 0; begin < n && !over; begin = end) {
       if (last_try) freezeMeshOverLimit();
-      const size_t end = std::min(n, begin + block);
+      end = std::min(n, begin + block);
+      if (pager_.enabled()) end = std::min({end, begin + paged_block, pager_.blockEnd(surfaces, begin)});
       for (size_t si = begin; si < end; ++si) pager_.pin(static_cast<uint32_t>(si));
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 1), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t si = range.begin(); si != range.end(); ++si) lightSurface(si);
       });
       pager_.release();
+      if (pager_.enabled())
+        paged_block = pager_.residentAtLastRelease() <= pager_.limit() ? std::min(2 * paged_block, kPagedDirectBlock)
+                                                                        : std::max<size_t>(paged_block / 2, 1);
       over = !last_try && meshBytes() >= mesh_byte_limit_;
     }
     if (!over) break;
@@ -936,8 +947,22 @@ size_t linkCount(const std::vector<ReceiverLinks>& links) {
 
 }  // namespace
 
-double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, bool enclosed,
-                                double injected_flux,
+template <class Op>
+void ShootingSolver::forReceiverBlocks(uint32_t shooter, const std::vector<uint32_t>& receivers,
+                                       const ReceiverBlocks& blocks, Op&& op) {
+  const bool one_block = blocks.size() == 1;
+  for (const auto& [begin, end] : blocks) {
+    for (size_t li = begin; li < end; ++li) pager_.pin(receivers[li]);
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 1), [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t li = range.begin(); li != range.end(); ++li) op(li);
+    });
+    // One block stays pinned for the next sweep; more go out to the store as they are done.
+    if (!one_block) pager_.releaseAllBut(shooter);
+  }
+}
+
+double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& receivers,
+                                const ReceiverBlocks& blocks, bool enclosed, double injected_flux,
                                 const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
                                 SolveStats& stats) {
   shooter_surface_ = shooter;
@@ -954,22 +979,19 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
   }
   std::atomic<size_t> interactions{0};
   std::vector<double> received(receivers.size(), 0.0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-    size_t local = 0;
-    for (size_t li = range.begin(); li != range.end(); ++li) {
-      const uint32_t r = receivers[li];
-      if (kept) {
-        depositKept((*kept)[li], sh, solution_.hierarchies[r]);
-      } else {
-        Interactions counted{0, keep ? &(*keep)[li].links : nullptr};
-        // The receiver's region sets how finely this transfer is resolved on it.
-        const double eps = solution_.surfaces[r].tolerance * injected_flux;
-        refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, counted, false);
-        local += counted.count;
-      }
-      received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
+  forReceiverBlocks(shooter, receivers, blocks, [&](size_t li) {
+    const uint32_t r = receivers[li];
+    if (kept) {
+      depositKept((*kept)[li], sh, solution_.hierarchies[r]);
+    } else {
+      Interactions counted{0, keep ? &(*keep)[li].links : nullptr};
+      // The receiver's region sets how finely this transfer is resolved on it.
+      const double eps = solution_.surfaces[r].tolerance * injected_flux;
+      refine(root, r, 0, root_pieces_[solution_.surfaces[r].polygon], eps, 0, counted, false);
+      interactions.fetch_add(counted.count, std::memory_order_relaxed);
     }
-    interactions.fetch_add(local, std::memory_order_relaxed);
+    received[li] = gatheredFlux(solution_.hierarchies[r], polygons_[solution_.surfaces[r].polygon].frame);
+    markDirty(r);  // before a later block can put it out: its deposit lives only in memory
   });
   // Summed in link order, so the result does not depend on the thread schedule.
   double total_received = 0.0;
@@ -988,18 +1010,22 @@ double ShootingSolver::transfer(uint32_t shooter, const std::vector<uint32_t>& r
     stats.max_closure_deficit = std::max(stats.max_closure_deficit, deficit);
     ++stats.closed_shots;
   }
-  if (scale != 1.0) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-      for (size_t li = range.begin(); li != range.end(); ++li)
-        scaleGathered(solution_.hierarchies[receivers[li]], scale);
-    });
-    if (keep)
-      for (auto& r : *keep)
-        for (StoredLink& l : r.links) l.kernel *= scale;
-  }
+  if (scale != 1.0 && keep)
+    for (auto& r : *keep)
+      for (StoredLink& l : r.links) l.kernel *= scale;
   stats.max_form_factor_sum = std::max(stats.max_form_factor_sum, scale * form_factor_sum);
   refined_interactions_ += interactions.load();
-  return scale * form_factor_sum;
+  return scale;
+}
+
+ShootingSolver::ReceiverBlocks ShootingSolver::receiverBlocks(const std::vector<uint32_t>& receivers) const {
+  ReceiverBlocks blocks;
+  for (size_t begin = 0; begin < receivers.size();) {
+    const size_t end = pager_.blockEnd(receivers, begin);
+    blocks.push_back({begin, end});
+    begin = end;
+  }
+  return blocks;
 }
 
 void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& stats) {
@@ -1021,14 +1047,15 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
   }
   // The transfer runs in parallel over the receivers: every hierarchy it touches is in memory first.
   pager_.pin(shooter);
-  for (const uint32_t r : receivers) pager_.pin(r);
+  const ReceiverBlocks blocks = receiverBlocks(receivers);
   std::vector<ReceiverLinks> keep;
-  transfer(shooter, receivers, enclosed, injected_flux, reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, receivers.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t li = range.begin(); li != range.end(); ++li) {
-      pushPull(solution_.hierarchies[receivers[li]], solution_.surfaces[receivers[li]].reflectance);
-      markDirty(receivers[li]);
-    }
+  const double scale = transfer(shooter, receivers, blocks, enclosed, injected_flux,
+                                reuse ? &kept_[shooter] : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
+  forReceiverBlocks(shooter, receivers, blocks, [&](size_t li) {
+    SurfaceHierarchy& h = solution_.hierarchies[receivers[li]];
+    if (scale != 1.0) scaleGathered(h, scale);
+    pushPull(h, solution_.surfaces[receivers[li]].reflectance);
+    markDirty(receivers[li]);
   });
   clearUnshot(solution_.hierarchies[shooter]);
   markDirty(shooter);
@@ -1052,7 +1079,7 @@ std::vector<ReceiverLinks> ShootingSolver::linksFrom(uint32_t source, double inj
   std::vector<ReceiverLinks> links;
   // No closure here: the kernels serve every later radiosity of the source, and a scale fitted
   // to one distribution over-delivers for another (a closed room of ρ 0.9 read 2% high).
-  transfer(source, receivers, false, injected_flux, nullptr, &links, stats);
+  transfer(source, receivers, receiverBlocks(receivers), false, injected_flux, nullptr, &links, stats);
   for (uint32_t r : receivers)
     for (Element& e : solution_.hierarchies[r].elements) e.gathered = Rgb(0.0);
   clearUnshot(solution_.hierarchies[source]);
@@ -1145,9 +1172,8 @@ void ShootingSolver::resetToEmission() {
     rad::resetToEmission(solution_.hierarchies[s], solution_.surfaces[s].exitance);
     // Marked after the change: a surface evicted before its turn came was put as it was.
     markDirty(s);
-    if ((s + 1) % kPagedDirectBlock == 0) pager_.release();
+    pager_.release();  // one at a time: the loop is serial, and a refined hierarchy may be large
   }
-  pager_.release();
 }
 
 SolveStats ShootingSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {

@@ -190,12 +190,24 @@ class ShootingSolver {
   // Refines each receiver to its surface's tolerance × `injected_flux`.
   void shoot(uint32_t shooter, double injected_flux, SolveStats& stats);
   struct Interactions;
+  // [begin, end) of a shot's receivers: paged, blocks that fit the mesh cache beside the
+  // shooter (ShootingSolver::transfer), else one.
+  using ReceiverBlocks = std::vector<std::pair<size_t, size_t>>;
+  ReceiverBlocks receiverBlocks(const std::vector<uint32_t>& receivers) const;
+  // op(i) for every receiver index, in parallel within a block; a block's hierarchies are pinned
+  // while it runs and, when there are several blocks, released after (the shooter stays pinned):
+  // a shot that sees more than the cache holds puts its receivers out as it goes. Each receiver's
+  // work is its own, so the blocks do not change the answer.
+  template <class Op>
+  void forReceiverBlocks(uint32_t shooter, const std::vector<uint32_t>& receivers, const ReceiverBlocks& blocks,
+                         Op&& op);
   // Deposits the shooter's unshot radiosity on `receivers` (refined by the oracle, or from
   // `kept` when given) into their elements' `gathered`; keeps the refined interactions in
-  // `keep` when given. Returns the shot's form-factor sum, after scaling the deposits to at most 1.
-  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, bool enclosed, double injected_flux,
-                  const std::vector<ReceiverLinks>* kept, std::vector<ReceiverLinks>* keep,
-                  SolveStats& stats);
+  // `keep` when given, scaled. Returns the scale that brings the shot's form-factor sum to at
+  // most 1 (or closes an enclosed shooter's): the caller applies it to the gathered light.
+  double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, const ReceiverBlocks& blocks,
+                  bool enclosed, double injected_flux, const std::vector<ReceiverLinks>* kept,
+                  std::vector<ReceiverLinks>* keep, SolveStats& stats);
   void refine(const ShooterNode& shooter, uint32_t receiver, int32_t element, const Pieces& pieces,
               double eps, int depth, Interactions& interactions, bool unoccluded);
   // The surface with the most unshot flux (-1 when none has any); also sums all of it.

@@ -131,6 +131,32 @@ TEST_P(HierarchyPagerBasis, APagedSolveGivesTheUnpagedAnswerBitForBit) {
   EXPECT_LT(local->solver->pagerCounters().misses, c.misses);
 }
 
+// A cache that holds less than one shot's receivers: the shot takes them in blocks that fit it,
+// each put out to the store once lit (the direct pass and the resets likewise), so the working
+// set stays within the limit and two hierarchies (the shooter, a receiver that grew past the
+// limit); the answer is the same bit for bit. Pinning a shot's receivers together, 16 surfaces
+// at a time in the direct pass and the resets, this scene's peak was 844 kB against 474 kB.
+TEST_P(HierarchyPagerBasis, AShotThatSeesMoreThanTheCacheTakesItsReceiversInBlocks) {
+  const auto whole = test::solveScene(fourRooms(), roomOptions(GetParam()));
+  const Solution& reference = whole->solver->solution();
+  size_t largest = 0;
+  for (uint32_t s = 0; s < reference.surfaces.size(); ++s)
+    largest = std::max(largest, hierarchyBytes(*reference.hierarchy(s)));
+
+  BakeOptions paged_options = roomOptions(GetParam());
+  // A room's six surfaces take several times this: every shot is cut into blocks.
+  paged_options.mesh_cache_mib = double(largest) / 1048576.0;
+  paged_options.locality_window = 0.0;
+  const auto dir = test::freshTempDir(std::string("hierarchy_pager_blocks_") + basisName(GetParam()));
+  const auto paged = pagedSolve(dir / "store.sqlite", paged_options);
+
+  EXPECT_EQ(paged->stats.shots, whole->stats.shots);
+  expectSameHierarchies(paged->solver->solution(), reference);
+  const PagerCounters& c = paged->solver->pagerCounters();
+  EXPECT_LE(c.peak_resident_bytes, paged_options.meshCacheBytes() + 2 * largest)
+      << "the limit " << paged_options.meshCacheBytes() << ", the largest hierarchy " << largest;
+}
+
 INSTANTIATE_TEST_SUITE_P(Bases, HierarchyPagerBasis, ::testing::Values(BasisKind::haar, BasisKind::linear),
                          [](const auto& info) { return std::string(basisName(info.param)); });
 

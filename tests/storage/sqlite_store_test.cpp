@@ -133,6 +133,32 @@ TEST(SqliteStore, TheCacheStaysWithinItsBudgetAndCountsHits) {
   EXPECT_EQ(store.recordCount(), 1000u);
 }
 
+// A record larger than the whole cache is written through and read without being cached: the
+// store never holds a copy of it beside the caller's, and it is still exact after reopening.
+TEST(SqliteStore, ARecordLargerThanTheCacheIsNeverKeptInMemory) {
+  const fs::path file = test::freshTempDir("sqlite_store_large") / "store.sqlite";
+  SqliteStoreOptions options;
+  options.cache_bytes = 4 << 10;
+  {
+    SqliteStore store(file, options);
+    store.put({RecordKind::hierarchy, 1}, bytesOf(1, 1024));
+    store.put({RecordKind::hierarchy, 2}, bytesOf(2, 64 << 10));
+    EXPECT_EQ(store.cachedBytes(), 1024u) << "the small record only";
+    for (int read = 0; read < 2; ++read) ASSERT_EQ(store.get({RecordKind::hierarchy, 2}), bytesOf(2, 64 << 10));
+    EXPECT_EQ(store.counters().misses, 2u) << "read from the file each time";
+    EXPECT_EQ(store.cachedBytes(), 1024u);
+    // Put again, small: cached again; large once more: the cached copy goes.
+    store.put({RecordKind::hierarchy, 2}, bytesOf(3, 512));
+    EXPECT_EQ(store.cachedBytes(), 1536u);
+    store.put({RecordKind::hierarchy, 2}, bytesOf(4, 64 << 10));
+    EXPECT_EQ(store.cachedBytes(), 1024u);
+    store.checkpoint();
+  }
+  SqliteStore reopened(file, options);
+  EXPECT_EQ(reopened.get({RecordKind::hierarchy, 2}), bytesOf(4, 64 << 10));
+  EXPECT_EQ(reopened.get({RecordKind::hierarchy, 1}), bytesOf(1, 1024));
+}
+
 TEST(SqliteStore, AFileOfAnotherKindIsRefusedByName) {
   const fs::path dir = test::freshTempDir("sqlite_store_foreign");
   const fs::path text = dir / "notes.sqlite";

@@ -346,11 +346,12 @@ TEST(Service, CancelLimitsAndIdempotency) {
   EXPECT_EQ(cancelled["state"], "cancelled") << cancelled.dump();
   expectJsonError(c.Delete("/v1/jobs/" + slow), 409, "already ended");
 
-  // The Cornell bake peaks above 100 MiB: a 40 MiB limit kills it, and says so.
-  const std::string capped = submit(server, sceneUpload(cornell(), R"({"limits": {"memory_mib": 40}})"));
+  // The Cornell bake stays above 30 MiB for seconds (the process alone takes about 25): a 20 MiB
+  // limit kills it, and says so.
+  const std::string capped = submit(server, sceneUpload(cornell(), R"({"limits": {"memory_mib": 20}})"));
   const json failed = waitForJob(server, capped);
   EXPECT_EQ(failed["state"], "failed");
-  EXPECT_NE(failed.value("message", "").find("memory limit of 40.0 MiB"), std::string::npos) << failed.dump();
+  EXPECT_NE(failed.value("message", "").find("memory limit of 20.0 MiB"), std::string::npos) << failed.dump();
 
   // The same Idempotency-Key gives back the same job.
   const httplib::Headers key{{"Idempotency-Key", "bake-42"}};

@@ -255,19 +255,26 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
 
 // How a memory budget is shared. `base` is measured once the scene, its ray-tracing index and
 // the solver's starting mesh are in memory; a lightmap page (float RGB and a fill mask) and the
-// outputs' working memory (the residual estimate, the glTF, the store's last commit: an
-// eighth of the budget) are set aside; the store's cache and mapped window are its own; the
+// outputs' working memory (the residual estimate, the atlas, the store's last commit: an eighth
+// of the budget; and the glTF writer's model and file, which grow with the scene) are set aside; the store's cache and mapped window are its own; the
 // rest is the mesh's (ShootingSolver::setMeshByteLimit), in whole MiB so that a few pages
 // more or less measured in `base` rarely move where the mesh stops.
 struct MemoryPlan {
-  size_t budget = 0, base = 0, page = 0, outputs = 0, store = 0, mesh = 0;
+  size_t budget = 0, base = 0, page = 0, outputs = 0, glb = 0, store = 0, mesh = 0;  // glb: in outputs
   int page_size = 0;
 };
 
 size_t lightmapPageBytes(int size) { return size_t(size) * size * (3 * sizeof(float) + 1); }
 
+// What the outputs hold beyond an eighth of the budget, per triangle: the lightmapped glb's
+// buffers, tinygltf's model of them and the file (about 100 B a triangle), the atlas's charts.
+// Fitted on the generated buildings (seed 1, Haar, paged) so that the least budget holds the
+// peak: 10k triangles, least 49 MiB, peak 48.5 at 50; 30k, least 90, peak 90.7 at 91. With 400 B
+// the 10k building peaked 13.8% over its least budget, with none 27%.
+constexpr size_t kGlbWriterBytesPerTriangle = 600;
+
 // The shares of a budget of `budget` bytes, before the mesh's.
-MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base) {
+MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size_t triangles) {
   MemoryPlan m;
   m.budget = budget;
   m.base = base;
@@ -275,7 +282,8 @@ MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base) {
   m.page_size = o.lightmap_page_size;
   while (m.page_size > 256 && lightmapPageBytes(m.page_size) > budget / 8) m.page_size /= 2;
   m.page = lightmapPageBytes(m.page_size);
-  m.outputs = budget / 8;
+  m.glb = kGlbWriterBytesPerTriangle * triangles;
+  m.outputs = budget / 8 + m.glb;
   m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(budget) : 0;
   return m;
 }
@@ -291,13 +299,14 @@ size_t memoryNeeded(const MemoryPlan& m, size_t mesh_now, bool paged) {
   return m.base + m.page + m.outputs + m.store + (paged ? kLeastMeshCacheBytes : 2 * mesh_now);
 }
 
-MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now) {
-  MemoryPlan m = memorySharesOf(budgetBytes(o), o, base);
+MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now,
+                      size_t triangles) {
+  MemoryPlan m = memorySharesOf(budgetBytes(o), o, base, triangles);
   const bool paged = o.pagedUnderBudget();
   if (m.budget < memoryNeeded(m, mesh_now, paged)) {
     // The smallest budget, in whole MiB, that holds its own shares (they grow with it).
     size_t least = base / kMiB + 1;
-    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base), mesh_now, paged)) ++least;
+    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base, triangles), mesh_now, paged)) ++least;
     const auto mib = [](size_t bytes) { return std::to_string((bytes + kMiB - 1) / kMiB); };
     throw InputError(scene_name + ": a memory budget of " + mib(m.budget) + " MiB is too small: the scene, its "
                      "ray-tracing index and the solver's starting mesh take " + mib(base) + " MiB and a " +
@@ -317,6 +326,7 @@ json memoryPlanJson(const MemoryPlan& m, const SolveStats& stats, size_t mesh_by
           {"lightmap_page_bytes", m.page},
           {"lightmap_page_size", m.page_size},
           {"outputs_bytes", m.outputs},
+          {"glb_writer_bytes", m.glb},
           {"store_cache_bytes", m.store},
           {"mesh_limit_bytes", m.mesh},
           {"mesh_bytes", mesh_bytes},
@@ -454,7 +464,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
   std::optional<MemoryPlan> memory;
   if (budgetBytes(options) > 0) {
-    memory = planMemory(scene_path.filename().string(), options, currentRssBytes(), solver.meshBytes());
+    memory = planMemory(scene_path.filename().string(), options, currentRssBytes(), solver.meshBytes(),
+                        p.scene.triangles.size());
     if (options.pagedUnderBudget()) {
       const size_t asked = options.meshCacheBytes();
       solver.setMeshCacheBytes(asked > 0 ? std::min(asked, memory->mesh) : memory->mesh);

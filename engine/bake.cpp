@@ -256,9 +256,10 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
 // How a memory budget is shared. `base` is measured once the scene, its ray-tracing index and
 // the solver's starting mesh are in memory; a lightmap page (float RGB and a fill mask) and the
 // outputs' working memory (the residual estimate, the atlas, the store's last commit: an eighth
-// of the budget; and the glTF writer's model and file, which grow with the scene) are set aside; the store's cache and mapped window are its own; the
-// rest is the mesh's (ShootingSolver::setMeshByteLimit), in whole MiB so that a few pages
-// more or less measured in `base` rarely move where the mesh stops.
+// of the budget; and the glTF writer's model and file, which grow with the scene) are set aside;
+// the store's cache and mapped window are its own; the rest is the mesh's (the paged solve's
+// cache, or ShootingSolver::setMeshByteLimit), in whole MiB so that a few pages more or less
+// measured in `base` rarely move where the mesh stops.
 struct MemoryPlan {
   size_t budget = 0, base = 0, page = 0, outputs = 0, glb = 0, store = 0, mesh = 0;  // glb: in outputs
   int page_size = 0;

@@ -98,18 +98,27 @@ void HierarchyPager::releaseAllBut(uint32_t keep) {
   evictOverLimit();
 }
 
-size_t HierarchyPager::blockEnd(const std::vector<uint32_t>& surfaces, size_t begin) const {
-  if (!enabled()) return surfaces.size();
+template <class SurfaceAt>
+size_t HierarchyPager::blockEndOf(SurfaceAt surfaceAt, size_t begin, size_t cap) const {
+  if (!enabled()) return cap;
   size_t bytes = 0;
   for (const uint32_t s : pinned_) bytes += state_[s].bytes;
   size_t end = begin;
-  for (; end < surfaces.size(); ++end) {
-    const State& st = state_[surfaces[end]];
+  for (; end < cap; ++end) {
+    const State& st = state_[surfaceAt(end)];
     const size_t more = st.pinned ? 0 : st.bytes;
     if (end > begin && bytes + more > limit_) break;
     bytes += more;
   }
   return end;
+}
+
+size_t HierarchyPager::blockEnd(const std::vector<uint32_t>& surfaces, size_t begin) const {
+  return blockEndOf([&](size_t i) { return surfaces[i]; }, begin, surfaces.size());
+}
+
+size_t HierarchyPager::blockEndOfRange(uint32_t begin, uint32_t cap) const {
+  return blockEndOf([](size_t i) { return static_cast<uint32_t>(i); }, begin, cap);
 }
 
 void HierarchyPager::makeAllResident() {

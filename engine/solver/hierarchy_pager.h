@@ -105,6 +105,8 @@ class HierarchyPager {
   // Where the block of `surfaces` from `begin` ends so that, pinned beside what is pinned now,
   // it fits the limit by their last measured sizes: at least one surface; all when not paging.
   size_t blockEnd(const std::vector<uint32_t>& surfaces, size_t begin) const;
+  // The same over the surfaces numbered begin, begin + 1, ..., and at most up to `cap`.
+  size_t blockEndOfRange(uint32_t begin, uint32_t cap) const;
   // Every hierarchy back in memory and pinned (what the outputs, the gathering solver and the
   // spectral channel groups read) until the next release().
   void makeAllResident();
@@ -137,6 +139,9 @@ class HierarchyPager {
   };
   // pin(), counted in the hit rate or not (the outputs' and a resume's reads are not the solve's).
   void pinAs(uint32_t s, bool counted);
+  // blockEnd over positions [begin, cap) whose surfaces `surfaceAt` names.
+  template <class SurfaceAt>
+  size_t blockEndOf(SurfaceAt surfaceAt, size_t begin, size_t cap) const;
   void evict(uint32_t s);
   void evictOverLimit();
 

@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -561,8 +560,6 @@ size_t ShootingSolver::directPass() {
   // surfaces and doubles (up to kPagedDirectBlock) while the blocks lit leave the cache within
   // its limit, halving when one does not; it never holds more than fits by the sizes so far.
   const size_t block = limited ? kDirectBlock : pager_.enabled() ? kPagedDirectBlock : std::max<size_t>(n, 1);
-  std::vector<uint32_t> surfaces(pager_.enabled() ? n : 0);
-  std::iota(surfaces.begin(), surfaces.end(), 0u);
   size_t paged_block = 2;
   for (int attempt = 0;; ++attempt) {
     const bool last_try = !restartable || attempt == kMaxDirectCoarsenings;
@@ -570,7 +567,8 @@ size_t ShootingSolver::directPass() {
     for (size_t begin = 0, end = 0; begin < n && !over; begin = end) {
       if (last_try) freezeMeshOverLimit();
       end = std::min(n, begin + block);
-      if (pager_.enabled()) end = std::min({end, begin + paged_block, pager_.blockEnd(surfaces, begin)});
+      if (pager_.enabled())
+        end = pager_.blockEndOfRange(static_cast<uint32_t>(begin), static_cast<uint32_t>(std::min(end, begin + paged_block)));
       for (size_t si = begin; si < end; ++si) pager_.pin(static_cast<uint32_t>(si));
       tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 1), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t si = range.begin(); si != range.end(); ++si) lightSurface(si);

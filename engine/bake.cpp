@@ -20,6 +20,7 @@
 #include "storage/snapshot.h"
 
 #include <nlohmann/json.hpp>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
@@ -253,6 +254,16 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
   return c;
 }
 
+// Under a budget, glibc's allocator gives freed blocks back: by default it raises its mmap
+// threshold to the largest block freed so far (up to 32 MiB), after which the paged solve's
+// hierarchies (megabytes each, read and dropped shot after shot) come from the heap, which keeps
+// their freed pages. 10k building, quadratic, oracle 3e-5, 50 MiB budget: peak 61.0 MiB by the
+// fourth shot with the default, 53.2 MiB over the first 17 shots with these thresholds.
+void returnFreedBlocksToTheSystem() {
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 256 * 1024);
+}
+
 // How a memory budget is shared. `base` is measured once the scene, its ray-tracing index and
 // the solver's starting mesh are in memory; a lightmap page (float RGB and a fill mask) and the
 // outputs' working memory (the residual estimate, the atlas, the store's last commit: an eighth
@@ -417,6 +428,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  const BakeOptions& options, const std::vector<IlluminancePoint>& points,
                  const ProgressCallback& progress) {
   const auto t0 = Clock::now();
+  if (budgetBytes(options) > 0) returnFreedBlocksToTheSystem();
   std::optional<tbb::global_control> threads;
   if (options.threads > 0)
     threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options.threads));

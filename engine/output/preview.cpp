@@ -66,9 +66,10 @@ Rgb shade(const Scene& scene, const std::vector<Polygon>& polygons, const Soluti
 }
 
 double exposureScale(const PreviewImage& image) {
-  std::vector<double> lum;
-  for (const Rgb& c : image.radiance)
-    if (const double y = luminance(c); y > 0.0 && std::isfinite(y)) lum.push_back(y);
+  std::vector<float> lum;
+  lum.reserve(image.radiance.size());
+  for (const glm::vec3& c : image.radiance)
+    if (const double y = luminance(Rgb(c)); y > 0.0 && std::isfinite(y)) lum.push_back(static_cast<float>(y));
   if (lum.empty()) return 1.0;
   const size_t k = std::min(lum.size() - 1, static_cast<size_t>(0.95 * double(lum.size())));
   std::nth_element(lum.begin(), lum.begin() + k, lum.end());
@@ -111,7 +112,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
                             const Solution& solution, const Visibility& vis,
                             const Camera& camera, int width, int height) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("preview size must be positive");
-  PreviewImage image{width, height, std::vector<Rgb>(size_t(width) * height, Rgb(0.0))};
+  PreviewImage image{width, height, std::vector<glm::vec3>(size_t(width) * height, glm::vec3(0.0f))};
   const Vec3 forward = glm::normalize(camera.forward);
   Vec3 right = glm::cross(forward, camera.up);
   if (glm::length(right) < 1e-9) right = glm::cross(forward, Vec3(1, 0, 0));
@@ -126,7 +127,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
       const Vec3 dir = glm::normalize(forward + px * right + py * up);
       const auto hit = vis.intersect(camera.position, dir, 0.0,
                                         std::numeric_limits<double>::infinity());
-      if (hit) image.radiance[size_t(y) * width + x] = shade(scene, polygons, solution, *hit);
+      if (hit) image.radiance[size_t(y) * width + x] = glm::vec3(shade(scene, polygons, solution, *hit));
     }
   });
   return image;
@@ -141,8 +142,8 @@ void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
   const double scale = exposureScale(image);
   std::vector<uint8_t> pixels;
   pixels.reserve(image.radiance.size() * 3);
-  for (const Rgb& c : image.radiance)
-    for (int k = 0; k < 3; ++k) pixels.push_back(srgb8(c[k] * scale));
+  for (const glm::vec3& c : image.radiance)
+    for (int k = 0; k < 3; ++k) pixels.push_back(srgb8(double(c[k]) * scale));
   if (!stbi_write_png(path.c_str(), width, height, 3, pixels.data(), width * 3))
     throw std::runtime_error(path.string() + ": cannot write the preview PNG");
 }

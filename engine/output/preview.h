@@ -7,6 +7,8 @@
 #include "engine/solver/solution.h"
 #include "engine/visibility/visibility.h"
 
+#include <glm/vec3.hpp>
+
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -21,7 +23,10 @@ Camera choosePreviewCamera(const Scene& scene, const Visibility& vis);
 
 struct PreviewImage {
   int width = 0, height = 0;
-  std::vector<Rgb> radiance;  // cd/m², row-major from the top row
+  // cd/m², row-major from the top row, in single precision (an 8-bit PNG needs no more): a
+  // 512 × 384 preview takes 2.4 MB, where in double it took 4.7 MB at the end of a bake that a
+  // memory budget may hold (measured: the bake's peak came in the preview).
+  std::vector<glm::vec3> radiance;
 };
 
 // Linear radiance per pixel (black where the ray hits nothing).

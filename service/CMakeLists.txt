@@ -1,8 +1,17 @@
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_library(radiosity_service STATIC cli.cpp cli_args.cpp photometry_report.cpp http_service.cpp serve_command.cpp client_command.cpp)
-target_include_directories(radiosity_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(radiosity_service PUBLIC radiosity_jobs radiosity_engine PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(radiosity_service PRIVATE RADIOSITY_VERSION="${PROJECT_VERSION}")
-add_executable(radiosity radiosity_main.cpp)
-target_link_libraries(radiosity PRIVATE radiosity_service)
-install(TARGETS radiosity)
+# The command line without the HTTP commands: what every bake loads.
+add_library(radiosity_cli STATIC cli.cpp cli_args.cpp photometry_report.cpp)
+target_include_directories(radiosity_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(radiosity_cli PUBLIC radiosity_jobs radiosity_engine nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(radiosity_cli PRIVATE RADIOSITY_VERSION="${PROJECT_VERSION}")
+# The server and its client, on cpp-httplib (and so OpenSSL): about 3.5 MiB of resident memory
+# in any process that loads them, so only radiosity-http does (service/commands.h).
+add_library(radiosity_http STATIC http_service.cpp serve_command.cpp client_command.cpp)
+target_link_libraries(radiosity_http PUBLIC radiosity_cli PkgConfig::HTTPLIB)
+
+add_executable(radiosity radiosity_main.cpp http_exec.cpp)
+target_link_libraries(radiosity PRIVATE radiosity_cli)
+add_executable(radiosity-http radiosity_main.cpp http_in_process.cpp)
+target_link_libraries(radiosity-http PRIVATE radiosity_http)
+install(TARGETS radiosity radiosity-http)
+add_dependencies(radiosity radiosity-http)

@@ -548,8 +548,7 @@ int runCommand(const std::string& command, std::span<const std::string> rest) {
     if (command == "bake") return runBake(rest);
     if (command == "resume") return runResume(parseArgs(rest, {}));
     if (command == "illuminance") return runIlluminance(parseArgs(rest, kIlluminanceFlags, kIlluminanceSwitches));
-    if (command == "serve") return runServe(rest);
-    if (isClientCommand(command)) return runClient(command, rest);
+    if (isHttpCommand(command)) return runHttpCommand(command, rest);
     if (command == "photometry") return runPhotometry(parseArgs(rest, {}, kPhotometrySwitches));
   } catch (const UsageError& e) {
     throw CommandUsageError{command, e.what()};

@@ -1,6 +1,10 @@
 #include "service/cli_args.h"
 
+#include "service/commands.h"
+
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 
@@ -82,5 +86,41 @@ double parseNumber(std::string_view flag, std::string_view text) {
     throw UsageError(std::string(flag) + ": '" + std::string(text) + "' is not finite");
   return value;
 }
+
+uint64_t parseSize(std::string_view flag, std::string_view text) {
+  size_t digits = 0;
+  while (digits < text.size() && (std::isdigit(static_cast<unsigned char>(text[digits])) || text[digits] == '.')) ++digits;
+  const double number = parseNumber(flag, text.substr(0, digits));
+  const std::string_view unit = text.substr(digits);
+  constexpr std::array<std::pair<std::string_view, double>, 15> kUnits{{{"", 1.0},
+                                                                        {"B", 1.0},
+                                                                        {"K", 1024.0},
+                                                                        {"KiB", 1024.0},
+                                                                        {"KB", 1e3},
+                                                                        {"M", 1048576.0},
+                                                                        {"MiB", 1048576.0},
+                                                                        {"MB", 1e6},
+                                                                        {"G", 1073741824.0},
+                                                                        {"GiB", 1073741824.0},
+                                                                        {"GB", 1e9},
+                                                                        {"T", 1099511627776.0},
+                                                                        {"TiB", 1099511627776.0},
+                                                                        {"TB", 1e12},
+                                                                        {"k", 1024.0}}};
+  for (const auto& [name, scale] : kUnits) {
+    if (name != unit) continue;
+    const double bytes = number * scale;
+    if (!(bytes >= 1.0) || bytes > 1e18) throw UsageError(std::string(flag) + ": '" + std::string(text) + "' is out of range");
+    return static_cast<uint64_t>(bytes);
+  }
+  throw UsageError(std::string(flag) + ": '" + std::string(text) +
+                   "' is not a size (e.g. 1048576, 512MiB, 2GiB)");
+}
+
+bool isClientCommand(std::string_view command) {
+  return command == "submit" || command == "status" || command == "fetch" || command == "cancel" || command == "list";
+}
+
+bool isHttpCommand(std::string_view command) { return command == "serve" || isClientCommand(command); }
 
 }  // namespace rad::cli

@@ -1,6 +1,7 @@
 #pragma once
 // Splitting a subcommand's arguments into positionals and --flags, and reading flag values.
 // Knows nothing about what the flags mean; service/cli.cpp does.
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
@@ -39,5 +40,9 @@ ParsedArgs parseArgs(std::span<const std::string> args,
 
 // A finite number, the whole text. Throws UsageError "<flag>: '<text>' is not a number".
 double parseNumber(std::string_view flag, std::string_view text);
+
+// A size such as 1048576, 512MiB, 2GiB or 1.5G (K, M, G, T are binary multiples, KB, MB, GB,
+// TB decimal ones). Throws UsageError "<flag>: ...".
+uint64_t parseSize(std::string_view flag, std::string_view text);
 
 }  // namespace rad::cli

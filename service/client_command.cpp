@@ -267,9 +267,6 @@ std::string readTokenFile(const fs::path& file) {
   return token.substr(first, token.find_last_not_of(" \t\r\n") - first + 1);
 }
 
-bool isClientCommand(std::string_view command) {
-  return command == "submit" || command == "status" || command == "fetch" || command == "cancel" || command == "list";
-}
 
 int runClient(std::string_view command, std::span<const std::string> rest) {
   const ParsedArgs args = parseArgs(rest, kClientFlags, kClientSwitches);

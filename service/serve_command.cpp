@@ -70,11 +70,14 @@ std::string readServerToken(const fs::path& file) {
   return token;
 }
 
-fs::path ownExecutable() {
+// The workers bake with the `radiosity` beside this program (radiosity-http), which does not
+// load the HTTP and TLS libraries; this program itself when there is none.
+fs::path bakeExecutable() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find the radiosity executable (/proc/self/exe)");
-  return self;
+  const fs::path lean = self.parent_path() / "radiosity";
+  return fs::is_regular_file(lean, ec) ? lean : self;
 }
 
 // Staging folders of uploads that a previous server did not finish receiving.
@@ -112,7 +115,7 @@ int runServe(std::span<const std::string> rest) {
 
   jobs::ExecutorConfig runner_config;
   runner_config.data_dir = config.data_dir;
-  runner_config.bake_program = ownExecutable();
+  runner_config.bake_program = bakeExecutable();
   runner_config.workers = static_cast<int>(workers);
   if (const auto text = args.value("--job-time-limit")) {
     runner_config.default_limits.wall_s = parseNumber("--job-time-limit", *text);
@@ -166,36 +169,6 @@ int runServe(std::span<const std::string> rest) {
   runner.stop();
   jobs::logEvent("server_stopped");
   return kOk;
-}
-
-uint64_t parseSize(std::string_view flag, std::string_view text) {
-  size_t digits = 0;
-  while (digits < text.size() && (std::isdigit(static_cast<unsigned char>(text[digits])) || text[digits] == '.')) ++digits;
-  const double number = parseNumber(flag, text.substr(0, digits));
-  const std::string_view unit = text.substr(digits);
-  constexpr std::array<std::pair<std::string_view, double>, 15> kUnits{{{"", 1.0},
-                                                                        {"B", 1.0},
-                                                                        {"K", 1024.0},
-                                                                        {"KiB", 1024.0},
-                                                                        {"KB", 1e3},
-                                                                        {"M", 1048576.0},
-                                                                        {"MiB", 1048576.0},
-                                                                        {"MB", 1e6},
-                                                                        {"G", 1073741824.0},
-                                                                        {"GiB", 1073741824.0},
-                                                                        {"GB", 1e9},
-                                                                        {"T", 1099511627776.0},
-                                                                        {"TiB", 1099511627776.0},
-                                                                        {"TB", 1e12},
-                                                                        {"k", 1024.0}}};
-  for (const auto& [name, scale] : kUnits) {
-    if (name != unit) continue;
-    const double bytes = number * scale;
-    if (!(bytes >= 1.0) || bytes > 1e18) throw UsageError(std::string(flag) + ": '" + std::string(text) + "' is out of range");
-    return static_cast<uint64_t>(bytes);
-  }
-  throw UsageError(std::string(flag) + ": '" + std::string(text) +
-                   "' is not a size (e.g. 1048576, 512MiB, 2GiB)");
 }
 
 }  // namespace rad::cli

@@ -37,11 +37,11 @@ std::string readText(const fs::path& path) {
   return text.str();
 }
 
-// Runs `radiosity args...` with stdout and stderr captured to files in `dir`, and `extra_env`
-// ("NAME=value") added to the environment.
+// Runs `radiosity args...` (or another `program`) with stdout and stderr captured to files in
+// `dir`, and `extra_env` ("NAME=value") added to the environment.
 CliResult runCli(const std::vector<std::string>& args, const fs::path& dir,
-                 const std::vector<std::string>& extra_env = {}) {
-  const std::string program = test::cliPath().string();
+                 const std::vector<std::string>& extra_env = {}, const fs::path& program_path = test::cliPath()) {
+  const std::string program = program_path.string();
   std::vector<std::string> argv_text{program};
   argv_text.insert(argv_text.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -506,12 +506,42 @@ TEST(Cli, OpenVdbIsLoadedOnlyByTheVisibilityThatReadsTheVoxelGrid) {
     const bool reads_grid = visibility == "voxel";
     EXPECT_EQ(contains(baked.err, "file=libopenvdb.so"), reads_grid);
     EXPECT_EQ(contains(baked.err, "libradiosity_openvdb.so"), reads_grid);
+    EXPECT_FALSE(contains(baked.err, "file=libcpp-httplib.so")) << "a bake needs no HTTP";
+    EXPECT_FALSE(contains(baked.err, "file=libssl.so")) << "a bake needs no TLS";
     const auto report = nlohmann::json::parse(readText(out / "report.json"));
     bool left_out = false;
     for (const auto& entry : report["plan"]["left_out"]) left_out = left_out || entry["what"] == "voxel grid";
     EXPECT_EQ(left_out, !reads_grid);
     EXPECT_GT(openFloorLux(out, dir), 0.0);
   }
+}
+
+// The server and its client are in radiosity-http (cpp-httplib and OpenSSL, ~3.5 MiB resident):
+// radiosity becomes it for those commands, so they work as before, and a radiosity without it
+// says in one line what is missing.
+TEST(Cli, TheHttpCommandsRunInRadiosityHttpAndABakeLoadsNeither) {
+  const fs::path dir = test::freshTempDir("cli_http_program");
+  const CliResult usage = runCli({"status", "--help"}, dir, {"LD_DEBUG=files"});
+  ASSERT_EQ(usage.exit_code, 0) << usage.err;
+  EXPECT_TRUE(contains(usage.out, "--server")) << usage.out;
+  EXPECT_TRUE(contains(usage.err, "file=libcpp-httplib.so")) << "the client runs in radiosity-http";
+  const CliResult refused = runCli({"status", "abc", "--server", "http://127.0.0.1:1"}, dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_TRUE(contains(refused.err, "127.0.0.1:1")) << refused.err;
+
+  const CliResult help = runCli({"--help"}, dir, {"LD_DEBUG=files"});
+  ASSERT_EQ(help.exit_code, 0) << help.err;
+  ASSERT_TRUE(contains(help.err, "file=libtbb.so")) << "LD_DEBUG=files took no effect:\n" << help.err;
+  EXPECT_FALSE(contains(help.err, "file=libssl.so"));
+
+  const fs::path alone = dir / "bin" / "radiosity";
+  fs::create_directories(alone.parent_path());
+  fs::copy_file(test::cliPath(), alone);
+  const CliResult missing = runCli({"serve", "--data", (dir / "data").string()}, dir, {}, alone);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_EQ(linesOf(missing.err).size(), 1u) << missing.err;
+  EXPECT_TRUE(contains(missing.err, (dir / "bin" / "radiosity-http").string())) << missing.err;
+  EXPECT_FALSE(fs::exists(dir / "data")) << "nothing was started";
 }
 
 // The solver and link policy chosen in the spec and on the command line are named in the plan

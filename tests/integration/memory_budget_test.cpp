@@ -207,11 +207,10 @@ TEST_F(MemoryBudget, ABudgetTheSceneCannotFitIsRefusedAtOnceSayingWhatItNeeds) {
     args.insert(args.end(), {"--residual", "1"});
     const SampledRun least = runSampled(args, dir_ / "least.log");
     EXPECT_EQ(least.status, 0) << readText(dir_ / "least.log");
-    // Paged, the least budget holds the peak too; frozen in memory at its least, a bake has been
-    // measured 11% over (23 MiB: 25.4 sampled).
-    if (checkpoints != "0") {
-      EXPECT_LE(double(least.sampled_peak_bytes), 1.1 * mib * 1048576.0) << "sampled from outside";
-    }
+    // Paged or frozen in memory, the least budget holds the peak too. Before the preview image
+    // went to single precision and glibc was made to give freed blocks back, the frozen bake
+    // peaked 11% over its least (23 MiB: 25.4 sampled), the paged one 11.7% (23: 25.7).
+    EXPECT_LE(double(least.sampled_peak_bytes), 1.1 * mib * 1048576.0) << "sampled from outside";
     std::cout << "checkpoint interval " << checkpoints << ": least budget " << mib << " MiB, peak "
               << double(least.sampled_peak_bytes) / 1048576.0 << " MiB sampled\n";
   }

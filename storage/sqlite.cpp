@@ -104,6 +104,12 @@ std::vector<std::byte> SqliteStatement::blob(int column) const {
   return bytes;
 }
 
+std::span<const std::byte> SqliteStatement::blobView(int column) const {
+  const auto* data = static_cast<const std::byte*>(sqlite3_column_blob(stmt_, column));
+  const int size = sqlite3_column_bytes(stmt_, column);
+  return size > 0 ? std::span<const std::byte>(data, static_cast<size_t>(size)) : std::span<const std::byte>();
+}
+
 void SqliteStatement::check(int rc) const {
   if (rc != SQLITE_OK) fail(label_, sqlite3_errmsg(db_));
 }

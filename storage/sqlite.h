@@ -53,6 +53,8 @@ class SqliteStatement {
   int64_t integer(int column) const;
   double real(int column) const;
   std::vector<std::byte> blob(int column) const;
+  // The blob without a copy: valid until the next step() or reset().
+  std::span<const std::byte> blobView(int column) const;
 
  private:
   void check(int rc) const;

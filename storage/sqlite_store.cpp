@@ -4,6 +4,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -17,9 +19,11 @@ constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS records (
   kind INTEGER NOT NULL,
   id INTEGER NOT NULL,
-  checksum INTEGER NOT NULL,
+  part INTEGER NOT NULL,      -- a record is parts 0, 1, ... of at most kRecordPartBytes
+  size INTEGER NOT NULL,      -- the whole record's bytes, in each part
+  checksum INTEGER NOT NULL,  -- of the part's number, the size and the part's bytes
   bytes BLOB NOT NULL,
-  PRIMARY KEY (kind, id)
+  PRIMARY KEY (kind, id, part)
 ) WITHOUT ROWID;
 )sql";
 
@@ -36,6 +40,14 @@ std::string recordName(RecordKey key) { return kindName(key.kind) + " " + std::t
 
 // SQLite stores integers signed; the checksum's bits go through unchanged.
 int64_t asStored(uint64_t v) { return static_cast<int64_t>(v); }
+
+int64_t partChecksum(int64_t part, size_t size, std::span<const std::byte> bytes) {
+  Checksum sum;
+  const uint64_t header[2] = {static_cast<uint64_t>(part), static_cast<uint64_t>(size)};
+  sum.add(header, sizeof(header));
+  sum.add(bytes.data(), bytes.size());
+  return asStored(sum.value);
+}
 
 }  // namespace
 
@@ -67,10 +79,12 @@ void SqliteStore::openChecked() {
       sqliteExec(db, label_, "PRAGMA application_id=" + std::to_string(kApplicationId));
       sqliteExec(db, label_, "PRAGMA user_version=" + std::to_string(kStoreFormatVersion));
     }
-    select_ = std::make_unique<SqliteStatement>(db, label_, "SELECT checksum, bytes FROM records WHERE kind = ? AND id = ?");
+    select_ = std::make_unique<SqliteStatement>(
+        db, label_, "SELECT part, size, checksum, bytes FROM records WHERE kind = ? AND id = ? ORDER BY part");
     insert_ = std::make_unique<SqliteStatement>(
-        db, label_, "INSERT OR REPLACE INTO records (kind, id, checksum, bytes) VALUES (?, ?, ?, ?)");
-    exists_ = std::make_unique<SqliteStatement>(db, label_, "SELECT 1 FROM records WHERE kind = ? AND id = ?");
+        db, label_, "INSERT OR REPLACE INTO records (kind, id, part, size, checksum, bytes) VALUES (?, ?, ?, ?, ?, ?)");
+    trim_ = std::make_unique<SqliteStatement>(db, label_, "DELETE FROM records WHERE kind = ? AND id = ? AND part >= ?");
+    exists_ = std::make_unique<SqliteStatement>(db, label_, "SELECT 1 FROM records WHERE kind = ? AND id = ? AND part = 0");
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     throw std::runtime_error(what.starts_with(label_) ? what : path_.string() + ": " + what);
@@ -81,6 +95,7 @@ SqliteStore::~SqliteStore() {
   // Statements are finalised before the connection closes.
   select_.reset();
   insert_.reset();
+  trim_.reset();
   exists_.reset();
   if (in_write_) sqlite3_exec(db_.get(), "ROLLBACK", nullptr, nullptr, nullptr);
 }
@@ -91,16 +106,56 @@ void SqliteStore::beginWrite() const {
   in_write_ = true;
 }
 
-void SqliteStore::writeRecord(RecordKey key, std::span<const std::byte> bytes) const {
-  beginWrite();
+void SqliteStore::writePart(RecordKey key, int64_t part, size_t size, std::span<const std::byte> bytes) const {
   SqliteStatement& s = *insert_;
   s.reset();
-  s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id));
-  s.bind(3, asStored(checksumOf(bytes.data(), bytes.size()))).bind(4, bytes);
+  s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id)).bind(3, part);
+  s.bind(4, static_cast<int64_t>(size)).bind(5, partChecksum(part, size, bytes)).bind(6, bytes);
   s.run();
   s.reset();  // lets go of `bytes`, bound without a copy
+}
+
+void SqliteStore::writeRecord(RecordKey key, RecordPieces pieces) const {
+  beginWrite();
+  size_t size = 0;
+  for (const auto& piece : pieces) size += piece.size();
+  // A part lying in one piece is bound where it lies; one across pieces is gathered here.
+  std::vector<std::byte> gathered;
+  size_t piece = 0, offset = 0;
+  int64_t part = 0;
+  for (size_t at = 0; at < size || part == 0; ++part) {
+    const size_t n = std::min(kRecordPartBytes, size - at);
+    while (piece < pieces.size() && offset == pieces[piece].size()) ++piece, offset = 0;
+    std::span<const std::byte> bytes;
+    if (n > 0 && pieces[piece].size() - offset >= n) {
+      bytes = pieces[piece].subspan(offset, n);
+      offset += n;
+    } else if (n > 0) {
+      gathered.clear();
+      while (gathered.size() < n) {
+        while (offset == pieces[piece].size()) ++piece, offset = 0;
+        const size_t take = std::min(n - gathered.size(), pieces[piece].size() - offset);
+        const auto from = pieces[piece].begin() + static_cast<std::ptrdiff_t>(offset);
+        gathered.insert(gathered.end(), from, from + static_cast<std::ptrdiff_t>(take));
+        offset += take;
+      }
+      bytes = gathered;
+    }
+    writePart(key, part, size, bytes);
+    at += n;
+  }
+  SqliteStatement& trim = *trim_;  // the parts of a longer record this one replaces
+  trim.reset();
+  trim.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id)).bind(3, part);
+  trim.run();
+  trim.reset();
   ++counters_.writes;
-  counters_.bytes_written += bytes.size();
+  counters_.bytes_written += size;
+}
+
+void SqliteStore::writeRecord(RecordKey key, std::span<const std::byte> bytes) const {
+  const std::span<const std::byte> pieces[] = {bytes};
+  writeRecord(key, pieces);
 }
 
 void SqliteStore::flushDirty() const {
@@ -136,19 +191,57 @@ void SqliteStore::evictOverBudget() const {
   }
 }
 
-std::optional<std::vector<std::byte>> SqliteStore::readRecord(RecordKey key) const {
+bool SqliteStore::readParts(
+    RecordKey key, const std::function<void(size_t size, size_t offset, std::span<const std::byte> bytes)>& part) const {
   SqliteStatement& s = *select_;
   s.reset();
   s.bind(1, static_cast<int64_t>(key.kind)).bind(2, static_cast<int64_t>(key.id));
-  if (!s.step()) return std::nullopt;
-  std::vector<std::byte> bytes = s.blob(1);
-  const int64_t stored = s.integer(0);
+  const auto damaged = [&](const std::string& why) {
+    return std::runtime_error(label_ + ": record " + recordName(key) + " is damaged (" + why + ")");
+  };
+  size_t size = 0, offset = 0;
+  int64_t expected = 0;
+  try {
+    for (; s.step(); ++expected) {
+      const std::span<const std::byte> bytes = s.blobView(3);
+      const int64_t number = s.integer(0), stored_size = s.integer(1);
+      if (number != expected) throw damaged("part " + std::to_string(expected) + " is missing");
+      if (stored_size < 0 || partChecksum(number, static_cast<size_t>(stored_size), bytes) != s.integer(2))
+        throw damaged("its checksum does not match");
+      if (expected == 0) size = static_cast<size_t>(stored_size);
+      if (static_cast<size_t>(stored_size) != size || bytes.size() > size - offset)
+        throw damaged("its parts disagree on its size");
+      part(size, offset, bytes);
+      offset += bytes.size();
+    }
+  } catch (...) {
+    s.reset();
+    throw;
+  }
   s.reset();  // ends the read, so no statement holds the database open
-  if (asStored(checksumOf(bytes.data(), bytes.size())) != stored)
-    throw std::runtime_error(label_ + ": record " + recordName(key) + " is damaged (its checksum does not match)");
+  if (expected == 0) return false;
+  if (offset != size) throw damaged("its last parts are missing");
   ++counters_.reads;
-  counters_.bytes_read += bytes.size();
+  counters_.bytes_read += size;
+  return true;
+}
+
+std::optional<std::vector<std::byte>> SqliteStore::readRecord(RecordKey key) const {
+  std::vector<std::byte> bytes;
+  const bool found = readParts(key, [&](size_t size, size_t offset, std::span<const std::byte> part) {
+    if (offset == 0) bytes.resize(size);
+    std::copy(part.begin(), part.end(), bytes.begin() + static_cast<std::ptrdiff_t>(offset));
+  });
+  if (!found) return std::nullopt;
   return bytes;
+}
+
+void SqliteStore::dropCached(RecordKey key) const {
+  if (const auto it = index_.find(key); it != index_.end()) {
+    cached_bytes_ -= it->second->bytes.size();
+    lru_.erase(it->second);
+    index_.erase(it);
+  }
 }
 
 void SqliteStore::put(RecordKey key, std::span<const std::byte> bytes) {
@@ -156,15 +249,64 @@ void SqliteStore::put(RecordKey key, std::span<const std::byte> bytes) {
   if (bytes.size() > options_.cache_bytes) {
     // Larger than the whole cache: written through, so that memory holds no copy of it beside
     // the caller's (a paged solve's largest hierarchies would otherwise stay twice).
-    if (const auto it = index_.find(key); it != index_.end()) {
-      cached_bytes_ -= it->second->bytes.size();
-      lru_.erase(it->second);
-      index_.erase(it);
-    }
+    dropCached(key);
     writeRecord(key, bytes);
     return;
   }
   insertCached({key, std::vector<std::byte>(bytes.begin(), bytes.end()), true});
+}
+
+void SqliteStore::putPieces(RecordKey key, RecordPieces pieces) {
+  size_t size = 0;
+  for (const auto& piece : pieces) size += piece.size();
+  if (size <= options_.cache_bytes) return ElementStore::putPieces(key, pieces);
+  const std::scoped_lock lock(mutex_);
+  dropCached(key);
+  writeRecord(key, pieces);
+}
+
+bool SqliteStore::getInto(RecordKey key, size_t head_bytes, const RecordLayout& layout) const {
+  const std::scoped_lock lock(mutex_);
+  if (const auto it = index_.find(key); it != index_.end()) {
+    ++counters_.hits;
+    lru_.splice(lru_.begin(), lru_, it->second);
+    copyIntoLayout(it->second->bytes, layout, head_bytes);
+    return true;
+  }
+  ++counters_.misses;
+  // The first part decides: a record the cache may keep is read whole and kept, as get() does;
+  // a larger one goes a part at a time into the caller's buffers.
+  std::vector<std::byte> small;
+  std::vector<std::span<std::byte>> buffers;
+  size_t buffer = 0, filled = 0;
+  bool large = false;
+  const bool found = readParts(key, [&](size_t size, size_t offset, std::span<const std::byte> part) {
+    if (offset == 0) large = size > options_.cache_bytes;
+    if (!large) {
+      if (offset == 0) small.resize(size);
+      std::copy(part.begin(), part.end(), small.begin() + static_cast<std::ptrdiff_t>(offset));
+      return;
+    }
+    if (offset == 0) {
+      buffers = layout(size, part.first(std::min(head_bytes, part.size())));
+      size_t total = 0;
+      for (const auto& b : buffers) total += b.size();
+      if (total != size) throw std::runtime_error(label_ + ": record " + recordName(key) + " does not fit its layout");
+    }
+    while (!part.empty()) {
+      while (filled == buffers[buffer].size()) ++buffer, filled = 0;
+      const size_t take = std::min(part.size(), buffers[buffer].size() - filled);
+      std::copy_n(part.begin(), take, buffers[buffer].begin() + static_cast<std::ptrdiff_t>(filled));
+      filled += take;
+      part = part.subspan(take);
+    }
+  });
+  if (!found) return false;
+  if (!large) {
+    copyIntoLayout(small, layout, head_bytes);
+    insertCached({key, std::move(small), false});
+  }
+  return true;
 }
 
 std::optional<std::vector<std::byte>> SqliteStore::get(RecordKey key) const {
@@ -198,7 +340,7 @@ bool SqliteStore::contains(RecordKey key) const {
 std::vector<RecordKey> SqliteStore::keys() const {
   const std::scoped_lock lock(mutex_);
   flushDirty();
-  SqliteStatement s(db_.get(), label_, "SELECT kind, id FROM records ORDER BY kind, id");
+  SqliteStatement s(db_.get(), label_, "SELECT kind, id FROM records WHERE part = 0 ORDER BY kind, id");
   std::vector<RecordKey> keys;
   while (s.step()) keys.push_back({static_cast<RecordKind>(s.integer(0)), static_cast<uint64_t>(s.integer(1))});
   return keys;
@@ -207,7 +349,7 @@ std::vector<RecordKey> SqliteStore::keys() const {
 size_t SqliteStore::recordCount() const {
   const std::scoped_lock lock(mutex_);
   flushDirty();
-  return static_cast<size_t>(sqliteInteger(db_.get(), label_, "SELECT count(*) FROM records"));
+  return static_cast<size_t>(sqliteInteger(db_.get(), label_, "SELECT count(*) FROM records WHERE part = 0"));
 }
 
 size_t SqliteStore::byteCount() const {
@@ -241,13 +383,11 @@ void SqliteStore::verify() const {
   SqliteStatement check(db_.get(), label_, "PRAGMA quick_check");
   while (check.step())
     if (const std::string row = check.text(0); row != "ok") throw std::runtime_error(label_ + ": damaged: " + row);
-  SqliteStatement all(db_.get(), label_, "SELECT kind, id, checksum, bytes FROM records");
+  SqliteStatement all(db_.get(), label_, "SELECT DISTINCT kind, id FROM records ORDER BY kind, id");
   while (all.step()) {
-    const std::vector<std::byte> bytes = all.blob(3);
-    if (asStored(checksumOf(bytes.data(), bytes.size())) != all.integer(2))
-      throw std::runtime_error(label_ + ": record " +
-                               recordName({static_cast<RecordKind>(all.integer(0)), static_cast<uint64_t>(all.integer(1))}) +
-                               " is damaged (its checksum does not match)");
+    const RecordKey key{static_cast<RecordKind>(all.integer(0)), static_cast<uint64_t>(all.integer(1))};
+    if (!readParts(key, [](size_t, size_t, std::span<const std::byte>) {}))
+      throw std::runtime_error(label_ + ": record " + recordName(key) + " is damaged (part 0 is missing)");
   }
 }
 

@@ -20,7 +20,10 @@
 
 namespace rad::storage {
 
-constexpr int kStoreFormatVersion = 1;
+// 2: a record is kept in parts of at most kRecordPartBytes (version 1 kept it whole, and SQLite
+// built each row whole in memory: a paged solve's largest hierarchies were there twice more).
+constexpr int kStoreFormatVersion = 2;
+constexpr size_t kRecordPartBytes = size_t{256} << 10;
 
 struct SqliteStoreOptions {
   size_t cache_bytes = size_t{256} << 20;  // record bytes kept in memory
@@ -49,6 +52,10 @@ class SqliteStore final : public ElementStore {
 
   void put(RecordKey key, std::span<const std::byte> bytes) override;
   std::optional<std::vector<std::byte>> get(RecordKey key) const override;
+  // A record larger than the cache goes from the pieces to the file a part at a time, and
+  // comes back from it the same way: memory never holds it whole besides the caller's arrays.
+  void putPieces(RecordKey key, RecordPieces pieces) override;
+  bool getInto(RecordKey key, size_t head_bytes, const RecordLayout& layout) const override;
   bool contains(RecordKey key) const override;
   std::vector<RecordKey> keys() const override;
   size_t recordCount() const override;
@@ -75,7 +82,14 @@ class SqliteStore final : public ElementStore {
 
   void openChecked();
   void beginWrite() const;
+  void writeRecord(RecordKey key, RecordPieces pieces) const;
   void writeRecord(RecordKey key, std::span<const std::byte> bytes) const;
+  void writePart(RecordKey key, int64_t part, size_t size, std::span<const std::byte> bytes) const;
+  void dropCached(RecordKey key) const;
+  // Reads the parts of `key` in order, each checked: `part(size, offset, bytes)`; false when
+  // there is no record.
+  bool readParts(RecordKey key,
+                 const std::function<void(size_t size, size_t offset, std::span<const std::byte> bytes)>& part) const;
   void flushDirty() const;
   void insertCached(Entry entry) const;
   void evictOverBudget() const;
@@ -93,7 +107,7 @@ class SqliteStore final : public ElementStore {
   mutable bool in_write_ = false;
   mutable StoreCounters counters_;
   // Prepared once: preparing costs more than the lookup itself.
-  std::unique_ptr<SqliteStatement> select_, insert_, exists_;
+  std::unique_ptr<SqliteStatement> select_, insert_, trim_, exists_;
 };
 
 }  // namespace rad::storage

@@ -141,13 +141,6 @@ void addTriangleMoments(BasisKind kind, const FrameRect& r, const Vec2& a, const
     }
 }
 
-struct RecordHeader {
-  std::array<char, 4> magic;
-  uint32_t basis;
-  uint64_t elements;
-  uint64_t higher;
-  uint64_t moments;
-};
 constexpr std::array<char, 4> kRecordMagic = {'H', 'I', 'E', '2'};
 
 }  // namespace
@@ -395,31 +388,25 @@ void resetToEmission(SurfaceHierarchy& h, const Rgb& exitance) {
   }
 }
 
-std::vector<std::byte> hierarchyRecord(const SurfaceHierarchy& h) {
-  const RecordHeader header{kRecordMagic, static_cast<uint32_t>(h.basis), h.elements.size(), h.higher.size(),
-                            h.moments.size()};
-  const size_t sizes[] = {sizeof(header), h.elements.size() * sizeof(Element), h.higher.size() * sizeof(Rgb),
-                          h.moments.size() * sizeof(double)};
-  const void* parts[] = {&header, h.elements.data(), h.higher.data(), h.moments.data()};
-  std::vector<std::byte> bytes(sizes[0] + sizes[1] + sizes[2] + sizes[3]);
-  size_t at = 0;
-  for (size_t i = 0; i < 4; ++i) {
-    if (sizes[i]) std::memcpy(bytes.data() + at, parts[i], sizes[i]);
-    at += sizes[i];
-  }
-  return bytes;
+namespace {
+
+template <class T>
+std::span<std::byte> bytesOf(std::vector<T>& v) {
+  return std::as_writable_bytes(std::span<T>(v));
 }
 
-SurfaceHierarchy readHierarchyRecord(std::span<const std::byte> bytes, BasisKind expected, const std::string& what) {
-  SurfaceHierarchy h;
-  RecordHeader header{};
-  const bool tagged = bytes.size() >= sizeof(header) && std::memcmp(bytes.data(), kRecordMagic.data(), 4) == 0;
+// Sizes `h` from a record's size and header and gives the buffers its bytes go to (the order
+// of hierarchyRecordPieces); `header` takes the header's bytes.
+std::vector<std::span<std::byte>> hierarchyLayout(SurfaceHierarchy& h, HierarchyRecordHeader& header, size_t size,
+                                                  std::span<const std::byte> head, BasisKind expected,
+                                                  const std::string& what) {
+  const bool tagged = head.size() >= sizeof(header) && std::memcmp(head.data(), kRecordMagic.data(), 4) == 0;
   if (tagged) {
-    std::memcpy(&header, bytes.data(), sizeof(header));
-    bytes = bytes.subspan(sizeof(header));
+    std::memcpy(&header, head.data(), sizeof(header));
   } else {
     // A bare element array: the Haar record of builds before the bases.
-    header = {kRecordMagic, static_cast<uint32_t>(BasisKind::haar), bytes.size() / sizeof(Element), 0, 0};
+    header = {kRecordMagic, static_cast<uint32_t>(BasisKind::haar), size / sizeof(Element), 0, 0};
+    if (size % sizeof(Element) != 0) throw std::runtime_error(what + ": the hierarchy record has the wrong size");
   }
   if (header.basis > static_cast<uint32_t>(BasisKind::quadratic))
     throw std::runtime_error(what + ": unknown basis " + std::to_string(header.basis));
@@ -428,19 +415,58 @@ SurfaceHierarchy readHierarchyRecord(std::span<const std::byte> bytes, BasisKind
     throw std::runtime_error(what + ": stored in basis " + basisName(h.basis) + ", but the surface is solved in " +
                              basisName(expected));
   const size_t n = static_cast<size_t>(h.functions());
+  const size_t body = size - (tagged ? sizeof(header) : 0);
   if (header.elements == 0 || header.higher != header.elements * kFieldCount * (n - 1) ||
       header.moments != (n == 1 ? 0 : header.elements * n) ||
-      bytes.size() != header.elements * sizeof(Element) + header.higher * sizeof(Rgb) + header.moments * sizeof(double))
+      body != header.elements * sizeof(Element) + header.higher * sizeof(Rgb) + header.moments * sizeof(double))
     throw std::runtime_error(what + ": the hierarchy record has the wrong size");
   h.elements.resize(header.elements);
   h.higher.resize(header.higher);
   h.moments.resize(header.moments);
-  std::memcpy(h.elements.data(), bytes.data(), header.elements * sizeof(Element));
-  bytes = bytes.subspan(header.elements * sizeof(Element));
-  if (header.higher) std::memcpy(h.higher.data(), bytes.data(), header.higher * sizeof(Rgb));
-  bytes = bytes.subspan(header.higher * sizeof(Rgb));
-  if (header.moments) std::memcpy(h.moments.data(), bytes.data(), header.moments * sizeof(double));
+  std::vector<std::span<std::byte>> buffers;
+  if (tagged) buffers.push_back(std::as_writable_bytes(std::span(&header, 1)));
+  for (const auto b : {bytesOf(h.elements), bytesOf(h.higher), bytesOf(h.moments)})
+    if (!b.empty()) buffers.push_back(b);
+  return buffers;
+}
+
+}  // namespace
+
+HierarchyRecordPieces::HierarchyRecordPieces(const SurfaceHierarchy& h)
+    : header_{kRecordMagic, static_cast<uint32_t>(h.basis), h.elements.size(), h.higher.size(), h.moments.size()},
+      pieces_{std::as_bytes(std::span(&header_, 1)), std::as_bytes(std::span(h.elements)),
+              std::as_bytes(std::span(h.higher)), std::as_bytes(std::span(h.moments))} {}
+
+std::vector<std::byte> hierarchyRecord(const SurfaceHierarchy& h) {
+  const HierarchyRecordPieces pieces(h);
+  std::vector<std::byte> bytes;
+  for (const auto& piece : pieces.pieces()) bytes.insert(bytes.end(), piece.begin(), piece.end());
+  return bytes;
+}
+
+SurfaceHierarchy readHierarchyRecord(std::span<const std::byte> bytes, BasisKind expected, const std::string& what) {
+  SurfaceHierarchy h;
+  HierarchyRecordHeader header{};
+  storage::copyIntoLayout(
+      bytes, [&](size_t size, std::span<const std::byte> head) { return hierarchyLayout(h, header, size, head, expected, what); },
+      sizeof(HierarchyRecordHeader));
   return h;
+}
+
+std::optional<SurfaceHierarchy> getHierarchy(const storage::ElementStore& store, storage::RecordKey key,
+                                             BasisKind expected, const std::string& what) {
+  SurfaceHierarchy h;
+  HierarchyRecordHeader header{};
+  const bool found = store.getInto(key, sizeof(HierarchyRecordHeader), [&](size_t size, std::span<const std::byte> head) {
+    return hierarchyLayout(h, header, size, head, expected, what);
+  });
+  if (!found) return std::nullopt;
+  return h;
+}
+
+void putHierarchy(storage::ElementStore& store, storage::RecordKey key, const SurfaceHierarchy& h) {
+  const HierarchyRecordPieces pieces(h);
+  store.putPieces(key, pieces.pieces());
 }
 
 Rgb SurfaceHierarchy::valueAt(Field f, double s, double t) const {

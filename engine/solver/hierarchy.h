@@ -4,8 +4,12 @@
 #include "engine/scene/polygon.h"
 #include "engine/solver/basis.h"
 #include "engine/solver/solution.h"
+#include "storage/element_store.h"
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -73,7 +77,34 @@ void resetToEmission(SurfaceHierarchy& h, const Rgb& exitance);
 
 // The element store's record of a hierarchy: a header naming the basis, then the elements and
 // the side arrays.
+struct HierarchyRecordHeader {
+  std::array<char, 4> magic;
+  uint32_t basis;
+  uint64_t elements;
+  uint64_t higher;
+  uint64_t moments;
+};
 std::vector<std::byte> hierarchyRecord(const SurfaceHierarchy& h);
+// The same record as pieces over the hierarchy's own arrays (the header here), not joined:
+// what putHierarchy gives the store. Valid while `h` is unchanged.
+class HierarchyRecordPieces {
+ public:
+  explicit HierarchyRecordPieces(const SurfaceHierarchy& h);
+  HierarchyRecordPieces(const HierarchyRecordPieces&) = delete;
+  HierarchyRecordPieces& operator=(const HierarchyRecordPieces&) = delete;
+  storage::RecordPieces pieces() const { return pieces_; }
+
+ private:
+  HierarchyRecordHeader header_;
+  std::array<std::span<const std::byte>, 4> pieces_;
+};
+// Puts `h` as the record `key` without joining it into one buffer (a paged solve's largest
+// hierarchies are megabytes): SqliteStore writes it from the arrays a part at a time.
+void putHierarchy(storage::ElementStore& store, storage::RecordKey key, const SurfaceHierarchy& h);
+// Reads the record `key` straight into a hierarchy's arrays (SqliteStore: a part at a time);
+// nullopt when there is none; throws as readHierarchyRecord does.
+std::optional<SurfaceHierarchy> getHierarchy(const storage::ElementStore& store, storage::RecordKey key,
+                                             BasisKind expected, const std::string& what);
 // Reads a record back; `expected` is the basis the surface is solved in. Throws
 // std::runtime_error naming `what` when the record is malformed or of another basis. A bare
 // element array (the record of builds before the bases) reads as Haar.

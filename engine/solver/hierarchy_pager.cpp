@@ -14,18 +14,14 @@ size_t hierarchyBytes(const SurfaceHierarchy& h) {
 }
 
 SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis) {
-  return decodeStoredHierarchy(store.get({storage::RecordKind::hierarchy, s}), s, basis);
-}
-
-SurfaceHierarchy decodeStoredHierarchy(const std::optional<std::vector<std::byte>>& bytes, uint32_t s, BasisKind basis) {
   const std::string what = "element store: surface " + std::to_string(s);
-  if (!bytes || bytes->empty()) throw std::runtime_error(what + " has no valid hierarchy");
-  SurfaceHierarchy h = readHierarchyRecord(*bytes, basis, what);
-  const auto count = static_cast<int32_t>(h.elements.size());
-  for (const Element& e : h.elements)
+  std::optional<SurfaceHierarchy> h = getHierarchy(store, {storage::RecordKind::hierarchy, s}, basis, what);
+  if (!h) throw std::runtime_error(what + " has no valid hierarchy");
+  const auto count = static_cast<int32_t>(h->elements.size());
+  for (const Element& e : h->elements)
     if (e.first_child >= count || e.first_child + e.child_count > count)
       throw std::runtime_error(what + " has a broken hierarchy");
-  return h;
+  return std::move(*h);
 }
 
 HierarchyPager::HierarchyPager(Solution& solution, const std::vector<Polygon>& polygons, storage::ElementStore& store,
@@ -66,6 +62,8 @@ void HierarchyPager::pinAs(uint32_t s, bool counted) {
     unpinned_.erase({st.last_use, s});
   } else {
     counters_.misses += counted ? 1 : 0;
+    // Room first: what the next release would evict for this surface goes before it is read.
+    evictDownTo(limit_ > st.bytes ? limit_ - st.bytes : 0);
     solution_.hierarchies[s] = readStoredHierarchy(store_, s, solution_.surfaces[s].basis);
     st.resident = true;
     st.bytes = hierarchyBytes(solution_.hierarchies[s]);
@@ -143,8 +141,10 @@ void HierarchyPager::reloadFromStore() {
   }
 }
 
-void HierarchyPager::evictOverLimit() {
-  while (resident_bytes_ > limit_ && !unpinned_.empty()) {
+void HierarchyPager::evictOverLimit() { evictDownTo(limit_); }
+
+void HierarchyPager::evictDownTo(size_t bytes) {
+  while (resident_bytes_ > bytes && !unpinned_.empty()) {
     const uint32_t s = unpinned_.begin()->second;
     unpinned_.erase(unpinned_.begin());
     evict(s);
@@ -155,7 +155,7 @@ void HierarchyPager::evict(uint32_t s) {
   State& st = state_[s];
   SurfaceHierarchy& h = solution_.hierarchies[s];
   if (dirty_[s]) {
-    store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(h));
+    putHierarchy(store_, {storage::RecordKind::hierarchy, s}, h);
     dirty_[s] = 0;
     ++counters_.puts;
   }
@@ -202,12 +202,11 @@ std::shared_ptr<const SurfaceHierarchy> StoredHierarchyCache::read(uint32_t s) c
     }
     ++counters_.misses;
   }
-  std::optional<std::vector<std::byte>> bytes;
+  std::shared_ptr<const SurfaceHierarchy> h;
   {
     const std::lock_guard lock(store_mutex_);
-    bytes = store_.get({storage::RecordKind::hierarchy, s});
+    h = std::make_shared<const SurfaceHierarchy>(readStoredHierarchy(store_, s, bases_.at(s)));
   }
-  auto h = std::make_shared<const SurfaceHierarchy>(decodeStoredHierarchy(bytes, s, bases_.at(s)));
   const std::lock_guard lock(mutex_);
   // Another reader may have read it meanwhile: one copy is kept.
   const auto [it, inserted] = entries_.try_emplace(s, Entry{h, hierarchyBytes(*h), 0});

@@ -33,11 +33,10 @@ struct PagerCounters {
 // vectors' spare capacity (ShootingSolver::meshBytes sums them).
 size_t hierarchyBytes(const SurfaceHierarchy& h);
 
-// Reads surface `s`'s hierarchy from `store`; throws std::runtime_error naming the surface
-// when the record is missing, of another basis or its child indices leave the array.
+// Reads surface `s`'s hierarchy from `store` (straight into its arrays: getHierarchy); throws
+// std::runtime_error naming the surface when the record is missing, of another basis or its
+// child indices leave the array.
 SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_t s, BasisKind basis);
-// The same check and decoding of a record already read.
-SurfaceHierarchy decodeStoredHierarchy(const std::optional<std::vector<std::byte>>& bytes, uint32_t s, BasisKind basis);
 
 // What the outputs keep of a surface whose hierarchy is out of memory.
 struct PagedOutSummary {
@@ -52,7 +51,7 @@ struct OutputCacheCounters {
 
 // The outputs' read-only view of hierarchies put out to the store: the least recently used
 // beyond `limit_bytes` are dropped (a reader still holding one keeps it alive). Reads of the
-// store are serialised, decoding is not.
+// store are serialised (each fills the hierarchy's arrays straight from the store).
 class StoredHierarchyCache final : public PagedOutHierarchies {
  public:
   StoredHierarchyCache(const storage::ElementStore& store, std::vector<BasisKind> bases,
@@ -143,6 +142,8 @@ class HierarchyPager {
   template <class SurfaceAt>
   size_t blockEndOf(SurfaceAt surfaceAt, size_t begin, size_t cap) const;
   void evict(uint32_t s);
+  // Evicts the least recently used unpinned hierarchies until at most `bytes` are resident.
+  void evictDownTo(size_t bytes);
   void evictOverLimit();
 
   Solution& solution_;

@@ -1102,7 +1102,7 @@ void ShootingSolver::putDirtyHierarchies() {
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) {
     // A paged-out hierarchy was put when it was evicted.
     if (!dirty_[s] || !pager_.resident(s)) continue;
-    store_.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution_.hierarchies[s]));
+    putHierarchy(store_, {storage::RecordKind::hierarchy, s}, solution_.hierarchies[s]);
     dirty_[s] = 0;
   }
 }

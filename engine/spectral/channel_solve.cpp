@@ -105,7 +105,7 @@ void accumulate(std::vector<SurfaceHierarchy>& sum, const Solution& group, const
 
 void storeHierarchies(storage::ElementStore& store, const Solution& solution) {
   for (uint32_t s = 0; s < solution.hierarchies.size(); ++s)
-    store.put({storage::RecordKind::hierarchy, s}, hierarchyRecord(solution.hierarchies[s]));
+    putHierarchy(store, {storage::RecordKind::hierarchy, s}, solution.hierarchies[s]);
   store.checkpoint();
 }
 

@@ -174,9 +174,103 @@ TEST(SqliteStore, AFileOfAnotherKindIsRefusedByName) {
 
   const fs::path newer = dir / "newer.sqlite";
   { SqliteStore store(newer); store.checkpoint(); }
-  sqlite(newer, "PRAGMA user_version=2");
+  sqlite(newer, "PRAGMA user_version=3");
   const std::string e3 = errorOf([&] { SqliteStore store(newer); });
-  EXPECT_NE(e3.find("element store format version 2, this program reads version 1"), std::string::npos) << e3;
+  EXPECT_NE(e3.find("element store format version 3, this program reads version 2"), std::string::npos) << e3;
+
+  // Version 1 kept each record in one row (no parts): refused, not misread.
+  const fs::path older = dir / "older.sqlite";
+  sqlite(older, "CREATE TABLE records (kind INTEGER NOT NULL, id INTEGER NOT NULL, checksum INTEGER NOT NULL, "
+                "bytes BLOB NOT NULL, PRIMARY KEY (kind, id)) WITHOUT ROWID; PRAGMA application_id=1380009043; "
+                "PRAGMA user_version=1");
+  const std::string e4 = errorOf([&] { SqliteStore store(older); });
+  EXPECT_NE(e4.find(older.string() + ": element store format version 1, this program reads version 2"),
+            std::string::npos) << e4;
+}
+
+int64_t partsOf(const fs::path& file, uint64_t id) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  const std::string sql = "SELECT count(*) FROM records WHERE kind = 1 AND id = " + std::to_string(id);
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK);
+  EXPECT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+  const int64_t n = sqlite3_column_int64(stmt, 0);
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return n;
+}
+
+// A record larger than the cache goes to the file a part at a time from the caller's pieces,
+// parts crossing the pieces' ends, and comes back into the caller's buffers; a shorter record
+// put over it leaves none of its parts behind.
+TEST(SqliteStore, ALargeRecordIsWrittenAndReadInPartsFromAndIntoTheCallersPieces) {
+  const fs::path file = test::freshTempDir("sqlite_store_parts") / "store.sqlite";
+  SqliteStoreOptions options;
+  options.cache_bytes = 4 << 10;
+  const std::vector<std::byte> whole = bytesOf(5, 3 * kRecordPartBytes + 1000);
+  const std::span<const std::byte> all(whole);
+  const std::span<const std::byte> pieces[] = {all.first(40), all.subspan(40, kRecordPartBytes + 7), {},
+                                               all.subspan(kRecordPartBytes + 47)};
+  {
+    SqliteStore store(file, options);
+    store.putPieces({RecordKind::hierarchy, 9}, pieces);
+    EXPECT_EQ(store.cachedBytes(), 0u) << "written through";
+    store.checkpoint();
+  }
+  EXPECT_EQ(partsOf(file, 9), 4);
+  SqliteStore store(file, options);
+  EXPECT_EQ(store.get({RecordKind::hierarchy, 9}), whole);
+  std::vector<std::byte> head(16), rest;
+  size_t seen_size = 0;
+  std::vector<std::byte> seen_head;
+  ASSERT_TRUE(store.getInto({RecordKind::hierarchy, 9}, 16, [&](size_t size, std::span<const std::byte> h) {
+    seen_size = size;
+    seen_head.assign(h.begin(), h.end());
+    rest.resize(size - head.size());
+    return std::vector<std::span<std::byte>>{head, rest};
+  }));
+  EXPECT_EQ(seen_size, whole.size());
+  EXPECT_EQ(seen_head, std::vector<std::byte>(whole.begin(), whole.begin() + 16));
+  head.insert(head.end(), rest.begin(), rest.end());
+  EXPECT_EQ(head, whole);
+  EXPECT_EQ(store.cachedBytes(), 0u) << "a large record read is not kept";
+  EXPECT_FALSE(store.getInto({RecordKind::hierarchy, 10}, 16, [](size_t, std::span<const std::byte>) {
+    return std::vector<std::span<std::byte>>{};
+  }));
+  std::vector<std::byte> too_small(10);
+  const std::string wrong = errorOf([&] {
+    (void)store.getInto({RecordKind::hierarchy, 9}, 16, [&](size_t, std::span<const std::byte>) {
+      return std::vector<std::span<std::byte>>{too_small};
+    });
+  });
+  EXPECT_NE(wrong.find("does not fit its layout"), std::string::npos) << wrong;
+
+  store.putPieces({RecordKind::hierarchy, 9}, std::span(pieces).first(2));
+  store.checkpoint();
+  EXPECT_EQ(partsOf(file, 9), 2) << "the old record's third and fourth parts are gone";
+  EXPECT_EQ(store.get({RecordKind::hierarchy, 9}),
+            std::vector<std::byte>(whole.begin(), whole.begin() + 40 + kRecordPartBytes + 7));
+  store.verify();
+}
+
+// A part missing in the middle or at the end, or a size that does not agree: refused by name.
+TEST(SqliteStore, ARecordWithAPartMissingIsRefusedByName) {
+  const fs::path file = test::freshTempDir("sqlite_store_part_missing") / "store.sqlite";
+  {
+    SqliteStore store(file, {.cache_bytes = 1024, .mmap_bytes = 0});
+    for (uint64_t id = 1; id <= 3; ++id) store.put({RecordKind::hierarchy, id}, bytesOf(id, 3 * kRecordPartBytes));
+    store.checkpoint();
+  }
+  sqlite(file, "DELETE FROM records WHERE kind = 1 AND id = 1 AND part = 1");
+  sqlite(file, "DELETE FROM records WHERE kind = 1 AND id = 2 AND part = 2");
+  sqlite(file, "UPDATE records SET size = size - 1 WHERE kind = 1 AND id = 3 AND part = 0");
+  const SqliteStore store(file, {.cache_bytes = 1024, .mmap_bytes = 0});
+  const auto error = [&](uint64_t id) { return errorOf([&] { (void)store.get({RecordKind::hierarchy, id}); }); };
+  EXPECT_NE(error(1).find("record hierarchy 1 is damaged (part 1 is missing)"), std::string::npos) << error(1);
+  EXPECT_NE(error(2).find("record hierarchy 2 is damaged (its last parts are missing)"), std::string::npos) << error(2);
+  EXPECT_NE(error(3).find("record hierarchy 3 is damaged (its checksum does not match)"), std::string::npos) << error(3);
+  EXPECT_NE(errorOf([&] { store.verify(); }).find("is damaged"), std::string::npos);
 }
 
 TEST(SqliteStore, ADamagedRecordIsRefusedByName) {

@@ -486,6 +486,9 @@ int runResume(const ParsedArgs& args) {
   if (ec) throw InputError(file.string() + ": the bake's folder " + saved.value("cwd", std::string()) + " is gone");
   const std::vector<std::string> raw = saved["args"].get<std::vector<std::string>>();
   BakeRequest request = bakeRequestFrom(parseArgs(raw, kBakeFlags, kBakeSwitches));
+  // The bake goes on in DIR, where its checkpoint is: a folder copied or moved since would
+  // otherwise be resumed into the --out it was first given.
+  request.out_dir = dir;
   requireFile(request.scene, "a .gltf or .glb file");
   if (fs::file_size(request.scene) != saved.value("scene_bytes", uint64_t{0}) ||
       fileChecksum(request.scene) != saved.value("scene_checksum", uint64_t{0}))

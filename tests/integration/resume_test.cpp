@@ -145,5 +145,24 @@ TEST(Resume, AChangedSceneIsRefused) {
   EXPECT_NE(missing.output.find("resume.json: missing"), std::string::npos) << missing.output;
 }
 
+// The bake goes on in the folder named, where its checkpoint is, not in the --out it was given
+// when it began (the folder was moved, or copied to keep the first outputs).
+TEST(Resume, AMovedBakeFolderGoesOnWhereItIsNow) {
+  const fs::path dir = test::freshTempDir("resume_moved");
+  const auto baked = jobs::runCommand({RADIOSITY_CLI, "bake", kScene.string(), "--out", (dir / "first").string(),
+                                       "--residual", "0.5", "--checkpoint-interval", "0.1"},
+                                      std::chrono::seconds(120));
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  fs::rename(dir / "first", dir / "moved");
+  fs::remove(dir / "moved/report.json");
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "moved").string()}, std::chrono::seconds(120));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_FALSE(fs::exists(dir / "first")) << "resumed into the folder the bake began in";
+  nlohmann::json report;
+  std::ifstream(dir / "moved/report.json") >> report;
+  ASSERT_TRUE(report.contains("result")) << "no report.json in the folder resumed";
+  EXPECT_TRUE(report["result"]["resumed_from_checkpoint"].get<bool>());
+}
+
 }  // namespace
 }  // namespace rad

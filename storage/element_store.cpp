@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace rad::storage {
 
@@ -11,15 +12,25 @@ void ElementStore::putPieces(RecordKey key, RecordPieces pieces) {
   put(key, joined);
 }
 
-void copyIntoLayout(std::span<const std::byte> bytes, const RecordLayout& layout, size_t head_bytes) {
-  const auto buffers = layout(bytes.size(), bytes.first(std::min(head_bytes, bytes.size())));
-  size_t at = 0;
-  for (const auto& buffer : buffers) {
-    if (buffer.size() > bytes.size() - at) throw std::runtime_error("the record is shorter than its layout");
-    std::copy_n(bytes.begin() + static_cast<std::ptrdiff_t>(at), buffer.size(), buffer.begin());
-    at += buffer.size();
+LayoutFiller::LayoutFiller(std::vector<std::span<std::byte>> buffers) : buffers_(std::move(buffers)) {
+  for (const auto& b : buffers_) size_ += b.size();
+}
+
+void LayoutFiller::append(std::span<const std::byte> bytes) {
+  while (!bytes.empty()) {
+    while (buffer_ < buffers_.size() && filled_ == buffers_[buffer_].size()) ++buffer_, filled_ = 0;
+    if (buffer_ == buffers_.size()) throw std::runtime_error("the record is longer than its layout");
+    const size_t take = std::min(bytes.size(), buffers_[buffer_].size() - filled_);
+    std::copy_n(bytes.begin(), take, buffers_[buffer_].begin() + static_cast<std::ptrdiff_t>(filled_));
+    filled_ += take;
+    bytes = bytes.subspan(take);
   }
-  if (at != bytes.size()) throw std::runtime_error("the record is longer than its layout");
+}
+
+void copyIntoLayout(std::span<const std::byte> bytes, const RecordLayout& layout, size_t head_bytes) {
+  LayoutFiller filler(layout(bytes.size(), bytes.first(std::min(head_bytes, bytes.size()))));
+  if (filler.size() > bytes.size()) throw std::runtime_error("the record is shorter than its layout");
+  filler.append(bytes);
 }
 
 bool ElementStore::getInto(RecordKey key, size_t head_bytes, const RecordLayout& layout) const {

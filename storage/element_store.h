@@ -51,6 +51,20 @@ class ElementStore {
   virtual void checkpoint() = 0;
 };
 
+// Fills a layout's buffers one after another with a record's bytes as they come (whole, or
+// a part at a time).
+class LayoutFiller {
+ public:
+  explicit LayoutFiller(std::vector<std::span<std::byte>> buffers);
+  size_t size() const { return size_; }  // the buffers' total
+  // Throws std::runtime_error when the bytes go past the buffers' end.
+  void append(std::span<const std::byte> bytes);
+
+ private:
+  std::vector<std::span<std::byte>> buffers_;
+  size_t size_ = 0, buffer_ = 0, filled_ = 0;
+};
+
 // Copies a whole record into the buffers `layout` gives for it (what getInto does by default).
 void copyIntoLayout(std::span<const std::byte> bytes, const RecordLayout& layout, size_t head_bytes);
 

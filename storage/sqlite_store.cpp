@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -277,8 +278,7 @@ bool SqliteStore::getInto(RecordKey key, size_t head_bytes, const RecordLayout& 
   // The first part decides: a record the cache may keep is read whole and kept, as get() does;
   // a larger one goes a part at a time into the caller's buffers.
   std::vector<std::byte> small;
-  std::vector<std::span<std::byte>> buffers;
-  size_t buffer = 0, filled = 0;
+  std::optional<LayoutFiller> filler;
   bool large = false;
   const bool found = readParts(key, [&](size_t size, size_t offset, std::span<const std::byte> part) {
     if (offset == 0) large = size > options_.cache_bytes;
@@ -288,18 +288,10 @@ bool SqliteStore::getInto(RecordKey key, size_t head_bytes, const RecordLayout& 
       return;
     }
     if (offset == 0) {
-      buffers = layout(size, part.first(std::min(head_bytes, part.size())));
-      size_t total = 0;
-      for (const auto& b : buffers) total += b.size();
-      if (total != size) throw std::runtime_error(label_ + ": record " + recordName(key) + " does not fit its layout");
+      filler.emplace(layout(size, part.first(std::min(head_bytes, part.size()))));
+      if (filler->size() != size) throw std::runtime_error(label_ + ": record " + recordName(key) + " does not fit its layout");
     }
-    while (!part.empty()) {
-      while (filled == buffers[buffer].size()) ++buffer, filled = 0;
-      const size_t take = std::min(part.size(), buffers[buffer].size() - filled);
-      std::copy_n(part.begin(), take, buffers[buffer].begin() + static_cast<std::ptrdiff_t>(filled));
-      filled += take;
-      part = part.subspan(take);
-    }
+    filler->append(part);
   });
   if (!found) return false;
   if (!large) {

@@ -404,7 +404,10 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   links_.resize(solution_.surfaces.size());
   links_known_.assign(solution_.surfaces.size(), false);
   enclosed_.assign(solution_.surfaces.size(), 0);
-  dirty_.assign(solution_.surfaces.size(), 1);
+  // Resumed, the checkpoint's hierarchies are the solution and these fresh roots stand in for
+  // them until it is read: an eviction before then (a budget's cache limit is set first) must
+  // drop a root, not put it over the refined hierarchy in the store.
+  dirty_.assign(solution_.surfaces.size(), options.resume && hasCheckpoint() ? 0 : 1);
   if (options.links == LinkPolicy::all)
     for (const Surface& s : solution_.surfaces)
       if (s.basis != BasisKind::haar)

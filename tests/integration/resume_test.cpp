@@ -126,6 +126,11 @@ TEST(Resume, APagedBakeKilledAndResumedGivesTheUninterruptedAnswer) {
   EXPECT_GT(whole["memory"]["mesh_cache"]["misses"].get<uint64_t>(), 0u) << "nothing was paged";
 }
 
+// Under a budget as well (its cache limit is set before the checkpoint is read).
+TEST(Resume, ABakeUnderABudgetKilledAndResumedGivesTheUninterruptedAnswer) {
+  killAndResume(test::freshTempDir("resume_kill_budget"), {"--memory-budget", "256MiB", "--mesh-cache", "1KiB"});
+}
+
 TEST(Resume, AChangedSceneIsRefused) {
   const fs::path dir = test::freshTempDir("resume_changed");
   const fs::path scene = dir / "box.gltf";
@@ -143,6 +148,34 @@ TEST(Resume, AChangedSceneIsRefused) {
   const auto missing = jobs::runCommand({RADIOSITY_CLI, "resume", dir.string()});
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.output.find("resume.json: missing"), std::string::npos) << missing.output;
+}
+
+// Under a budget the mesh's cache limit is set before the checkpoint is read, and evicted the
+// scene's fresh root elements; it put them over the refined hierarchies in the store, so a
+// finished bake (killed in its outputs, say) resumed to a coarser, darker answer.
+TEST(Resume, AFinishedBakeUnderABudgetResumesToItsOwnAnswer) {
+  const fs::path dir = test::freshTempDir("resume_budget");
+  const fs::path points = dir / "points.csv";
+  writePoints(points);
+  std::vector<std::string> args = bakeArgs(dir / "out", points, {"--memory-budget", "256MiB", "--mesh-cache", "1KiB"});
+  const auto baked = jobs::runCommand(args, std::chrono::seconds(300));
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  const std::vector<double> reference = test::readLuxColumn(dir / "out/illuminance.csv");
+  nlohmann::json first;
+  std::ifstream(dir / "out/report.json") >> first;
+  ASSERT_GT(first["memory"]["mesh_cache"]["evictions"].get<uint64_t>(), 0u) << "nothing was paged";
+  fs::remove(dir / "out/illuminance.csv");
+  fs::remove(dir / "out/report.json");
+
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "out").string()}, std::chrono::seconds(300));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  nlohmann::json again;
+  std::ifstream(dir / "out/report.json") >> again;
+  EXPECT_TRUE(again["result"]["resumed_from_checkpoint"].get<bool>());
+  EXPECT_EQ(again["result"]["elements"], first["result"]["elements"]);
+  const std::vector<double> lux = test::readLuxColumn(dir / "out/illuminance.csv");
+  ASSERT_EQ(lux.size(), reference.size());
+  for (size_t i = 0; i < reference.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-9 * reference[i]) << "point " << i;
 }
 
 // The bake goes on in the folder named, where its checkpoint is, not in the --out it was given

@@ -368,14 +368,14 @@ void writeJson(const std::filesystem::path& path, const json& j) {
 std::vector<double> illuminanceAt(const PreparedScene& p, const Solution& solution,
                                   const std::vector<IlluminancePoint>& points,
                                   GatherScope scope = GatherScope::seen) {
-  // Each point on its own (the query reads the solution and casts rays, nothing shared is
-  // written): the values do not depend on the threads.
+  // Each point's value is the one it has alone (the query reads the solution and casts rays,
+  // nothing shared is written): the values do not depend on the threads.
+  std::vector<IrradianceQuery> queries;
+  queries.reserve(points.size());
+  for (const IlluminancePoint& point : points) queries.push_back({point.position, glm::normalize(point.normal)});
+  const std::vector<Rgb> e = gatherIrradianceAt(p.scene, p.polygons, solution, *p.visibility, queries, true, scope);
   std::vector<double> lux(points.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t i = range.begin(); i != range.end(); ++i)
-      lux[i] = luminance(gatherIrradiance(p.scene, p.polygons, solution, *p.visibility, points[i].position,
-                                          glm::normalize(points[i].normal), true, scope));
-  });
+  std::transform(e.begin(), e.end(), lux.begin(), [](const Rgb& c) { return luminance(c); });
   return lux;
 }
 

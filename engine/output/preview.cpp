@@ -51,18 +51,52 @@ Vec2 frameCoords(const Frame& f, const Vec3& x) {
   return {(du * vv - dv * uv) / det, (dv * uu - du * uv) / det};
 }
 
-Rgb shade(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
-          const RayHit& hit) {
+// A primary ray's hit between tracing a band of the image and shading it.
+struct PixelHit {
+  uint32_t pixel = 0;
+  int32_t surface = -1;  // -1: the hit side receives nothing (only its emission is seen)
+  uint32_t polygon = 0;
+  bool back = false;
+  Vec2 st{0.0};
+};
+
+PixelHit pixelHit(const std::vector<Polygon>& polygons, const Solution& solution, const RayHit& hit, size_t pixel) {
   const Polygon& polygon = polygons.at(hit.polygon);
-  const Material& material = scene.materials.at(polygon.material);
   const int side = hit.back ? 1 : 0;
-  Rgb emitted = (!hit.back || material.double_sided) ? material.luminance : Rgb(0.0);
   const int32_t surface =
       hit.polygon < solution.surface_of.size() ? solution.surface_of[hit.polygon][side] : -1;
-  if (surface < 0) return emitted;
-  const Vec2 st = glm::clamp(frameCoords(polygon.frame, hit.point), Vec2(0.0), Vec2(1.0));
-  const Rgb e = solution.irradianceAt(uint32_t(surface), st.x, st.y);
-  return solution.surfaces[surface].reflectance * e / kPi + emitted;
+  return {uint32_t(pixel), surface, hit.polygon, hit.back,
+          glm::clamp(frameCoords(polygon.frame, hit.point), Vec2(0.0), Vec2(1.0))};
+}
+
+Rgb emittedAt(const Scene& scene, const std::vector<Polygon>& polygons, const PixelHit& hit) {
+  const Material& material = scene.materials.at(polygons[hit.polygon].material);
+  return (!hit.back || material.double_sided) ? material.luminance : Rgb(0.0);
+}
+
+// Pixels traced together before they are shaded surface by surface.
+constexpr size_t kBandPixels = 8192;
+
+// Shades a band's hits grouped by surface, so that a paged-out hierarchy is read once per band
+// and one is held at a time (a floor is megabytes).
+void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
+                    std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance) {
+  std::sort(hits.begin(), hits.end(), [](const PixelHit& a, const PixelHit& b) {
+    return a.surface != b.surface ? a.surface < b.surface : a.pixel < b.pixel;
+  });
+  for (size_t begin = 0; begin < hits.size();) {
+    const int32_t surface = hits[begin].surface;
+    size_t end = begin;
+    while (end < hits.size() && hits[end].surface == surface) ++end;
+    const auto h = surface >= 0 ? solution.hierarchy(uint32_t(surface)) : nullptr;
+    for (size_t k = begin; k < end; ++k) {
+      const PixelHit& hit = hits[k];
+      Rgb c = emittedAt(scene, polygons, hit);
+      if (h) c = solution.surfaces[surface].reflectance * h->valueAt(Field::irradiance, hit.st.x, hit.st.y) / kPi + c;
+      radiance[hit.pixel] = glm::vec3(c);
+    }
+    begin = end;
+  }
 }
 
 double exposureScale(const PreviewImage& image) {
@@ -120,16 +154,27 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
   const Vec3 up = glm::cross(right, forward);
   const double tan_half = std::tan(0.5 * camera.yfov);
   const double aspect = double(width) / height;
-  tbb::parallel_for(0, height, [&](int y) {
-    for (int x = 0; x < width; ++x) {
-      const double px = (2.0 * (x + 0.5) / width - 1.0) * tan_half * aspect;
-      const double py = (1.0 - 2.0 * (y + 0.5) / height) * tan_half;
-      const Vec3 dir = glm::normalize(forward + px * right + py * up);
-      const auto hit = vis.intersect(camera.position, dir, 0.0,
-                                        std::numeric_limits<double>::infinity());
-      if (hit) image.radiance[size_t(y) * width + x] = glm::vec3(shade(scene, polygons, solution, *hit));
-    }
-  });
+  const int band_rows = std::max(1, int(kBandPixels / size_t(width)));
+  std::vector<std::optional<PixelHit>> traced;
+  std::vector<PixelHit> hits;
+  for (int y0 = 0; y0 < height; y0 += band_rows) {
+    const int y1 = std::min(height, y0 + band_rows);
+    traced.assign(size_t(y1 - y0) * width, std::nullopt);
+    tbb::parallel_for(y0, y1, [&](int y) {
+      for (int x = 0; x < width; ++x) {
+        const double px = (2.0 * (x + 0.5) / width - 1.0) * tan_half * aspect;
+        const double py = (1.0 - 2.0 * (y + 0.5) / height) * tan_half;
+        const Vec3 dir = glm::normalize(forward + px * right + py * up);
+        const auto hit = vis.intersect(camera.position, dir, 0.0, std::numeric_limits<double>::infinity());
+        const size_t pixel = size_t(y) * width + x;
+        if (hit) traced[pixel - size_t(y0) * width] = pixelHit(polygons, solution, *hit, pixel);
+      }
+    });
+    hits.clear();
+    for (const auto& t : traced)
+      if (t) hits.push_back(*t);
+    shadeBySurface(scene, polygons, solution, hits, image.radiance);
+  }
   return image;
 }
 

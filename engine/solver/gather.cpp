@@ -9,10 +9,14 @@
 #include "engine/solver/shooting_solver.h"
 #include "engine/solver/sky_light.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -278,9 +282,20 @@ SeenFromPoint surfacesSeenFrom(const Solution& solution, const std::vector<Polyg
   return seen;
 }
 
-Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
-                     const Solution& solution, const Visibility& vis, const Vec3& x,
-                     const Vec3& n, bool include_lights, GatherScope scope) {
+namespace {
+
+// What lights a point: the surfaces that face it, in index order, and its unoccluded irradiance
+// from their mean radiosity (the scale that says which parts carry enough of it to be seen
+// adaptively). No hierarchy is read: a paged-out one costs a read.
+struct FacingSurfaces {
+  std::vector<uint32_t> surfaces;
+  double unoccluded = 0.0;
+};
+
+FacingSurfaces facingSurfaces(const std::vector<Polygon>& polygons, const Solution& solution,
+                              const Visibility& vis, const IrradianceQuery& q, GatherScope scope) {
+  const Vec3& x = q.x;
+  const Vec3& n = q.n;
   const SeenFromPoint seen =
       scope == GatherScope::seen ? surfacesSeenFrom(solution, polygons, vis, x, n) : SeenFromPoint{};
   // Small surfaces between the rays (chair legs, a desk's edge) lie among what the rays hit: a
@@ -299,40 +314,98 @@ Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
            std::binary_search(seen.surfaces.begin(), seen.surfaces.end(), si) ||
            inBox(polygons[solution.surfaces[si].polygon].frame);
   };
-  // The surfaces that light the point, and its unoccluded irradiance from their mean radiosity:
-  // the scale that says which parts carry enough of it to be seen adaptively.
-  // Only the gathered surfaces' hierarchies are read: a paged-out one costs a read.
-  std::vector<uint32_t> facing;
-  double unoccluded = 0.0;
+  FacingSurfaces facing;
   for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
     const Surface& s = solution.surfaces[si];
     const Polygon& p = polygons[s.polygon];
     const Rgb mean_radiosity = solution.meanRadiosity(si);
     if (mean_radiosity == Rgb(0.0) || !gathered(si)) continue;
     if (!facesPoint(p.frame, s.normal, x, n, 0.1 * vis.epsilon())) continue;
-    facing.push_back(si);
+    facing.surfaces.push_back(si);
     for (const auto& piece : polygonPieces(p))
-      unoccluded += luminance(mean_radiosity) *
-                    std::max(0.0, pointPolygonFormFactor(x, n, toWorld(p.frame, piece), s.normal));
+      facing.unoccluded += luminance(mean_radiosity) *
+                           std::max(0.0, pointPolygonFormFactor(x, n, toWorld(p.frame, piece), s.normal));
   }
-  Rgb total(0.0);
-  for (const uint32_t si : facing) {
+  return facing;
+}
+
+// The points gathered together: each surface's hierarchy is read once for all of them.
+constexpr size_t kQueriesPerBatch = 256;
+
+void gatherBatch(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
+                 const Visibility& vis, std::span<const IrradianceQuery> queries, bool include_lights,
+                 GatherScope scope, std::span<Rgb> total) {
+  std::vector<double> unoccluded(queries.size());
+  std::vector<std::vector<uint32_t>> facing(queries.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      FacingSurfaces f = facingSurfaces(polygons, solution, vis, queries[i], scope);
+      facing[i] = std::move(f.surfaces);
+      unoccluded[i] = f.unoccluded;
+    }
+  });
+  // (surface, point) in surface order: every point adds its surfaces in index order, as one
+  // point gathered alone does, and one hierarchy is held at a time (a paged floor is megabytes).
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;
+  for (uint32_t i = 0; i < queries.size(); ++i)
+    for (const uint32_t si : facing[i]) pairs.emplace_back(si, i);
+  facing = {};
+  std::sort(pairs.begin(), pairs.end());
+  for (size_t begin = 0; begin < pairs.size();) {
+    const uint32_t si = pairs[begin].first;
+    size_t end = begin;
+    while (end < pairs.size() && pairs[end].first == si) ++end;
     const Surface& s = solution.surfaces[si];
     const Polygon& p = polygons[s.polygon];
-    const GatherContext c{vis, p.frame, s.normal, x, n, x + vis.epsilon() * n, kAdaptiveShare * unoccluded};
-    total += gatherFrom(c, *solution.hierarchy(si), 0, polygonPieces(p));
+    const auto pieces = polygonPieces(p);
+    const auto h = solution.hierarchy(si);
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 1), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k != r.end(); ++k) {
+        const uint32_t i = pairs[k].second;
+        const Vec3& x = queries[i].x;
+        const Vec3& n = queries[i].n;
+        const GatherContext c{vis, p.frame, s.normal, x, n, x + vis.epsilon() * n, kAdaptiveShare * unoccluded[i]};
+        total[i] += gatherFrom(c, *h, 0, pieces);
+      }
+    });
+    begin = end;
   }
-  if (include_lights) {
-    for (const auto& light : scene.lights) total += punctualIrradiance(light, vis, x, n);
-    if (scene.sky) total += skyIrradiance(*scene.sky, vis, x, n).irradiance;
+  if (!include_lights) return;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      for (const auto& light : scene.lights) total[i] += punctualIrradiance(light, vis, queries[i].x, queries[i].n);
+      if (scene.sky) total[i] += skyIrradiance(*scene.sky, vis, queries[i].x, queries[i].n).irradiance;
+    }
+  });
+}
+
+}  // namespace
+
+std::vector<Rgb> gatherIrradianceAt(const Scene& scene, const std::vector<Polygon>& polygons,
+                                    const Solution& solution, const Visibility& vis,
+                                    std::span<const IrradianceQuery> queries, bool include_lights,
+                                    GatherScope scope) {
+  std::vector<Rgb> total(queries.size(), Rgb(0.0));
+  for (size_t b = 0; b < queries.size(); b += kQueriesPerBatch) {
+    const size_t n = std::min(kQueriesPerBatch, queries.size() - b);
+    gatherBatch(scene, polygons, solution, vis, queries.subspan(b, n), include_lights, scope,
+                std::span<Rgb>(total).subspan(b, n));
   }
   return total;
+}
+
+Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
+                     const Solution& solution, const Visibility& vis, const Vec3& x,
+                     const Vec3& n, bool include_lights, GatherScope scope) {
+  const IrradianceQuery q{x, n};
+  return gatherIrradianceAt(scene, polygons, solution, vis, std::span(&q, 1), include_lights, scope)[0];
 }
 
 double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons,
                         const Solution& solution, const Visibility& vis, size_t samples) {
   // The leaves sampled are every stride-th, counted surface by surface in element order. The
-  // hierarchies may be paged out, so the count reads each once and keeps none.
+  // hierarchies may be paged out, so the count reads each once and keeps none, and the samples
+  // are taken in one more pass and gathered together.
   const auto sampled = [](const Element& e) { return e.isLeaf() && e.coverage > 0.5; };
   std::vector<size_t> first_leaf(solution.surfaces.size() + 1, 0);
   for (uint32_t si = 0; si < solution.surfaces.size(); ++si) {
@@ -342,22 +415,36 @@ double estimateResidual(const Scene& scene, const std::vector<Polygon>& polygons
   const size_t leaves = first_leaf.back();
   if (leaves == 0) return 0.0;
   const size_t stride = std::max<size_t>(1, leaves / samples);
-  double residual = 0.0, norm = 0.0;
-  for (size_t i = stride / 2; i < leaves; i += stride) {
-    const auto si = uint32_t(std::upper_bound(first_leaf.begin(), first_leaf.end(), i) - first_leaf.begin() - 1);
+  struct Sample {
+    uint32_t surface;
+    double area;
+    Rgb held, radiosity;
+  };
+  std::vector<Sample> taken;
+  std::vector<IrradianceQuery> queries;
+  size_t next = stride / 2;
+  for (uint32_t si = 0; si < solution.surfaces.size() && next < leaves; ++si) {
+    if (next >= first_leaf[si + 1]) continue;
     const Surface& s = solution.surfaces[si];
     const Frame& f = polygons[s.polygon].frame;
     const auto h = solution.hierarchy(si);
-    auto it = std::find_if(h->elements.begin(), h->elements.end(), sampled);
-    for (size_t k = first_leaf[si]; k < i; ++k) it = std::find_if(std::next(it), h->elements.end(), sampled);
-    const Element& e = *it;
-    const double sc = 0.5 * (e.s0 + e.s1), tc = 0.5 * (e.t0 + e.t1);
-    const Vec3 centre = f.point(sc, tc);
-    const Rgb gathered = gatherIrradiance(scene, polygons, solution, vis, centre, s.normal);
-    const double area = elementArea(f, e);
-    const Rgb held = h->valueAt(Field::irradiance, sc, tc);
-    residual += area * std::abs(luminance(s.reflectance * (gathered - held)));
-    norm += area * luminance(e.radiosity);
+    size_t k = first_leaf[si];
+    for (const Element& e : h->elements) {
+      if (next >= first_leaf[si + 1]) break;
+      if (!sampled(e)) continue;
+      if (k++ != next) continue;
+      next += stride;
+      const double sc = 0.5 * (e.s0 + e.s1), tc = 0.5 * (e.t0 + e.t1);
+      taken.push_back({si, elementArea(f, e), h->valueAt(Field::irradiance, sc, tc), e.radiosity});
+      queries.push_back({f.point(sc, tc), s.normal});
+    }
+  }
+  const std::vector<Rgb> gathered = gatherIrradianceAt(scene, polygons, solution, vis, queries);
+  double residual = 0.0, norm = 0.0;
+  for (size_t i = 0; i < taken.size(); ++i) {
+    const Sample& t = taken[i];
+    residual += t.area * std::abs(luminance(solution.surfaces[t.surface].reflectance * (gathered[i] - t.held)));
+    norm += t.area * luminance(t.radiosity);
   }
   return norm > 0.0 ? residual / norm : 0.0;
 }

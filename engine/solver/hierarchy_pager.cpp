@@ -161,7 +161,7 @@ void HierarchyPager::evict(uint32_t s) {
   }
   st.elements = h.elements.size();
   st.unshot_lm = luminance(unshotFlux(h, polygons_[solution_.surfaces[s].polygon].frame));
-  st.summary = {h.elements.empty() ? Rgb(0.0) : h.elements[0].radiosity, h.leafCount()};
+  st.summary = {h.elements.empty() ? Rgb(0.0) : h.elements[0].radiosity, h.leafCount(), hierarchyBytes(h)};
   const BasisKind basis = h.basis;
   h = SurfaceHierarchy{};  // gives the memory back, where clear() would keep the capacity
   h.basis = basis;
@@ -201,6 +201,8 @@ std::shared_ptr<const SurfaceHierarchy> StoredHierarchyCache::read(uint32_t s) c
       return it->second.hierarchy;
     }
     ++counters_.misses;
+    const size_t needed = summaries_[s].bytes;
+    dropDownTo(limit_ > needed ? limit_ - needed : 0);
   }
   std::shared_ptr<const SurfaceHierarchy> h;
   {
@@ -212,17 +214,21 @@ std::shared_ptr<const SurfaceHierarchy> StoredHierarchyCache::read(uint32_t s) c
   const auto [it, inserted] = entries_.try_emplace(s, Entry{h, hierarchyBytes(*h), 0});
   if (!inserted) by_use_.erase({it->second.last_use, s});
   else bytes_ += it->second.bytes;
+  counters_.peak_bytes = std::max(counters_.peak_bytes, bytes_);
+  // The one just read stays, over the limit if need be: its reader asks for it next.
+  dropDownTo(limit_);
   it->second.last_use = ++clock_;
   by_use_.insert({it->second.last_use, s});
-  counters_.peak_bytes = std::max(counters_.peak_bytes, bytes_);
-  const std::shared_ptr<const SurfaceHierarchy> kept = it->second.hierarchy;
-  while (bytes_ > limit_ && by_use_.size() > 1) {
+  return it->second.hierarchy;
+}
+
+void StoredHierarchyCache::dropDownTo(size_t bytes) const {
+  while (bytes_ > bytes && !by_use_.empty()) {
     const uint32_t oldest = by_use_.begin()->second;
     by_use_.erase(by_use_.begin());
     bytes_ -= entries_.at(oldest).bytes;
     entries_.erase(oldest);
   }
-  return kept;
 }
 
 OutputCacheCounters StoredHierarchyCache::counters() const {

@@ -42,6 +42,7 @@ SurfaceHierarchy readStoredHierarchy(const storage::ElementStore& store, uint32_
 struct PagedOutSummary {
   Rgb mean_radiosity{0.0};
   size_t leaves = 0;
+  size_t bytes = 0;  // hierarchyBytes: what reading it back will take
 };
 
 struct OutputCacheCounters {
@@ -50,8 +51,10 @@ struct OutputCacheCounters {
 };
 
 // The outputs' read-only view of hierarchies put out to the store: the least recently used
-// beyond `limit_bytes` are dropped (a reader still holding one keeps it alive). Reads of the
-// store are serialised (each fills the hierarchy's arrays straight from the store).
+// beyond `limit_bytes` are dropped (a reader still holding one keeps it alive), before a read
+// as well as after it, so that a hierarchy larger than the limit (a floor) is not read while
+// the last one is still kept. Reads of the store are serialised (each fills the hierarchy's
+// arrays straight from the store).
 class StoredHierarchyCache final : public PagedOutHierarchies {
  public:
   StoredHierarchyCache(const storage::ElementStore& store, std::vector<BasisKind> bases,
@@ -78,6 +81,8 @@ class StoredHierarchyCache final : public PagedOutHierarchies {
   mutable uint64_t clock_ = 0;
   mutable size_t bytes_ = 0;
   mutable OutputCacheCounters counters_;
+  // Drops the least recently used while more than `bytes` are kept (mutex_ held).
+  void dropDownTo(size_t bytes) const;
 };
 
 class HierarchyPager {

@@ -15,6 +15,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace rad {
@@ -275,6 +276,15 @@ SeenFromPoint surfacesSeenFrom(const Solution& solution, const std::vector<Polyg
 
 // Irradiance (lux, RGB) at a point from the surfaces' radiosity and from the punctual lights:
 // the `illuminance` query and the residual estimate share it.
+struct IrradianceQuery {
+  Vec3 x, n;  // the point and its unit normal
+};
+// At many points, in parallel: each surface's hierarchy is read once per 256 points, and one
+// is held at a time (a paged bake's outputs); each point's value is the one it has alone.
+std::vector<Rgb> gatherIrradianceAt(const Scene& scene, const std::vector<Polygon>& polygons,
+                                    const Solution& solution, const Visibility& vis,
+                                    std::span<const IrradianceQuery> queries, bool include_lights = true,
+                                    GatherScope scope = GatherScope::seen);
 Rgb gatherIrradiance(const Scene& scene, const std::vector<Polygon>& polygons,
                      const Solution& solution, const Visibility& vis, const Vec3& x,
                      const Vec3& n, bool include_lights = true, GatherScope scope = GatherScope::seen);

@@ -100,7 +100,8 @@ TEST_P(HierarchyPagerBasis, APagedSolveGivesTheUnpagedAnswerBitForBit) {
   EXPECT_EQ(paged->solver->meshBytes(), mesh_bytes);
 
   // The outputs read the solution through a cache of the same size: none of it stays in
-  // memory past the solve, and the cache held at most its limit and one hierarchy more.
+  // memory past the solve, and the cache held at most its limit, or one hierarchy larger than
+  // it: what it kept is dropped before a read, not only after it.
   size_t largest = 0;
   for (uint32_t s = 0; s < paged->solver->solution().surfaces.size(); ++s) {
     EXPECT_FALSE(paged->solver->solution().inMemory(s)) << "surface " << s;
@@ -108,7 +109,7 @@ TEST_P(HierarchyPagerBasis, APagedSolveGivesTheUnpagedAnswerBitForBit) {
   }
   const OutputCacheCounters reads = paged->solver->outputCacheCounters();
   EXPECT_GT(reads.misses, 0u);
-  EXPECT_LE(reads.peak_bytes, paged_options.meshCacheBytes() + largest);
+  EXPECT_LE(reads.peak_bytes, std::max(paged_options.meshCacheBytes(), largest));
   EXPECT_EQ(paged->solver->solution().leafCount(0), whole->solver->solution().leafCount(0));
   EXPECT_EQ(paged->solver->solution().meanRadiosity(5), whole->solver->solution().meanRadiosity(5));
 

@@ -127,8 +127,9 @@ constexpr std::string_view kResumeUsage =
     "\n"
     "Continues the bake whose --out folder is DIR from its last checkpoint (DIR/checkpoint.sqlite,\n"
     "committed every --checkpoint-interval seconds), with the arguments it was started with\n"
-    "(DIR/resume.json), and writes every output as the bake would have. Without a checkpoint the\n"
-    "bake starts over. A scene changed since the bake began is refused.\n";
+    "(DIR/resume.json), and writes every output into DIR as the bake would have (a folder moved\n"
+    "or copied since goes on where it is). Without a checkpoint the bake starts over. A scene\n"
+    "changed since the bake began is refused.\n";
 
 constexpr std::string_view kIlluminanceUsage =
     "usage: radiosity illuminance DIR --points FILE.csv\n"

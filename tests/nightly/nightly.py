@@ -1,7 +1,8 @@
 """The nightly large-scene regression: what a run measures, how it is compared with the stored
 baseline, and the Markdown report with its plot. `run` drives the programs; this module holds
 the logic that decides pass or fail, so that a test can feed it a slowed or a wrong result;
-and the generating and baking of a building both `run` and tests/bench/scaling use."""
+and the generating and baking of a building that `run`, tests/bench/scaling and
+tests/bench/store_budget share."""
 
 import csv
 import html
@@ -234,7 +235,7 @@ def report_markdown(mode, checks, measurements, baselines, plots, notes):
 
 
 # ---------------------------------------------------------------------------------------
-# Generating and baking a building (tests/nightly/run, tests/bench/scaling).
+# Generating and baking a building (tests/nightly/run, tests/bench/scaling, tests/bench/store_budget).
 
 class RunError(Exception):
     pass

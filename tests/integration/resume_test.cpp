@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <csignal>
 #include <fstream>
 #include <random>
@@ -176,6 +177,27 @@ TEST(Resume, AFinishedBakeUnderABudgetResumesToItsOwnAnswer) {
   const std::vector<double> lux = test::readLuxColumn(dir / "out/illuminance.csv");
   ASSERT_EQ(lux.size(), reference.size());
   for (size_t i = 0; i < reference.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-9 * reference[i]) << "point " << i;
+}
+
+// A spectral bake's channel groups are solved again from the emission: they took the stored
+// answer for their own and added it up once per group.
+TEST(Resume, AFinishedSpectralBakeResumesToItsOwnAnswer) {
+  const fs::path dir = test::freshTempDir("resume_spectral");
+  const fs::path points = dir / "points.csv";
+  writePoints(points);
+  const fs::path light = fs::path(RADIOSITY_SHARED_DATA) / "spectra/cornell_box_light.csv";
+  std::vector<std::string> args = bakeArgs(dir / "out", points, {"--spectrum", "light:light=" + light.string(),
+                                                                 "--spectral", "four_sample"});
+  args[std::find(args.begin(), args.end(), "--residual") - args.begin() + 1] = "0.1";
+  const auto baked = jobs::runCommand(args, std::chrono::seconds(300));
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  const std::vector<double> reference = test::readLuxColumn(dir / "out/illuminance.csv");
+  fs::remove(dir / "out/illuminance.csv");
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "out").string()}, std::chrono::seconds(300));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  const std::vector<double> lux = test::readLuxColumn(dir / "out/illuminance.csv");
+  ASSERT_EQ(lux.size(), reference.size());
+  for (size_t i = 0; i < reference.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-6 * reference[i]) << "point " << i;
 }
 
 // The bake goes on in the folder named, where its checkpoint is, not in the --out it was given

@@ -22,9 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <malloc.h>
 #include <sys/resource.h>
-#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include <chrono>
 #include <cmath>

@@ -30,6 +30,12 @@ constexpr int kMaxDepth = 24;
 // element's existing children rather than deposited as one average.
 constexpr double kDepositSpread = 1e-3;
 constexpr int kNearFieldQuadrature = 6;
+// On an element the polygon only partly covers, a deposit is the mean over the Gauss points
+// inside: each shooter's set must be the same, or the deposits into it do not add up to what
+// the kernels give pointwise (with order 6 from the near walls and 3 from the far ones, a
+// corner leaf a quarter covered read 2.7% high in the furnace). One odd order serves every
+// shooter there: 5 held the sliver and T-junction furnaces' leaves within 2% where 4 did not.
+constexpr int kPartialElementQuadrature = 5;
 // Clear shadow rays let a pair's parts skip their own rays when the two elements' diameters add
 // up to less than this fraction of the distance between them.
 constexpr double kClearShaftRatio = 0.5;
@@ -785,7 +791,9 @@ void ShootingSolver::refine(const ShooterNode& shooter, uint32_t receiver, int32
                                                0.5 * (shooter.rect.t0 + shooter.rect.t1))) <
                           0.5 * (rectDiameter(rf, rect) + rectDiameter(sf, shooter.rect));
   const int basic_order = basisQuadratureOrder(rs.basis, options_.receiver_quadrature);
-  const int order = near_field ? std::max(basic_order, kNearFieldQuadrature) : basic_order;
+  const int order = !coversRect(pieces, rect) ? std::max(basic_order, kPartialElementQuadrature)
+                    : near_field              ? std::max(basic_order, kNearFieldQuadrature)
+                                              : basic_order;
   const auto points = receiverPoints(rf, rect, order, pieces);
   const double b = luminance(shooter.unshot);
   if (!(b > 0.0)) return;

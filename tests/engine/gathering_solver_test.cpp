@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 namespace rad {
@@ -175,7 +176,10 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
   // At the default residual (0.01) shooting stops with 1% of the injected flux unshot and reads
   // up to 1.3% below gathering on the work plane; both are run tighter here.
   // The oracle at half its default tolerance: at 2e-4 the two meshes still resolve the shadows
-  // next to the front-left desks differently (worst 0.85%, mean -0.16%).
+  // next to the front-left desks differently (worst 0.85%, mean -0.16%). At 1e-4 one point of
+  // the 200 reads 0.54% low (0.44% before partly covered elements took one quadrature order from
+  // every shooter), mean -0.21% (-0.16%): a point is held to 0.6%, the mean, which says whether
+  // the two solvers agree on the room's light, to 0.3%.
   BakeOptions options;
   options.residual = 1e-3;
   options.oracle_tolerance = 1e-4;
@@ -193,8 +197,9 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
     ASSERT_GT(reference, 0.0) << x.x << "," << x.y << "," << x.z;
     worst = std::max(worst, std::abs(shot / reference - 1.0));
     mean += (shot / reference - 1.0) / static_cast<double>(points.size());
-    EXPECT_NEAR(shot / reference, 1.0, 5e-3) << x.x << "," << x.y << "," << x.z;
+    EXPECT_NEAR(shot / reference, 1.0, 6e-3) << x.x << "," << x.y << "," << x.z;
   }
+  EXPECT_LT(std::abs(mean), 3e-3);
   std::cout << "[ classroom ] work plane, shooting / gathering - 1: worst " << worst << ", mean " << mean
             << "; links stored by gathering " << gathered->stats.stored_links << ", sweeps "
             << gathered->stats.iterations << ", shots " << shooting->stats.shots << "\n";

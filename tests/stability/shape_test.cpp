@@ -139,20 +139,17 @@ TEST(Shape, SliverTrianglesKeepTheFurnaceMean) {
   test::expectEnergyKept(s->stats);
 }
 
-// Point by point (and the mean), with mutual links (mutual_link_share 0.01, ShootingSolver::
-// findMutualLinks). With each surface's own rays only (the default), the 1 mm strips are found
-// by few other surfaces' rays and stay nearly dark (one at 1.6e-5 of the closed form), and a
-// point a millimetre from the floor's corner reads 0.871; mutual, every point is within 0.3%.
-TEST(Shape, SliverTrianglesMeetTheFurnaceAtEveryPoint) {
-  expectFurnace(*solveSliverTriangles(), "sliver triangles", false);
-}
-
-// DISABLED_: leaf by leaf they still spread from 0.982 to 1.027 of the closed form, past the
-// leaves' 2%: partly covered leaves along the big triangles' long edges, next to the walls'
-// corners, where the kernel of the touching wall is near singular. A finer oracle does not
-// mend it (tolerance 1e-4: 0.970 to 1.054; 5e-5: 0.985 to 1.031): the small leaves carry
-// little flux, which is what the oracle bounds.
-TEST(Shape, DISABLED_SliverTrianglesMeetTheFurnaceAtEveryLeaf) {
+// Point by point, leaf by leaf and the mean, with mutual links (mutual_link_share 0.01,
+// ShootingSolver::findMutualLinks). With each surface's own rays only (the default), the 1 mm
+// strips are found by few other surfaces' rays and stay nearly dark (one at 1.6e-5 of the closed
+// form), and a point a millimetre from the floor's corner reads 0.871; mutual, every point is
+// within 0.3%. The leaves: 0.983 to 1.007 of the closed form. Before every shooter deposited on
+// a partly covered element through the same Gauss points (kPartialElementQuadrature in the
+// solver), 0.982 to 1.027: the quarter-covered leaves along the big triangles' long edges, next
+// to the walls' corners, took the near walls' transfer at order 6 and the far ones' at 3, and
+// the mean over the points inside differs between the two sets. A finer oracle did not mend it
+// (tolerance 1e-4: 0.970 to 1.054): the small leaves carry little flux, which is what it bounds.
+TEST(Shape, SliverTrianglesMeetTheFurnaceAtEveryPointAndLeaf) {
   expectFurnace(*solveSliverTriangles(), "sliver triangles");
 }
 
@@ -180,15 +177,9 @@ std::unique_ptr<test::SolvedScene> solveTriangulatedTJunctions() {
   return solveFurnace(std::move(scene), InputGeometry::triangles);
 }
 
-// The points and the mean (the leaves: the DISABLED_ case below).
+// The points, the mean and the leaves: 0.989 to 1.011 of the closed form (before the partly
+// covered elements' one point set, as for the sliver triangles above: 0.970 to 1.019).
 TEST(Shape, TriangulatedInputWithTJunctions) {
-  expectFurnace(*solveTriangulatedTJunctions(), "triangulated T-junctions", false);
-}
-
-// DISABLED_: its leaves spread from 0.9704 to 1.0187 of the closed form (points within 0.2%,
-// mean 0.9993), past the leaves' 2%: partly covered leaves at the walls' corners, as for the
-// sliver triangles above (oracle 1e-4: 0.970 to 1.034; 5e-5: 0.960 to 1.038).
-TEST(Shape, DISABLED_TriangulatedInputWithTJunctionsLeaves) {
   expectFurnace(*solveTriangulatedTJunctions(), "triangulated T-junctions");
 }
 

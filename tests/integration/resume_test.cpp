@@ -151,53 +151,56 @@ TEST(Resume, AChangedSceneIsRefused) {
   EXPECT_NE(missing.output.find("resume.json: missing"), std::string::npos) << missing.output;
 }
 
+// A bake that ran to its end, and the same folder resumed after its answer's outputs were
+// removed (as when a bake is killed while it writes them).
+struct FinishedAndResumed {
+  nlohmann::json first, again;  // report.json of the bake, of the resumed bake
+  std::vector<double> reference, lux;  // illuminance.csv of each
+};
+
+void bakeThenResume(const std::vector<std::string>& bake, const fs::path& out, FinishedAndResumed& r) {
+  const auto baked = jobs::runCommand(bake, std::chrono::seconds(300));
+  ASSERT_EQ(baked.exit_code, 0) << baked.output;
+  r.reference = test::readLuxColumn(out / "illuminance.csv");
+  std::ifstream(out / "report.json") >> r.first;
+  fs::remove(out / "illuminance.csv");
+  fs::remove(out / "report.json");
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", out.string()}, std::chrono::seconds(300));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  std::ifstream(out / "report.json") >> r.again;
+  EXPECT_TRUE(r.again["result"]["resumed_from_checkpoint"].get<bool>());
+  r.lux = test::readLuxColumn(out / "illuminance.csv");
+  ASSERT_EQ(r.lux.size(), r.reference.size());
+}
+
 // Under a budget the mesh's cache limit is set before the checkpoint is read, and evicted the
 // scene's fresh root elements; it put them over the refined hierarchies in the store, so a
 // finished bake (killed in its outputs, say) resumed to a coarser, darker answer.
 TEST(Resume, AFinishedBakeUnderABudgetResumesToItsOwnAnswer) {
   const fs::path dir = test::freshTempDir("resume_budget");
-  const fs::path points = dir / "points.csv";
-  writePoints(points);
-  std::vector<std::string> args = bakeArgs(dir / "out", points, {"--memory-budget", "256MiB", "--mesh-cache", "1KiB"});
-  const auto baked = jobs::runCommand(args, std::chrono::seconds(300));
-  ASSERT_EQ(baked.exit_code, 0) << baked.output;
-  const std::vector<double> reference = test::readLuxColumn(dir / "out/illuminance.csv");
-  nlohmann::json first;
-  std::ifstream(dir / "out/report.json") >> first;
-  ASSERT_GT(first["memory"]["mesh_cache"]["evictions"].get<uint64_t>(), 0u) << "nothing was paged";
-  fs::remove(dir / "out/illuminance.csv");
-  fs::remove(dir / "out/report.json");
-
-  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "out").string()}, std::chrono::seconds(300));
-  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  nlohmann::json again;
-  std::ifstream(dir / "out/report.json") >> again;
-  EXPECT_TRUE(again["result"]["resumed_from_checkpoint"].get<bool>());
-  EXPECT_EQ(again["result"]["elements"], first["result"]["elements"]);
-  const std::vector<double> lux = test::readLuxColumn(dir / "out/illuminance.csv");
-  ASSERT_EQ(lux.size(), reference.size());
-  for (size_t i = 0; i < reference.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-9 * reference[i]) << "point " << i;
+  writePoints(dir / "points.csv");
+  FinishedAndResumed r;
+  ASSERT_NO_FATAL_FAILURE(bakeThenResume(
+      bakeArgs(dir / "out", dir / "points.csv", {"--memory-budget", "256MiB", "--mesh-cache", "1KiB"}), dir / "out", r));
+  EXPECT_GT(r.first["memory"]["mesh_cache"]["evictions"].get<uint64_t>(), 0u) << "nothing was paged";
+  EXPECT_EQ(r.again["result"]["elements"], r.first["result"]["elements"]);
+  for (size_t i = 0; i < r.reference.size(); ++i)
+    EXPECT_NEAR(r.lux[i], r.reference[i], 1e-9 * r.reference[i]) << "point " << i;
 }
 
 // A spectral bake's channel groups are solved again from the emission: they took the stored
 // answer for their own and added it up once per group.
 TEST(Resume, AFinishedSpectralBakeResumesToItsOwnAnswer) {
   const fs::path dir = test::freshTempDir("resume_spectral");
-  const fs::path points = dir / "points.csv";
-  writePoints(points);
+  writePoints(dir / "points.csv");
   const fs::path light = fs::path(RADIOSITY_SHARED_DATA) / "spectra/cornell_box_light.csv";
-  std::vector<std::string> args = bakeArgs(dir / "out", points, {"--spectrum", "light:light=" + light.string(),
-                                                                 "--spectral", "four_sample"});
+  std::vector<std::string> args = bakeArgs(dir / "out", dir / "points.csv",
+                                           {"--spectrum", "light:light=" + light.string(), "--spectral", "four_sample"});
   args[std::find(args.begin(), args.end(), "--residual") - args.begin() + 1] = "0.1";
-  const auto baked = jobs::runCommand(args, std::chrono::seconds(300));
-  ASSERT_EQ(baked.exit_code, 0) << baked.output;
-  const std::vector<double> reference = test::readLuxColumn(dir / "out/illuminance.csv");
-  fs::remove(dir / "out/illuminance.csv");
-  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", (dir / "out").string()}, std::chrono::seconds(300));
-  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  const std::vector<double> lux = test::readLuxColumn(dir / "out/illuminance.csv");
-  ASSERT_EQ(lux.size(), reference.size());
-  for (size_t i = 0; i < reference.size(); ++i) EXPECT_NEAR(lux[i], reference[i], 1e-6 * reference[i]) << "point " << i;
+  FinishedAndResumed r;
+  ASSERT_NO_FATAL_FAILURE(bakeThenResume(args, dir / "out", r));
+  for (size_t i = 0; i < r.reference.size(); ++i)
+    EXPECT_NEAR(r.lux[i], r.reference[i], 1e-6 * r.reference[i]) << "point " << i;
 }
 
 // The bake goes on in the folder named, where its checkpoint is, not in the --out it was given

@@ -43,6 +43,10 @@ constexpr double kClearShaftRatio = 0.5;
 // the two elements' diameters summed; farther ones receive its mean, emitted uniformly.
 constexpr double kSubCellDistance = 2.0;
 constexpr double kDirectTolerance = 0.1;
+// Rays each punctual light casts over the sphere to find the surfaces it can see, and how many
+// of their solid angles a surface must fill for one that none of them met to count as hidden.
+constexpr int kLightRays = 16384;
+constexpr double kHiddenSolidAngleRays = 16.0;
 // Surfaces the direct pass lights between two looks at the memory budget.
 constexpr size_t kDirectBlock = 256;
 // ... when paged (ShootingSolver::directPass, resetToEmission).
@@ -188,12 +192,16 @@ Rgb punctualIrradiance(const PunctualLight& light, const Visibility& vis, const 
 struct DirectSource {
   const PunctualLight* light = nullptr;
   const OvercastSky* sky = nullptr;
+  // The light's own rays met the surface (ShootingSolver::surfacesLightRaysHit): where they did
+  // not and every Gauss point is in shadow, no grid of probes looks for a lit patch.
+  bool hit_by_light_rays = true;
 };
 
 namespace {
 
 struct DirectSample {
   Rgb e{0.0};
+  Rgb unshadowed{0.0};  // e without the shadow ray (punctual lights; the sky's own e)
   bool lit = false;       // the source reaches the point unblocked (all of the sky)
   bool shadowed = false;  // the source would reach it but is blocked (all of the sky)
 };
@@ -201,13 +209,13 @@ struct DirectSample {
 DirectSample sampleDirect(const DirectSource& source, const Visibility& vis, const Vec3& x, const Vec3& n) {
   if (source.sky) {
     const SkySample s = skyIrradiance(*source.sky, vis, x, n);
-    return {s.irradiance, s.any_above_horizon && s.visible_fraction >= 1.0,
+    return {s.irradiance, s.irradiance, s.any_above_horizon && s.visible_fraction >= 1.0,
             s.any_above_horizon && s.visible_fraction <= 0.0};
   }
   const Rgb unshadowed = lightIrradianceUnshadowed(*source.light, x, n);
   if (unshadowed == Rgb(0.0)) return {};
   const Rgb e = punctualIrradiance(*source.light, vis, x, n);
-  return {e, e != Rgb(0.0), e == Rgb(0.0)};
+  return {e, unshadowed, e != Rgb(0.0), e == Rgb(0.0)};
 }
 
 // True when a grid of shadow rays over the rectangle finds the punctual light blocked at some
@@ -465,7 +473,7 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const FrameRect rect = rectOf(h.elements[element]);
   const int order = basisQuadratureOrder(h.basis, options_.receiver_quadrature);
   const auto points = receiverPoints(f, rect, order, pieces);
-  std::vector<Rgb> irradiance(points.size(), Rgb(0.0));
+  std::vector<Rgb> irradiance(points.size(), Rgb(0.0)), unshadowed(points.size(), Rgb(0.0));
   bool lit = false, shadowed = false;
   for (size_t q = 0; q < points.size(); ++q) {
     if (!points[q].inside) continue;
@@ -473,13 +481,16 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
     lit = lit || d.lit;
     shadowed = shadowed || d.shadowed;
     irradiance[q] = d.e;
+    unshadowed[q] = d.unshadowed;
   }
   fillOutside(points, irradiance);
-  Rgb mean(0.0);
+  fillOutside(points, unshadowed);
+  Rgb mean(0.0), unshadowed_mean(0.0);
   std::vector<double> values;
   values.reserve(points.size());
   for (size_t q = 0; q < points.size(); ++q) {
     mean += points[q].w * irradiance[q];
+    unshadowed_mean += points[q].w * unshadowed[q];
     values.push_back(luminance(irradiance[q]));
   }
   double spread = 0.0;
@@ -497,9 +508,12 @@ void ShootingSolver::directRefine(uint32_t surface, int32_t element, const Piece
   const bool can_split = (meshGrows() || !h.elements[element].isLeaf()) &&
                          h.elements[element].coverage > 0.0 && rectMaxEdge(f, rect) > min_size_ * direct_coarsening_ &&
                          depth < kMaxDepth;
-  if (can_split && source.light && lit != shadowed && error <= eps &&
+  if (can_split && source.light && lit != shadowed && error <= eps && (lit || source.hit_by_light_rays) &&
       probesPartialShadow(*source.light, vis_, f, rect, s.normal, kShadowProbeSpacing * min_size_ * direct_coarsening_))
-    error = std::max(error, area * luminance(mean));
+    // What the light would give the element unblocked: an element whose Gauss points are all in
+    // shadow has a mean of 0 and kept the lit patch the probes found (light through a door onto
+    // the next room's floor: 2.7% of it was lost).
+    error = std::max(error, area * luminance(unshadowed_mean));
   if ((error > eps && can_split) ||
       (!h.elements[element].isLeaf() && spread > kDepositSpread * luminance(mean))) {
     const std::vector<Pieces> children = h.elements[element].isLeaf()
@@ -527,22 +541,102 @@ double lightFlux(const PunctualLight& light, double scene_area) {
   return 0.0;
 }
 
+std::vector<uint32_t> ShootingSolver::surfacesLightRaysHit(const PunctualLight& light) const {
+  std::vector<uint32_t> hit;
+  for (int k = 0; k < kLightRays; ++k) {
+    const uint64_t i = static_cast<uint64_t>(k) + 1;
+    const double z = 1.0 - 2.0 * radicalInverse(i, 2), phi = 2.0 * std::numbers::pi * radicalInverse(i, 3);
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const Vec3 dir(r * std::cos(phi), r * std::sin(phi), z);
+    if (const auto h = vis_.intersect(light.position, dir, vis_.epsilon(), std::numeric_limits<double>::infinity()))
+      appendSurfacesAt(solution_, polygons_, *h, hit);
+  }
+  std::sort(hit.begin(), hit.end());
+  hit.erase(std::unique(hit.begin(), hit.end()), hit.end());
+  return hit;
+}
+
+namespace {
+
+// Where a surface is, for the direct pass's culling: its area-weighted centre and the radius
+// about it that holds every vertex.
+struct SurfaceBounds {
+  Vec3 centre{0.0};
+  double radius = 0.0;
+};
+
+SurfaceBounds boundsOf(const Polygon& p, const Scene& scene) {
+  SurfaceBounds b;
+  double area = 0.0;
+  for (uint32_t ti : p.triangles) {
+    const Triangle& t = scene.triangles[ti];
+    b.centre += t.area() * (t.p[0] + t.p[1] + t.p[2]) / 3.0;
+    area += t.area();
+  }
+  if (area > 0.0) b.centre /= area;
+  for (uint32_t ti : p.triangles)
+    for (const Vec3& v : scene.triangles[ti].p) b.radius = std::max(b.radius, glm::length(v - b.centre));
+  return b;
+}
+
+// Farther from the light than twice its radius: the surface lies in a cone of 30° about its
+// centre's direction, and area × cos / d² stands for its solid angle.
+bool farFromLight(const PunctualLight& light, const SurfaceBounds& b) {
+  return glm::length(b.centre - light.position) > 2.0 * b.radius;
+}
+
+// A far surface filling at least kHiddenSolidAngleRays of the light's rays' solid angles: one
+// so large that none of them met it is hidden from the light.
+bool fillsManyLightRays(const PunctualLight& light, const SurfaceBounds& b, double area, const Vec3& normal) {
+  const Vec3 to = b.centre - light.position;
+  const double d = glm::length(to);
+  const double solid_angle = area * std::abs(glm::dot(normal, to)) / (d * d * d);
+  return solid_angle > kHiddenSolidAngleRays * 4.0 * std::numbers::pi / kLightRays;
+}
+
+}  // namespace
+
 size_t ShootingSolver::directPass() {
   double scene_area = 0.0;
   for (const auto& p : polygons_) scene_area += p.area;
   const size_t n = solution_.surfaces.size();
+  // Each light's rays first: a surface in another room is hidden from it, and its Gauss points'
+  // shadow rays and the probes after them (73 rays a pair) were most of a large building's
+  // direct pass (lights × surfaces: the million-triangle building's 4,172 lights over its
+  // surfaces ran 23 minutes without finishing).
+  std::vector<std::vector<uint32_t>> hit_by(scene_.lights.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, scene_.lights.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t li = range.begin(); li != range.end(); ++li)
+      if (scene_.lights[li].type != LightType::directional) hit_by[li] = surfacesLightRaysHit(scene_.lights[li]);
+  });
+  std::vector<SurfaceBounds> bounds(n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t si = range.begin(); si != range.end(); ++si)
+      bounds[si] = boundsOf(polygons_[solution_.surfaces[si].polygon], scene_);
+  });
   std::atomic<size_t> pairs{0};
   const auto lightSurface = [&](size_t si) {
     // A coarser direct pass (the memory budget): twice the element size, four times the error.
     const double coarsening2 = direct_coarsening_ * direct_coarsening_;
+    const Surface& s = solution_.surfaces[si];
     bool touched = false;
-    for (const PunctualLight& light : scene_.lights) {
+    for (size_t li = 0; li < scene_.lights.size(); ++li) {
+      const PunctualLight& light = scene_.lights[li];
       if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
+      const bool hit = light.type == LightType::directional ||
+                       std::binary_search(hit_by[li].begin(), hit_by[li].end(), static_cast<uint32_t>(si));
+      // Far and missed by the light's rays: hidden when large enough for them to have met it,
+      // or when small and the shadow ray to its centre is blocked too. A near surface they
+      // missed still has its Gauss points looked at, without the probes.
+      if (!hit && farFromLight(light, bounds[si]) &&
+          (fillsManyLightRays(light, bounds[si], polygons_[s.polygon].area, s.normal) ||
+           vis_.occluded(light.position, bounds[si].centre + vis_.epsilon() * s.normal)))
+        continue;
       pairs.fetch_add(1, std::memory_order_relaxed);
       // Direct light is most of what a lightmap shows and needs no links: it gets a
       // tenth of the shooting tolerance.
-      const double eps = kDirectTolerance * coarsening2 * solution_.surfaces[si].tolerance * lightFlux(light, scene_area);
-      directRefine(static_cast<uint32_t>(si), 0, root_pieces_[solution_.surfaces[si].polygon], {&light, nullptr}, eps, 0);
+      const double eps = kDirectTolerance * coarsening2 * s.tolerance * lightFlux(light, scene_area);
+      directRefine(static_cast<uint32_t>(si), 0, root_pieces_[s.polygon], {&light, nullptr, hit}, eps, 0);
       touched = true;
     }
     // The sky reaches every surface that does not face straight down (through openings).

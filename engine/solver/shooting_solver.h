@@ -177,6 +177,9 @@ class ShootingSolver {
   static void deposit(SurfaceHierarchy& h, int32_t element, int order, const Rgb& unshot,
                       const BasisValues& projected, const std::vector<Rgb>& received);
   bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
+  // The surfaces a punctual light's own rays (kLightRays of them, over the sphere) first hit,
+  // ascending: what the direct pass needs to look at beyond the small and the near.
+  std::vector<uint32_t> surfacesLightRaysHit(const PunctualLight& light) const;
   const std::vector<uint32_t>& linksOf(uint32_t surface);
   // Every surface's link list, found at once and made mutual (see the .cpp), into the store;
   // nothing when the store has them all already (a resumed bake).

@@ -3,6 +3,7 @@
 #include "engine/solver/shooting_solver.h"
 
 #include "engine/scene/gltf_import.h"
+#include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
 #include "storage/memory_store.h"
 #include "tests/engine/scene_fixtures.h"
@@ -12,7 +13,10 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <iterator>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -265,6 +269,98 @@ TEST(ShootingSolver, SameAnswerWithOneThreadOrTwo) {
   const auto two = cornellLeaves(2);
   ASSERT_EQ(one.size(), two.size());
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "element " << i;
+}
+
+// The direct pass's culling (ShootingSolver::surfacesLightRaysHit): a point light in room A,
+// which opens through a door into room B; room C beyond is sealed. Every surface is black, so
+// what a surface holds is the light's direct flux. Room B receives I Ω_door exactly (the solid
+// angle of the door from the light, by the corner formula), on its walls and floor and on small
+// cubes that few of the light's rays meet; room C receives nothing, and its surfaces are culled.
+TEST(DirectPass, LightThroughADoorReachesTheNextRoomAndNoneTheSealedOne) {
+  Scene scene;
+  // A black material per room (A, B, C along x, 4 m each), so that no polygon spans two rooms
+  // and a surface's material says whose flux it holds.
+  const uint32_t room_material[3] = {addMaterial(scene, 0.0), addMaterial(scene, 0.0), addMaterial(scene, 0.0)};
+  // An axis-aligned rectangle at x = X facing −x (into the room before it) or +x.
+  const auto wallX = [&](double x, double y0, double y1, double z0, double z1, bool facing_plus, int room) {
+    if (facing_plus)
+      addQuad(scene, {x, y0, z0}, {x, y1, z0}, {x, y1, z1}, {x, y0, z1}, room_material[room]);
+    else
+      addQuad(scene, {x, y0, z0}, {x, y0, z1}, {x, y1, z1}, {x, y1, z0}, room_material[room]);
+  };
+  const double h = 3.0, depth = 4.0;
+  for (int room = 0; room < 3; ++room) {
+    const double x0 = 4.0 * room, x1 = x0 + 4.0;
+    const uint32_t m = room_material[room];
+    addQuad(scene, {x0, 0, 0}, {x0, 0, depth}, {x1, 0, depth}, {x1, 0, 0}, m);              // floor, +y
+    addQuad(scene, {x0, h, 0}, {x1, h, 0}, {x1, h, depth}, {x0, h, depth}, m);              // ceiling, −y
+    addQuad(scene, {x0, 0, 0}, {x1, 0, 0}, {x1, h, 0}, {x0, h, 0}, m);                      // z = 0, +z
+    addQuad(scene, {x0, 0, depth}, {x0, h, depth}, {x1, h, depth}, {x1, 0, depth}, m);      // z = depth, −z
+  }
+  wallX(0.0, 0, h, 0, depth, true, 0);
+  wallX(12.0, 0, h, 0, depth, false, 2);
+  // A–B: a door 1 m wide and 2.2 m high in the middle; B–C: closed.
+  const double door_z0 = 1.5, door_z1 = 2.5, door_top = 2.2;
+  for (const bool plus : {false, true}) {
+    const int a = plus ? 1 : 0;
+    wallX(4.0, 0, h, 0, door_z0, plus, a);
+    wallX(4.0, 0, h, door_z1, depth, plus, a);
+    wallX(4.0, door_top, h, door_z0, door_z1, plus, a);
+    wallX(8.0, 0, h, 0, depth, plus, plus ? 2 : 1);
+  }
+  // 10 cm cubes on the floors of B (in the door's light) and C: surfaces few of the light's
+  // rays meet.
+  const auto cube = [&](const Vec3& lo, int room) {
+    const Vec3 hi = lo + Vec3(0.1);
+    const uint32_t m = room_material[room];
+    addQuad(scene, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z}, {hi.x, hi.y, hi.z}, {hi.x, hi.y, lo.z}, m);  // top, +y
+    addQuad(scene, {lo.x, lo.y, lo.z}, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z}, {lo.x, lo.y, hi.z}, m);  // −x
+    addQuad(scene, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z}, m);  // −z
+    addQuad(scene, {lo.x, lo.y, hi.z}, {lo.x, hi.y, hi.z}, {hi.x, hi.y, hi.z}, {hi.x, lo.y, hi.z}, m);  // +z
+  };
+  for (const double x : {5.5, 6.5, 7.5}) cube({x, 0.0, 1.95}, 1);
+  for (const double x : {9.0, 10.5}) cube({x, 0.0, 1.95}, 2);
+  const Vec3 light(2.0, 2.5, 2.0);
+  const double candela = 1000.0;
+  scene.lights.push_back(test::pointLight(light, candela));
+  BakeOptions options;
+  options.oracle_tolerance = 2e-4;
+  const auto s = solve(std::move(scene), options);
+  const Solution& sol = s->solver->solution();
+  // Each room's received flux (its leaves' irradiance over their area), and how many of its
+  // surfaces face the light (the side test, before any culling by rays).
+  double flux[3] = {0.0, 0.0, 0.0};
+  size_t facing[3] = {0, 0, 0};
+  for (uint32_t i = 0; i < sol.surfaces.size(); ++i) {
+    const Polygon& p = s->polygons[sol.surfaces[i].polygon];
+    const int room = static_cast<int>(std::find(std::begin(room_material), std::end(room_material), p.material) -
+                                      std::begin(room_material));
+    ASSERT_LT(room, 3);
+    for (const Element& e : sol.hierarchy(i)->elements)
+      if (e.isLeaf()) flux[room] += elementArea(p.frame, e) * e.coverage * luminance(e.irradiance);
+    if (lightCanReachSide(s->scene.lights[0], p.frame, sol.surfaces[i].normal)) ++facing[room];
+  }
+  // The door seen from the light: the rectangle y ∈ [0, 2.2], z ∈ [1.5, 2.5] at distance 2.
+  const double c = 4.0 - light.x;
+  const auto corner = [&](double u, double w) { return std::atan(u * w / (c * std::sqrt(u * u + w * w + c * c))); };
+  const double u0 = 0.0 - light.y, u1 = door_top - light.y, w0 = door_z0 - light.z, w1 = door_z1 - light.z;
+  const double through_door = candela * (corner(u1, w1) - corner(u0, w1) - corner(u1, w0) + corner(u0, w0));
+  const double total = 4.0 * std::numbers::pi * candela;
+  std::cout << "[ direct pass ] flux into room B " << flux[1] << " lm (I × door solid angle " << through_door
+            << "), rooms A + B " << flux[0] + flux[1] << " of " << total << ", C " << flux[2] << "; pairs "
+            << s->stats.direct_light_pairs << " of " << facing[0] + facing[1] + facing[2] << " facing\n";
+  // 0.9727 before an element whose Gauss points were all in shadow was refined where its
+  // probes found the door's light (the same with and without the culling).
+  EXPECT_NEAR(flux[1] / through_door, 1.0, 0.01);
+  EXPECT_NEAR((flux[0] + flux[1]) / total, 1.0, 1e-3);
+  EXPECT_EQ(flux[2], 0.0);
+  // A cube's top in the door's light, at its centre: I cos θ / d².
+  const Vec3 top(5.55, 0.1, 2.0);
+  const double d = glm::length(light - top);
+  EXPECT_NEAR(s->leafLuxAt(top, {0, 1, 0}) / (candela * (light.y - top.y) / (d * d * d)), 1.0, 0.02);
+  // Every surface of C facing the light was culled (and more of A's and B's that it cannot see).
+  EXPECT_GT(facing[2], 0u);
+  EXPECT_LE(s->stats.direct_light_pairs, facing[0] + facing[1]);
 }
 
 // The closure of enclosed shooters: in a closed room every shooter is enclosed and its small

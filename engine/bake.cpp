@@ -265,7 +265,7 @@ void returnFreedBlocksToTheSystem() {
 // How a memory budget is shared. `base` is measured once the scene, its ray-tracing index and
 // the solver's starting mesh are in memory; a lightmap page (float RGB and a fill mask) and the
 // outputs' working memory (the residual estimate, the atlas, the store's last commit: an eighth
-// of the budget; and the glTF writer's model and file, which grow with the scene) are set aside;
+// of the budget; and the glTF writer's index and source, which grow with the scene) are set aside;
 // the store's cache and mapped window are its own; the rest is the mesh's (the paged solve's
 // cache, or ShootingSolver::setMeshByteLimit), in whole MiB so that a few pages more or less
 // measured in `base` rarely move where the mesh stops.
@@ -276,15 +276,19 @@ struct MemoryPlan {
 
 size_t lightmapPageBytes(int size) { return size_t(size) * size * (3 * sizeof(float) + 1); }
 
-// What the outputs hold beyond an eighth of the budget, per triangle: the lightmapped glb's
-// buffers, tinygltf's model of them and the file (about 100 B a triangle), the atlas's charts.
-// Fitted on the generated buildings (seed 1, Haar, paged) so that the least budget holds the
-// peak: 10k triangles, least 49 MiB, peak 48.5 at 50; 30k, least 90, peak 90.7 at 91. With 400 B
-// the 10k building peaked 13.8% over its least budget, with none 27%.
-constexpr size_t kGlbWriterBytesPerTriangle = 600;
+// What the outputs hold beyond an eighth of the budget: the glb writer's index of the triangles
+// (12 to 20 B each: which polygon, which output primitive), the atlas's charts (24 B a surface),
+// and the source re-read for what the output keeps of it (its file's bytes, twice while tinygltf
+// parses them); the vertices are streamed to the file. Checked on the generated buildings at their
+// least budgets (MemoryBudget.*, and the 1M building under 2 GiB: RESULTS.md).
+constexpr size_t kGlbWriterBytesPerTriangle = 64;
+
+size_t glbWriterBytes(size_t triangles, size_t source_file_bytes) {
+  return kGlbWriterBytesPerTriangle * triangles + 2 * source_file_bytes;
+}
 
 // The shares of a budget of `budget` bytes, before the mesh's.
-MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size_t triangles) {
+MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size_t glb) {
   MemoryPlan m;
   m.budget = budget;
   m.base = base;
@@ -292,7 +296,7 @@ MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size
   m.page_size = o.lightmap_page_size;
   while (m.page_size > 256 && lightmapPageBytes(m.page_size) > budget / 8) m.page_size /= 2;
   m.page = lightmapPageBytes(m.page_size);
-  m.glb = kGlbWriterBytesPerTriangle * triangles;
+  m.glb = glb;
   m.outputs = budget / 8 + m.glb;
   m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(budget) : 0;
   return m;
@@ -310,13 +314,13 @@ size_t memoryNeeded(const MemoryPlan& m, size_t mesh_now, bool paged) {
 }
 
 MemoryPlan planMemory(const std::string& scene_name, const BakeOptions& o, size_t base, size_t mesh_now,
-                      size_t triangles) {
-  MemoryPlan m = memorySharesOf(budgetBytes(o), o, base, triangles);
+                      size_t glb) {
+  MemoryPlan m = memorySharesOf(budgetBytes(o), o, base, glb);
   const bool paged = o.pagedUnderBudget();
   if (m.budget < memoryNeeded(m, mesh_now, paged)) {
     // The smallest budget, in whole MiB, that holds its own shares (they grow with it).
     size_t least = base / kMiB + 1;
-    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base, triangles), mesh_now, paged)) ++least;
+    while (least * kMiB < memoryNeeded(memorySharesOf(least * kMiB, o, base, glb), mesh_now, paged)) ++least;
     const auto mib = [](size_t bytes) { return std::to_string((bytes + kMiB - 1) / kMiB); };
     throw InputError(scene_name + ": a memory budget of " + mib(m.budget) + " MiB is too small: the scene, its "
                      "ray-tracing index and the solver's starting mesh take " + mib(base) + " MiB and a " +
@@ -475,8 +479,10 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   ShootingSolver solver(p.scene, p.polygons, *p.visibility, store, solve_options);
   std::optional<MemoryPlan> memory;
   if (budgetBytes(options) > 0) {
+    std::error_code no_size;
+    const auto source_bytes = p.scene.source.empty() ? 0 : std::filesystem::file_size(p.scene.source, no_size);
     memory = planMemory(scene_path.filename().string(), options, currentRssBytes(), solver.meshBytes(),
-                        p.scene.triangles.size());
+                        glbWriterBytes(p.scene.triangles.size(), no_size ? 0 : size_t(source_bytes)));
     if (options.pagedUnderBudget()) {
       const size_t asked = options.meshCacheBytes();
       solver.setMeshCacheBytes(asked > 0 ? std::min(asked, memory->mesh) : memory->mesh);

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <sstream>
 #include <limits>
 #include <map>
@@ -106,53 +108,82 @@ tinygltf::Model synthesiseSource(const Scene& scene) {
 
 // ---- writing the output -------------------------------------------------------------
 
-class BufferBuilder {
- public:
-  explicit BufferBuilder(tinygltf::Model& model) : model_(model) {}
+// The glb's BIN chunk, laid out before it is written: the JSON chunk, which comes first, names
+// every view's offset and length, and the bytes are then streamed to the file piece by piece in
+// the same order, so that the writer never holds the whole buffer (at a million triangles it is
+// about 95 MB, and a model of it, its serialisation and the file's copy were each as much again).
+struct Bounds3f {
+  std::array<double, 3> lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity()};
+  std::array<double, 3> hi{-lo[0], -lo[1], -lo[2]};
+  void add(const std::array<float, 3>& x) {
+    for (size_t c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], double(x[c]));
+      hi[c] = std::max(hi[c], double(x[c]));
+    }
+  }
+};
 
-  int addView(const void* data, size_t bytes, int target) {
-    auto& buf = data_;
-    buf.resize((buf.size() + 3) & ~size_t(3), 0);  // 4-byte alignment for floats
+class BinLayout {
+ public:
+  using Writer = std::function<void(std::ostream&)>;
+
+  explicit BinLayout(tinygltf::Model& model) : model_(model) {}
+
+  int addView(size_t bytes, int target, Writer write) {
+    const size_t offset = (size_ + 3) & ~size_t(3);  // 4-byte alignment for floats
     tinygltf::BufferView view;
     view.buffer = 0;
-    view.byteOffset = buf.size();
+    view.byteOffset = offset;
     view.byteLength = bytes;
     view.target = target;
-    const auto* p = static_cast<const unsigned char*>(data);
-    buf.insert(buf.end(), p, p + bytes);
     model_.bufferViews.push_back(view);
+    pieces_.push_back({offset, bytes, std::move(write)});
+    size_ = offset + bytes;
     return static_cast<int>(model_.bufferViews.size() - 1);
   }
 
-  // A float VEC2/VEC3 accessor over its own buffer view, with min/max of the stored floats.
-  int addFloats(const std::vector<float>& values, int components, bool with_bounds) {
+  // A float VEC2/VEC3 accessor of `count` elements over its own view, written by `write`.
+  int addFloats(size_t count, int components, const std::optional<Bounds3f>& bounds, Writer write) {
     tinygltf::Accessor acc;
-    acc.bufferView = addView(values.data(), values.size() * sizeof(float), kArrayBuffer);
+    acc.bufferView = addView(count * components * sizeof(float), kArrayBuffer, std::move(write));
     acc.componentType = kFloat;
-    acc.count = values.size() / components;
+    acc.count = count;
     acc.type = components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC2;
-    if (with_bounds) {
-      acc.minValues.assign(components, std::numeric_limits<double>::infinity());
-      acc.maxValues.assign(components, -std::numeric_limits<double>::infinity());
-      for (size_t i = 0; i < values.size(); ++i) {
-        const size_t c = i % components;
-        acc.minValues[c] = std::min(acc.minValues[c], double(values[i]));
-        acc.maxValues[c] = std::max(acc.maxValues[c], double(values[i]));
-      }
+    if (bounds) {
+      acc.minValues.assign(bounds->lo.begin(), bounds->lo.end());
+      acc.maxValues.assign(bounds->hi.begin(), bounds->hi.end());
     }
     model_.accessors.push_back(acc);
     return static_cast<int>(model_.accessors.size() - 1);
   }
 
-  void finish() {
-    tinygltf::Buffer buffer;
-    buffer.data = std::move(data_);
-    model_.buffers.push_back(std::move(buffer));
+  size_t size() const { return size_; }
+
+  // Writes every piece at its offset, zero-padded between them; a piece that writes other than
+  // its length would shift every view after it, so it is caught here.
+  void writeTo(std::ostream& out, const fs::path& path) const {
+    size_t at = 0;
+    for (const Piece& piece : pieces_) {
+      static constexpr char kZeros[4] = {};
+      out.write(kZeros, static_cast<std::streamsize>(piece.offset - at));
+      const std::streamoff before = out.tellp();
+      piece.write(out);
+      if (!out || size_t(out.tellp() - before) != piece.bytes)
+        throw std::runtime_error(path.string() + ": cannot write the glb's buffer view at byte " +
+                                 std::to_string(piece.offset));
+      at = piece.offset + piece.bytes;
+    }
   }
 
  private:
+  struct Piece {
+    size_t offset = 0, bytes = 0;
+    Writer write;
+  };
   tinygltf::Model& model_;
-  std::vector<unsigned char> data_;
+  std::vector<Piece> pieces_;
+  size_t size_ = 0;
 };
 
 std::string sniffMimeType(const std::vector<unsigned char>& b) {
@@ -163,14 +194,17 @@ std::string sniffMimeType(const std::vector<unsigned char>& b) {
   return "application/octet-stream";
 }
 
-void copyImages(const tinygltf::Model& src, tinygltf::Model& out, BufferBuilder& buffer) {
+void copyImages(const tinygltf::Model& src, tinygltf::Model& out, BinLayout& bin) {
   for (const tinygltf::Image& image : src.images) {
     tinygltf::Image copy;
     copy.name = image.name;
     copy.extras = image.extras;
     copy.extensions = image.extensions;
     copy.mimeType = image.mimeType.empty() ? sniffMimeType(image.image) : image.mimeType;
-    copy.bufferView = buffer.addView(image.image.data(), image.image.size(), 0);
+    const std::vector<unsigned char>& bytes = image.image;
+    copy.bufferView = bin.addView(bytes.size(), 0, [&bytes](std::ostream& o) {
+      o.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    });
     out.images.push_back(std::move(copy));
   }
 }
@@ -297,14 +331,17 @@ struct GroupKey {
   bool operator<(const GroupKey& o) const { return tie() < o.tie(); }
 };
 
+// One output primitive: its faces in the order they are written, each as triangle index × 2 +
+// side, so that a million triangles take 4 MB here rather than their vertices' 95 MB.
 struct Group {
-  std::vector<float> position, normal, uv0, uv1;
+  std::vector<uint32_t> faces;
   bool source_uv0 = false;  // the source primitive has TEXCOORD_0
-  void push(std::vector<float>& v, const Vec3& x) {
-    v.insert(v.end(), {float(x.x), float(x.y), float(x.z)});
-  }
-  void push(std::vector<float>& v, const Vec2& x) { v.insert(v.end(), {float(x.x), float(x.y)}); }
+  bool normals = false;     // the source primitive has NORMAL
+  Bounds3f bounds;          // of the positions as written (floats)
+  size_t vertexCount() const { return faces.size() * 3; }
 };
+
+enum class Attribute { kPosition, kNormal, kTexcoord0, kTexcoord1 };
 
 struct TriangleSite {
   int32_t polygon = -1;
@@ -328,21 +365,29 @@ Vec3 localNormal(const Triangle& tri, int corner, bool has_normals) {
   return face_len > 0.0 ? face / face_len : Vec3(0.0, 0.0, 1.0);
 }
 
+std::array<float, 3> floats(const Vec3& x) { return {float(x.x), float(x.y), float(x.z)}; }
+
+// Which output primitive each side of each triangle joins (groups()), and, primitive by primitive,
+// the vertex attributes written straight to the file (write()).
 class GeometryBuilder {
  public:
   GeometryBuilder(const Scene& scene, const std::vector<Polygon>& polygons,
                   const Solution& solution, const Atlas& atlas,
                   const std::vector<bool>& double_sided_material)
       : scene_(scene), polygons_(polygons), solution_(solution), atlas_(atlas),
-        double_sided_(double_sided_material), sites_(siteOfTriangles(scene, polygons)) {}
+        double_sided_(double_sided_material), sites_(siteOfTriangles(scene, polygons)) {
+    if (scene.triangles.size() >= (size_t{1} << 31))
+      throw std::runtime_error("scene.glb: " + std::to_string(scene.triangles.size()) +
+                               " triangles, more than the writer's 2^31");
+  }
 
-  std::map<GroupKey, Group> build(GlbExportStats& stats) {
+  std::map<GroupKey, Group> groups(GlbExportStats& stats) const {
     std::map<GroupKey, Group> groups;
     for (uint32_t s = 0; s < scene_.primitives.size(); ++s) {
       const SourcePrimitive& prim = scene_.primitives[s];
       for (uint32_t t = prim.first_triangle; t < prim.first_triangle + prim.triangle_count; ++t)
         for (int side = 0; side < 2; ++side)
-          if (emit(s, t, side, groups)) {
+          if (assign(s, t, side, groups)) {
             ++stats.triangles;
             stats.back_faces += side;
           }
@@ -350,13 +395,60 @@ class GeometryBuilder {
     return groups;
   }
 
+  // One attribute of every vertex of `group`, three per face, as floats.
+  void write(const GroupKey& key, const Group& group, Attribute attribute, std::ostream& out) const {
+    const SourcePrimitive& prim = scene_.primitives[key.source];
+    for (const uint32_t face : group.faces) {
+      const uint32_t t = face >> 1;
+      const int side = int(face & 1);
+      const TriangleSite site = sites_[t];
+      const int32_t surface = surfaceOf(site, side);
+      const Triangle& tri = scene_.triangles[t];
+      std::array<float, 9> values{};
+      size_t n = 0;
+      for (const int corner : cornerOrder(side)) {
+        const auto put = [&](std::initializer_list<double> xs) {
+          for (const double x : xs) values[n++] = float(x);
+        };
+        switch (attribute) {
+          case Attribute::kPosition: {
+            const Vec3& p = tri.p_local[corner];
+            put({p.x, p.y, p.z});
+            break;
+          }
+          case Attribute::kNormal: {
+            const Vec3 nrm = localNormal(tri, corner, prim.has_normals);
+            const Vec3 v = side == 0 ? nrm : -nrm;
+            put({v.x, v.y, v.z});
+            break;
+          }
+          case Attribute::kTexcoord0: {
+            // glTF requires TEXCOORD_n to follow TEXCOORD_0: without source UVs, the lightmap
+            // UVs serve as TEXCOORD_0 too.
+            const Vec2 uv = prim.has_texcoord0 ? tri.uv0[corner] : lightmapUv(site, surface, corner);
+            put({uv.x, uv.y});
+            break;
+          }
+          case Attribute::kTexcoord1: {
+            const Vec2 uv = lightmapUv(site, surface, corner);
+            put({uv.x, uv.y});
+            break;
+          }
+        }
+      }
+      out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(n * sizeof(float)));
+    }
+  }
+
  private:
+  static std::array<int, 3> cornerOrder(int side) { return side == 0 ? std::array{0, 1, 2} : std::array{0, 2, 1}; }
+
   int32_t surfaceOf(const TriangleSite& site, int side) const {
     if (site.polygon < 0 || size_t(site.polygon) >= solution_.surface_of.size()) return -1;
     return solution_.surface_of[site.polygon][side];
   }
 
-  bool emit(uint32_t source, uint32_t t, int side, std::map<GroupKey, Group>& groups) const {
+  bool assign(uint32_t source, uint32_t t, int side, std::map<GroupKey, Group>& groups) const {
     const TriangleSite site = sites_.at(t);
     const int32_t surface = surfaceOf(site, side);
     if (side == 1 && surface < 0) return false;
@@ -366,18 +458,10 @@ class GeometryBuilder {
     const int page = surface >= 0 ? atlas_.chart(surface).page : -1;
     Group& g = groups[GroupKey{source, side, page, split}];
     g.source_uv0 = prim.has_texcoord0;
+    g.normals = prim.has_normals;
+    g.faces.push_back(t * 2 + uint32_t(side));
     const Triangle& tri = scene_.triangles[t];
-    const std::array<int, 3> order = side == 0 ? std::array{0, 1, 2} : std::array{0, 2, 1};
-    for (int corner : order) {
-      g.push(g.position, tri.p_local[corner]);
-      const Vec3 n = localNormal(tri, corner, prim.has_normals);
-      if (prim.has_normals) g.push(g.normal, side == 0 ? n : -n);
-      const Vec2 uv1 = lightmapUv(site, surface, corner);
-      // glTF requires TEXCOORD_n to follow TEXCOORD_0: without source UVs, the lightmap
-      // UVs serve as TEXCOORD_0 too.
-      g.push(g.uv0, prim.has_texcoord0 ? tri.uv0[corner] : uv1);
-      g.push(g.uv1, uv1);
-    }
+    for (const int corner : cornerOrder(side)) g.bounds.add(floats(tri.p_local[corner]));
     return true;
   }
 
@@ -422,24 +506,32 @@ class MaterialClones {
   std::map<int, int> clones_;
 };
 
+// The primitive's accessors, each over its own view of the BIN chunk that `geometry` writes.
 tinygltf::Primitive makePrimitive(const GroupKey& key, const Group& g, int material,
-                                  BufferBuilder& buffer) {
+                                  const GeometryBuilder& geometry, BinLayout& bin) {
+  const auto attribute = [&, key](Attribute a) {
+    return [&geometry, &g, key, a](std::ostream& o) { geometry.write(key, g, a, o); };
+  };
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   prim.material = material;
-  prim.attributes["POSITION"] = buffer.addFloats(g.position, 3, true);
-  if (!g.normal.empty()) prim.attributes["NORMAL"] = buffer.addFloats(g.normal, 3, false);
+  prim.attributes["POSITION"] = bin.addFloats(g.vertexCount(), 3, g.bounds, attribute(Attribute::kPosition));
+  if (g.normals)
+    prim.attributes["NORMAL"] = bin.addFloats(g.vertexCount(), 3, std::nullopt, attribute(Attribute::kNormal));
   // Without a lightmap (a bake: false region) the primitive keeps only the source's UVs.
-  if (key.page >= 0 || g.source_uv0) prim.attributes["TEXCOORD_0"] = buffer.addFloats(g.uv0, 2, false);
+  if (key.page >= 0 || g.source_uv0)
+    prim.attributes["TEXCOORD_0"] =
+        bin.addFloats(g.vertexCount(), 2, std::nullopt, attribute(Attribute::kTexcoord0));
   if (key.page >= 0) {
-    prim.attributes["TEXCOORD_1"] = buffer.addFloats(g.uv1, 2, false);
+    prim.attributes["TEXCOORD_1"] =
+        bin.addFloats(g.vertexCount(), 2, std::nullopt, attribute(Attribute::kTexcoord1));
     prim.extras = lightmapExtras(key.page);
   }
   return prim;
 }
 
-void addMeshes(const Scene& scene, const std::map<GroupKey, Group>& groups, tinygltf::Model& out,
-               BufferBuilder& buffer, GlbExportStats& stats) {
+void addMeshes(const Scene& scene, const std::map<GroupKey, Group>& groups, const GeometryBuilder& geometry,
+               tinygltf::Model& out, BinLayout& bin, GlbExportStats& stats) {
   MaterialClones clones(out);
   std::map<int, tinygltf::Mesh> mesh_of_node;  // ordered by node: deterministic output
   for (const auto& [key, group] : groups) {
@@ -451,7 +543,7 @@ void addMeshes(const Scene& scene, const std::map<GroupKey, Group>& groups, tiny
                                                     : out.nodes[src.node].name) +
                   " (lightmapped)";
     mesh.primitives.push_back(
-        makePrimitive(key, group, clones.materialFor(src.material, key.split), buffer));
+        makePrimitive(key, group, clones.materialFor(src.material, key.split), geometry, bin));
   }
   for (auto& [node, mesh] : mesh_of_node) {
     stats.primitives += mesh.primitives.size();
@@ -463,13 +555,7 @@ void addMeshes(const Scene& scene, const std::map<GroupKey, Group>& groups, tiny
 
 // ---- the glb container ------------------------------------------------------------
 
-uint32_t readU32(const std::string& b, size_t at) {
-  uint32_t v = 0;
-  std::memcpy(&v, b.data() + at, 4);
-  return v;
-}
-
-void appendU32(std::string& b, uint32_t v) { b.append(reinterpret_cast<const char*>(&v), 4); }
+void writeU32(std::ostream& out, uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); }
 
 // tinygltf 2.7 writes "zfar": 0 for infinite perspective cameras, which is invalid glTF:
 // the JSON chunk is patched to leave zfar out, as the source did.
@@ -480,31 +566,42 @@ void dropZeroZfar(nlohmann::json& gltf) {
       camera["perspective"].erase("zfar");
 }
 
-std::string patchGlb(const std::string& glb) {
-  if (glb.size() < 20 || readU32(glb, 0) != 0x46546C67u) throw std::runtime_error("not a glb");
-  const uint32_t json_length = readU32(glb, 12);
-  nlohmann::json gltf = nlohmann::json::parse(glb.substr(20, json_length));
-  dropZeroZfar(gltf);
-  std::string json = gltf.dump();
-  json.resize((json.size() + 3) & ~size_t(3), ' ');
-  const std::string rest = glb.substr(20 + json_length);  // the BIN chunk, as written
-  std::string out;
-  appendU32(out, 0x46546C67u);  // "glTF"
-  appendU32(out, 2);
-  appendU32(out, static_cast<uint32_t>(12 + 8 + json.size() + rest.size()));
-  appendU32(out, static_cast<uint32_t>(json.size()));
-  appendU32(out, 0x4E4F534Au);  // "JSON"
-  return out + json + rest;
-}
-
-void writeGlb(const tinygltf::Model& model, const fs::path& path) {
+// The JSON chunk: tinygltf serialises the model (which has no buffer of its own: its bytes are
+// streamed), and the one buffer, the glb's BIN chunk, is named here.
+std::string jsonChunk(const tinygltf::Model& model, size_t bin_bytes, const fs::path& path) {
   std::ostringstream stream;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/true))
+  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/false))
     throw std::runtime_error(path.string() + ": cannot serialise the glb");
+  nlohmann::json gltf = nlohmann::json::parse(stream.str());
+  dropZeroZfar(gltf);
+  if (bin_bytes > 0) gltf["buffers"] = nlohmann::json::array({{{"byteLength", bin_bytes}}});
+  std::string json = gltf.dump();
+  json.resize((json.size() + 3) & ~size_t(3), ' ');
+  return json;
+}
+
+void writeGlb(const tinygltf::Model& model, const BinLayout& bin, const fs::path& path) {
+  const std::string json = jsonChunk(model, bin.size(), path);
+  const size_t bin_chunk = (bin.size() + 3) & ~size_t(3);
+  const size_t total = 12 + 8 + json.size() + (bin.size() > 0 ? 8 + bin_chunk : 0);
+  if (total > std::numeric_limits<uint32_t>::max())
+    throw std::runtime_error(path.string() + ": the glb would take " + std::to_string(total) +
+                             " bytes, more than the format's 4 GiB");
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream file(path, std::ios::binary);
-  file << patchGlb(stream.str());
+  writeU32(file, 0x46546C67u);  // "glTF"
+  writeU32(file, 2);
+  writeU32(file, static_cast<uint32_t>(total));
+  writeU32(file, static_cast<uint32_t>(json.size()));
+  writeU32(file, 0x4E4F534Au);  // "JSON"
+  file << json;
+  if (bin.size() > 0) {
+    writeU32(file, static_cast<uint32_t>(bin_chunk));
+    writeU32(file, 0x004E4942u);  // "BIN"
+    bin.writeTo(file, path);
+    file.write("\0\0\0", static_cast<std::streamsize>(bin_chunk - bin.size()));
+  }
   if (!file) throw std::runtime_error(path.string() + ": cannot write the glb");
 }
 
@@ -513,8 +610,7 @@ void writeGlb(const tinygltf::Model& model, const fs::path& path) {
 GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon>& polygons,
                                    const Solution& solution, const Atlas& atlas,
                                    const fs::path& out_path) {
-  const tinygltf::Model src =
-      scene.source.empty() ? synthesiseSource(scene) : loadSource(scene.source);
+  tinygltf::Model src = scene.source.empty() ? synthesiseSource(scene) : loadSource(scene.source);
 
   tinygltf::Model out;
   out.asset.version = "2.0";
@@ -523,21 +619,23 @@ GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon
   out.asset.extras = assetExtras(src, atlas.pageCount());
   copyNodeTree(src, out);
   if (!scene.source.empty()) embedIesProfiles(src, scene.source, out);
+  // The source's geometry is not copied (images already hold their bytes): its buffers go now.
+  std::vector<tinygltf::Buffer>().swap(src.buffers);
   out.materials = src.materials;
   out.textures = src.textures;
   out.samplers = src.samplers;
 
-  BufferBuilder buffer(out);
-  copyImages(src, out, buffer);
+  BinLayout bin(out);
+  copyImages(src, out, bin);
 
   std::vector<bool> double_sided;
   for (const tinygltf::Material& m : src.materials) double_sided.push_back(m.doubleSided);
   GlbExportStats stats;
-  const auto groups = GeometryBuilder(scene, polygons, solution, atlas, double_sided).build(stats);
-  addMeshes(scene, groups, out, buffer, stats);
-  buffer.finish();
+  const GeometryBuilder geometry(scene, polygons, solution, atlas, double_sided);
+  const auto groups = geometry.groups(stats);
+  addMeshes(scene, groups, geometry, out, bin, stats);
 
-  writeGlb(out, out_path);
+  writeGlb(out, bin, out_path);
   return stats;
 }
 

@@ -3,6 +3,7 @@
 #include "engine/lightmap/atlas.h"
 #include "engine/lightmap/exr_pages.h"
 #include "engine/scene/gltf_import.h"
+#include "engine/scene/tinygltf_base64.h"
 #include "tests/engine/gltf_validator.h"
 #include "tests/engine/lightmap_test_scene.h"
 #include "tests/test_paths.h"
@@ -248,6 +249,43 @@ TEST(GlbExport, IesProfilesAreEmbeddedAndReadBack) {
   EXPECT_EQ(back.lights[0].type, LightType::photometric);
   EXPECT_DOUBLE_EQ(back.lights[0].distribution->integratedLumens(), e.scene.lights[0].distribution->integratedLumens());
   expectNearVec(back.lights[0].position, {0.278, 0.5, 0.28});
+}
+
+// The images of the source travel into scene.glb's buffer byte for byte, whether the source
+// embedded them as a data URI or referenced a file beside it; the glb still validates.
+TEST(GlbExport, SourceImagesAreCopiedByteForByte) {
+  REQUIRE_VALIDATOR();
+  // A 1 × 1 PNG, embedded and as a file.
+  const std::string png_base64 =
+      "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==";
+  const std::string png = tinygltf::base64_decode(png_base64);
+  nlohmann::json doc;
+  std::ifstream(test::sharedData() / "scenes/cornell_box.gltf") >> doc;
+  doc["images"] = {{{"uri", "data:image/png;base64," + png_base64}}, {{"uri", "wall.png"}}};
+  doc["samplers"] = {nlohmann::json::object()};
+  doc["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 1}}};
+  doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+  doc["materials"][1]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 1}};
+  const fs::path dir = test::freshTempDir("glb-images-source");
+  std::ofstream(dir / "wall.png", std::ios::binary) << png;
+  std::ofstream(dir / "scene.gltf") << doc.dump();
+  const Exported e = exportImported(dir / "scene.gltf", "glb-images");
+  const tinygltf::Model& m = e.model;
+  ASSERT_EQ(m.images.size(), 2u);
+  ASSERT_EQ(m.buffers.size(), 1u);
+  for (const tinygltf::Image& image : m.images) {
+    EXPECT_TRUE(image.uri.empty());
+    EXPECT_EQ(image.mimeType, "image/png");
+    const tinygltf::BufferView& view = m.bufferViews.at(image.bufferView);
+    const std::string bytes(m.buffers[0].data.begin() + long(view.byteOffset),
+                            m.buffers[0].data.begin() + long(view.byteOffset + view.byteLength));
+    EXPECT_EQ(bytes, png);
+  }
+  EXPECT_EQ(m.textures.size(), 2u);
+  EXPECT_EQ(m.materials.at(0).pbrMetallicRoughness.baseColorTexture.index, 0);
+  EXPECT_EQ(m.materials.at(1).pbrMetallicRoughness.baseColorTexture.index, 1);
+  const ExportCheck check = checkLightmapUvs(m, e.scene, e.polygons, e.solution, e.atlas);
+  EXPECT_EQ(check.triangles, e.scene.triangles.size());
 }
 
 TEST(GlbExport, ClassroomGlbSplitsDoubleSidedMaterials) {

@@ -422,6 +422,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
   // them until it is read: an eviction before then (a budget's cache limit is set first) must
   // drop a root, not put it over the refined hierarchy in the store.
   dirty_.assign(solution_.surfaces.size(), options.resume && hasCheckpoint() ? 0 : 1);
+  changed_.assign(solution_.surfaces.size(), 0);
   if (options.links == LinkPolicy::all)
     for (const Surface& s : solution_.surfaces)
       if (s.basis != BasisKind::haar)
@@ -454,6 +455,7 @@ void ShootingSolver::loadHierarchies() {
 }
 
 size_t ShootingSolver::meshElements() const {
+  if (tallies_.live) return currentTallies().element_total;
   size_t n = 0;
   for (uint32_t s = 0; s < solution_.hierarchies.size(); ++s) n += pager_.elementCount(s);
   return n;
@@ -1212,15 +1214,58 @@ void ShootingSolver::putDirtyHierarchies() {
   }
 }
 
+const std::vector<double>& ShootingSolver::unshotOfEverySurface() const {
+  if (tallies_.live) return currentTallies().unshot_lm;
+  unshot_scratch_.resize(solution_.surfaces.size());
+  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) unshot_scratch_[s] = pager_.unshotLumens(s);
+  return unshot_scratch_;
+}
+
+void ShootingSolver::startTallies() {
+  const size_t n = solution_.surfaces.size();
+  tallies_.unshot_lm.resize(n);
+  tallies_.elements.resize(n);
+  tallies_.element_total = 0;
+  for (uint32_t s = 0; s < n; ++s) {
+    tallies_.unshot_lm[s] = pager_.unshotLumens(s);
+    tallies_.elements[s] = pager_.elementCount(s);
+    tallies_.element_total += tallies_.elements[s];
+  }
+  changed_.assign(n, 0);
+  tallies_.live = true;
+}
+
+const ShootingSolver::Tallies& ShootingSolver::currentTallies() const {
+  for (uint32_t s = 0; s < changed_.size(); ++s) {
+    if (!changed_[s]) continue;
+    changed_[s] = 0;
+    tallies_.unshot_lm[s] = pager_.unshotLumens(s);
+    tallies_.element_total -= tallies_.elements[s];
+    tallies_.elements[s] = pager_.elementCount(s);
+    tallies_.element_total += tallies_.elements[s];
+  }
+  return tallies_;
+}
+
+void ShootingSolver::stopTallies(bool check) {
+  if (!tallies_.live) return;
+  if (check) {
+    const Tallies& t = currentTallies();
+    for (uint32_t s = 0; s < t.unshot_lm.size(); ++s)
+      if (t.unshot_lm[s] != pager_.unshotLumens(s) || t.elements[s] != pager_.elementCount(s))
+        throw std::logic_error("solver: surface " + std::to_string(s) +
+                               " changed during the shots without being marked changed");
+  }
+  tallies_.live = false;
+}
+
 int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
+  const std::vector<double>& unshot = unshotOfEverySurface();
   int32_t best = -1;
   double best_lm = 0.0;
   total_unshot_lm = 0.0;
-  const bool local = pager_.enabled() && options_.locality_window > 0.0;
-  if (local) unshot_scratch_.resize(solution_.surfaces.size());
-  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
-    const double u = pager_.unshotLumens(s);
-    if (local) unshot_scratch_[s] = u;
+  for (uint32_t s = 0; s < unshot.size(); ++s) {
+    const double u = unshot[s];
     total_unshot_lm += u;
     // Surfaces within rounding of each other (a symmetric room's equal walls) go in index
     // order: a plain > would let the last bits, which move with the emission's scale, pick
@@ -1230,20 +1275,21 @@ int32_t ShootingSolver::selectShooter(double& total_unshot_lm) const {
       best = static_cast<int32_t>(s);
     }
   }
-  return local && best >= 0 ? localShooter(best_lm) : best;
+  const bool local = pager_.enabled() && options_.locality_window > 0.0;
+  return local && best >= 0 ? localShooter(unshot, best_lm) : best;
 }
 
 // Teller et al.'s ordering, for a store larger than the cache: among the surfaces with nearly
 // the most unshot flux, the one whose shot reads the fewest hierarchies back from the store
 // (itself and its receivers, where its links are known); ties to the larger flux, then the
 // lower index, so the order does not depend on the thread count.
-int32_t ShootingSolver::localShooter(double best_lm) const {
+int32_t ShootingSolver::localShooter(const std::vector<double>& unshot, double best_lm) const {
   const double floor_lm = best_lm * (1.0 - options_.locality_window);
   int32_t chosen = -1;
   size_t chosen_misses = 0;
   double chosen_lm = 0.0;
-  for (uint32_t s = 0; s < solution_.surfaces.size(); ++s) {
-    const double u = unshot_scratch_[s];
+  for (uint32_t s = 0; s < unshot.size(); ++s) {
+    const double u = unshot[s];
     if (!(u > 0.0) || u < floor_lm) continue;
     size_t misses = pager_.resident(s) ? 0 : 1;
     if (links_known_[s])
@@ -1363,6 +1409,12 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     stats.converged = true;
     return;
   }
+  startTallies();
+  // Thrown out of the loop, the tallies stop unchecked: later code need not mark its changes.
+  struct StopTallies {
+    ShootingSolver& solver;
+    ~StopTallies() { solver.stopTallies(false); }
+  } const stop_tallies{*this};
   while (true) {
     double unshot = 0.0;
     const int32_t shooter = selectShooter(unshot);
@@ -1390,6 +1442,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       saveCheckpoint(so_far, secondsSince(t0), false);
     }
   }
+  stopTallies(true);
   stats.shooting_s += secondsSince(t_shoot);
 }
 

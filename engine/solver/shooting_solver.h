@@ -166,7 +166,10 @@ class ShootingSolver {
     bool finished = false;
   };
   std::optional<Resumed> loadCheckpoint(SolveStats& stats);
-  void markDirty(uint32_t surface) { dirty_[surface] = 1; }
+  void markDirty(uint32_t surface) {
+    dirty_[surface] = 1;
+    changed_[surface] = 1;
+  }
   // Puts the hierarchies changed since they were last put (the store commits at checkpoint()).
   void putDirtyHierarchies();
   size_t directPass();  // returns the (surface, light) pairs the culling let through
@@ -216,8 +219,28 @@ class ShootingSolver {
               double eps, int depth, Interactions& interactions, bool unoccluded);
   // The surface with the most unshot flux (-1 when none has any); also sums all of it.
   int32_t selectShooter(double& total_unshot_lm) const;
-  int32_t localShooter(double best_lm) const;  // options.locality_window, when paged
+  // options.locality_window, when paged; `unshot` is every surface's flux.
+  int32_t localShooter(const std::vector<double>& unshot, double best_lm) const;
   double totalUnshot() const;
+  // Every surface's unshot flux (lm), from the tallies while a shooting loop keeps them.
+  const std::vector<double>& unshotOfEverySurface() const;
+
+  // Between the shots of a pass, every surface's unshot flux and element count, brought up to
+  // date from the surfaces marked changed since (markDirty), so choosing a shooter reads one
+  // array rather than every hierarchy's root, scattered in memory (1M building, 458,812
+  // surfaces: 65% of the solve's samples were in that scan and in counting the elements).
+  struct Tallies {
+    bool live = false;
+    std::vector<double> unshot_lm;
+    std::vector<size_t> elements;
+    size_t element_total = 0;
+  };
+  void startTallies();
+  // The tallies with every changed surface counted again (a cache: mutable members).
+  const Tallies& currentTallies() const;
+  // Checks every tally against the hierarchies (a change not marked would have let the loop
+  // choose from stale fluxes) when `check`, and stops keeping them.
+  void stopTallies(bool check);
 
   const Scene& scene_;
   const std::vector<Polygon>& polygons_;
@@ -253,7 +276,9 @@ class ShootingSolver {
   // After solution_ and dirty_, which it holds by reference.
   HierarchyPager pager_;
   std::shared_ptr<StoredHierarchyCache> output_cache_;
-  mutable std::vector<double> unshot_scratch_;  // selectShooter's per-surface flux, for localShooter
+  mutable std::vector<double> unshot_scratch_;  // unshotOfEverySurface's, when no tallies are kept
+  mutable Tallies tallies_;
+  mutable std::vector<char> changed_;  // per surface: marked since the tallies counted it
 };
 
 size_t elementCount(const Solution& solution);

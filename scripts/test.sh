@@ -8,4 +8,5 @@ cd "$repo_root"
 
 bash scripts/install-deps.sh
 bash scripts/build.sh
+echo "test.sh: installed and built in ${SECONDS} s"
 ctest --test-dir build --output-on-failure -j2 -LE container

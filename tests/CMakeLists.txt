@@ -58,10 +58,12 @@ if(RADIOSITY_BENCHMARKS)
 endif()
 
 # A real single-node Slurm cluster on this machine (skipped, exit 77, where it cannot run).
+# It mostly waits on the scheduler (43 s, about 8 s of CPU), so it runs beside the others, and
+# its COST starts it first: run serially at the end, it added its whole time to the suite's.
 add_test(NAME slurm_executor
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_executor_test.sh $<TARGET_FILE:radiosity>
           ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
-set_tests_properties(slurm_executor PROPERTIES LABELS integration SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 300)
+set_tests_properties(slurm_executor PROPERTIES LABELS integration SKIP_RETURN_CODE 77 COST 1000 TIMEOUT 300)
 
 # deploy/: the systemd units, the Kubernetes manifests, the container image (each skipped,
 # exit 77 with the reason, where this machine lacks what it needs).

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes engine/spectral/cie_1931_cmf_table.cpp from the CIE 1931 2° colour matching functions CSV.
 
-Usage: python3 scripts/generate_cmf_table.py ../shared/data/spectra/cie_1931_2deg_cmf.csv \
+Usage: python3 scripts/generate_cmf_table.py tests/data/spectra/cie_1931_2deg_cmf.csv \
            > engine/spectral/cie_1931_cmf_table.cpp
 
 The values are copied digit for digit (as text), so the table is the CSV; tests/engine/spectral_test.cpp

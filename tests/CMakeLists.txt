@@ -8,7 +8,7 @@ endif()
 add_library(building_generator STATIC scenes/building_generator.cpp)
 target_include_directories(building_generator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(building_generator PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF)
-target_compile_definitions(building_generator PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(building_generator PRIVATE RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 add_executable(generate_building scenes/generate_building_main.cpp)
 target_link_libraries(generate_building PRIVATE building_generator)
 # Work-plane calculation points of a room (tests and tests/bench/experiments).
@@ -20,7 +20,7 @@ file(GLOB_RECURSE UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engin
 add_executable(unit_tests ${UNIT_TESTS} test_paths.cpp)
 target_link_libraries(unit_tests PRIVATE radiosity_engine radiosity_jobs building_generator work_plane SQLite::SQLite3 nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath TinyGLTF::TinyGLTF embree GTest::gtest_main)
 target_compile_definitions(unit_tests PRIVATE
-  RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
   RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RADIOSITY_CLI="$<TARGET_FILE:radiosity>"
   RADIOSITY_GENERATE_BUILDING="$<TARGET_FILE:generate_building>")
@@ -35,7 +35,7 @@ file(GLOB_RECURSE STABILITY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_executable(stability_tests ${STABILITY_TESTS} test_paths.cpp)
 target_link_libraries(stability_tests PRIVATE radiosity_engine radiosity_jobs SQLite::SQLite3 nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF embree GTest::gtest_main)
 target_compile_definitions(stability_tests PRIVATE
-  RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
   RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
 gtest_discover_tests(stability_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stability)
@@ -46,7 +46,7 @@ if(INTEGRATION_TESTS)
   pkg_check_modules(TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   target_link_libraries(integration_tests PRIVATE radiosity_engine radiosity_jobs work_plane building_generator nlohmann_json::nlohmann_json PkgConfig::TEST_HTTPLIB GTest::gtest_main)
   target_compile_definitions(integration_tests PRIVATE
-    RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
   add_dependencies(integration_tests radiosity)
@@ -62,7 +62,7 @@ endif()
 # its COST starts it first: run serially at the end, it added its whole time to the suite's.
 add_test(NAME slurm_executor
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_executor_test.sh $<TARGET_FILE:radiosity>
-          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
+          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/data)
 set_tests_properties(slurm_executor PROPERTIES LABELS integration SKIP_RETURN_CODE 77 COST 1000 TIMEOUT 300)
 
 # deploy/: the systemd units, the Kubernetes manifests, the container image (each skipped,

@@ -6,7 +6,7 @@
 
 namespace rad::test {
 
-std::filesystem::path sharedData() { return RADIOSITY_SHARED_DATA; }
+std::filesystem::path testData() { return RADIOSITY_TEST_DATA; }
 std::filesystem::path sourceDir() { return RADIOSITY_SOURCE_DIR; }
 std::filesystem::path cliPath() { return RADIOSITY_CLI; }
 

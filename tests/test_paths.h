@@ -3,8 +3,8 @@
 
 namespace rad::test {
 
-// ../shared/data next to the checkout.
-std::filesystem::path sharedData();
+// tests/data: the real inputs and references the tests read, with their provenance.
+std::filesystem::path testData();
 // The repository root.
 std::filesystem::path sourceDir();
 // The built `radiosity` executable.

@@ -6,7 +6,7 @@ foreach(src ${BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE radiosity_engine benchmark::benchmark PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  target_compile_definitions(${name} PRIVATE RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
                                              RADIOSITY_CLI="$<TARGET_FILE:radiosity>")
   add_dependencies(${name} radiosity)
 endforeach()
@@ -20,6 +20,6 @@ target_compile_definitions(bake_runner PRIVATE RADIOSITY_CLI="$<TARGET_FILE:radi
 foreach(driver experiments error_vs_time)
   add_executable(${driver} ${driver}.cpp)
   target_link_libraries(${driver} PRIVATE bake_runner work_plane)
-  target_compile_definitions(${driver} PRIVATE RADIOSITY_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  target_compile_definitions(${driver} PRIVATE RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
   add_dependencies(${driver} radiosity)
 endforeach()

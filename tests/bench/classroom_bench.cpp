@@ -23,7 +23,7 @@ rad::BakeOptions optionsFor(int64_t choice) {
 }
 
 void BM_ClassroomBake(benchmark::State& state) {
-  const std::filesystem::path scene = std::filesystem::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb";
+  const std::filesystem::path scene = std::filesystem::path(RADIOSITY_TEST_DATA) / "scenes/classroom.glb";
   const auto out = std::filesystem::temp_directory_path() / ("radiosity-bench-" + std::to_string(::getpid()));
   rad::BakeSummary summary;
   for (auto _ : state) {

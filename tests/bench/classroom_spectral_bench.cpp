@@ -18,7 +18,7 @@ constexpr rad::SpectralChoice kChoices[] = {rad::SpectralChoice::rgb, rad::Spect
                                             rad::SpectralChoice::bands};
 
 void BM_ClassroomSpectral(benchmark::State& state) {
-  const std::filesystem::path data(RADIOSITY_SHARED_DATA);
+  const std::filesystem::path data(RADIOSITY_TEST_DATA);
   const auto out = std::filesystem::temp_directory_path() / ("radiosity-spectral-bench-" + std::to_string(::getpid()));
   rad::BakeOptions options;
   options.residual = 0.05;

@@ -30,7 +30,7 @@ using nlohmann::json;
 using namespace rad::bench;
 
 struct Args {
-  fs::path scene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/cornell_box.gltf";
+  fs::path scene = fs::path(RADIOSITY_TEST_DATA) / "scenes/cornell_box.gltf";
   fs::path work = fs::temp_directory_path() / "radiosity-error-vs-time";
   fs::path table, svg;
   double height = 0.1, margin = 0.05;
@@ -62,7 +62,7 @@ Args parseArgs(int argc, char** argv) {
 
 // The Cornell box's measured spectra, for every configuration (RGB ones project them).
 json cornellSpectra() {
-  const std::string dir = std::string(RADIOSITY_SHARED_DATA) + "/spectra/";
+  const std::string dir = std::string(RADIOSITY_TEST_DATA) + "/spectra/";
   return {{"material:white", dir + "cornell_box_reflectance.csv#white"},
           {"material:red", dir + "cornell_box_reflectance.csv#red"},
           {"material:green", dir + "cornell_box_reflectance.csv#green"},

@@ -30,7 +30,7 @@ using nlohmann::json;
 using namespace rad::bench;
 
 struct Args {
-  fs::path scene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb";
+  fs::path scene = fs::path(RADIOSITY_TEST_DATA) / "scenes/classroom.glb";
   fs::path work = fs::temp_directory_path() / "radiosity-experiments";
   fs::path table;
   std::string only;

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       rad::test::startServer(RADIOSITY_CLI, {"--data", (dir / "data").string()}, dir / "server.log");
 
   httplib::Client submitter(server.url);
-  const fs::path scene = fs::path(RADIOSITY_SHARED_DATA) / "scenes" / "classroom.glb";
+  const fs::path scene = fs::path(RADIOSITY_TEST_DATA) / "scenes" / "classroom.glb";
   const auto created = submitter.Post("/v1/jobs", httplib::MultipartFormDataItems{
                                                       {"scene", rad::test::readText(scene), "classroom.glb", ""},
                                                       {"spec", R"({"residual": 0.002})", "spec.json", ""}});

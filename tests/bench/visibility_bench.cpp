@@ -71,7 +71,7 @@ const Classroom& classroom() {
     const char* chosen = std::getenv("RADIOSITY_BENCH_SCENE");
     c.scene = rad::loadGltf(chosen != nullptr && *chosen != '\0'
                                 ? std::filesystem::path(chosen)
-                                : std::filesystem::path(RADIOSITY_SHARED_DATA) / "scenes/classroom.glb");
+                                : std::filesystem::path(RADIOSITY_TEST_DATA) / "scenes/classroom.glb");
     c.polygons = rad::mergeCoplanarTriangles(c.scene);
     const rad::EmbreeScene embree(c.scene, c.polygons);
     c.segments = shadowQueries(c.scene, c.polygons, embree.epsilon(), 200000);

@@ -125,7 +125,7 @@ TEST(GatheringSolver, RefusesAnotherBasis) {
 
 std::vector<double> cornellLeaves(int threads, const BakeOptions& options) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
-  const auto s = test::solveScene(loadGltf(test::sharedData() / "scenes/cornell_box.gltf"), options);
+  const auto s = test::solveScene(loadGltf(test::testData() / "scenes/cornell_box.gltf"), options);
   EXPECT_TRUE(s->stats.converged);
   EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
   std::vector<double> values;
@@ -172,7 +172,7 @@ std::vector<Vec3> workPlane(const std::vector<Polygon>& polygons) {
 
 // Run by the Release suite only (over 10 minutes under ASan).
 TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
-  const Scene scene = loadGltf(test::sharedData() / "scenes/classroom.glb");
+  const Scene scene = loadGltf(test::testData() / "scenes/classroom.glb");
   // At the default residual (0.01) shooting stops with 1% of the injected flux unshot and reads
   // up to 1.3% below gathering on the work plane; both are run tighter here.
   // The oracle at half its default tolerance: at 2e-4 the two meshes still resolve the shadows

@@ -1,4 +1,4 @@
-// engine/scene/gltf_import.cpp against every conformance asset in shared/data: the
+// engine/scene/gltf_import.cpp against every conformance asset in tests/data: the
 // Khronos glTF-Validator's test files (with the validator's verdict beside each) and
 // tinygltf's bounds-checking models. Each must load or be refused with an InputError that
 // names the file; none may crash or hang (CI runs this under ASan/UBSan).
@@ -67,7 +67,7 @@ std::optional<Outcome> loadWithTimeout(const fs::path& path, std::chrono::second
 
 std::vector<fs::path> conformanceAssets() {
   std::vector<fs::path> assets;
-  for (const auto& entry : fs::recursive_directory_iterator(test::sharedData() / "gltf_conformance")) {
+  for (const auto& entry : fs::recursive_directory_iterator(test::testData() / "gltf_conformance")) {
     const auto ext = entry.path().extension();
     if (entry.is_regular_file() && (ext == ".gltf" || ext == ".glb")) assets.push_back(entry.path());
   }
@@ -112,7 +112,7 @@ TEST(Conformance, EveryAssetLoadsOrIsRefusedCleanly) {
         ++badLoaded;
         ADD_FAILURE() << asset << " loaded despite validator error " << code;
       }
-    outcomes[fs::relative(asset, test::sharedData() / "gltf_conformance").string()] = *outcome;
+    outcomes[fs::relative(asset, test::testData() / "gltf_conformance").string()] = *outcome;
   }
   std::cout << "[ conformance ] " << assets.size() << " assets: " << loaded << " loaded, " << refused
             << " refused, " << badLoaded << " loaded despite a harmful validator error\n";
@@ -173,7 +173,7 @@ const char* const kKnownLimitations[] = {
 };
 
 TEST(Conformance, GraftedValidatorAssetsMeetTheirFault) {
-  const fs::path validator = test::sharedData() / "gltf_conformance" / "validator";
+  const fs::path validator = test::testData() / "gltf_conformance" / "validator";
   const fs::path work = test::freshTempDir("gltf_conformance_grafted");
   int grafted = 0, validLoaded = 0, harmfulRefused = 0;
   for (const auto& entry : fs::recursive_directory_iterator(validator)) {
@@ -222,7 +222,7 @@ TEST(Conformance, GraftedValidatorAssetsMeetTheirFault) {
 }
 
 TEST(Conformance, ValidLightAndEmissionExtensionsAreImported) {
-  const fs::path ext = test::sharedData() / "gltf_conformance" / "validator" / "ext";
+  const fs::path ext = test::testData() / "gltf_conformance" / "validator" / "ext";
   const fs::path dir = test::freshTempDir("gltf_conformance_ext");
   const auto graftedCopy = [&](const char* relative, const char* name) {
     std::ifstream in(ext / relative);

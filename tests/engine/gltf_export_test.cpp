@@ -210,7 +210,7 @@ Exported exportImported(const fs::path& source, const std::string& name) {
 
 TEST(GlbExport, CornellBoxKeepsNodesAndCamerasAndIsValid) {
   REQUIRE_VALIDATOR();
-  const fs::path source = test::sharedData() / "scenes/cornell_box.gltf";
+  const fs::path source = test::testData() / "scenes/cornell_box.gltf";
   ASSERT_TRUE(fs::exists(source));
   const Exported e = exportImported(source, "glb-cornell");
   EXPECT_EQ(e.stats.triangles, e.scene.triangles.size());
@@ -232,13 +232,13 @@ TEST(GlbExport, CornellBoxKeepsNodesAndCamerasAndIsValid) {
 TEST(GlbExport, IesProfilesAreEmbeddedAndReadBack) {
   REQUIRE_VALIDATOR();
   nlohmann::json doc;
-  std::ifstream(test::sharedData() / "scenes/cornell_box.gltf") >> doc;
+  std::ifstream(test::testData() / "scenes/cornell_box.gltf") >> doc;
   doc["extensionsUsed"].push_back("EXT_lights_ies");
   doc["extensions"]["EXT_lights_ies"] = {{"lights", {{{"uri", "luminar.ies"}}}}};
   doc["nodes"].push_back({{"name", "lamp"}, {"translation", {0.278, 0.5, 0.28}}, {"extensions", {{"EXT_lights_ies", {{"light", 0}}}}}});
   doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
   const fs::path dir = test::freshTempDir("glb-ies-source");
-  fs::copy_file(test::sharedData() / "photometry/ies/mgf_luminar.ies", dir / "luminar.ies");
+  fs::copy_file(test::testData() / "photometry/ies/mgf_luminar.ies", dir / "luminar.ies");
   std::ofstream(dir / "scene.gltf") << doc.dump();
   const Exported e = exportImported(dir / "scene.gltf", "glb-ies");
   ASSERT_TRUE(e.model.extensions.count("EXT_lights_ies"));
@@ -260,7 +260,7 @@ TEST(GlbExport, SourceImagesAreCopiedByteForByte) {
       "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==";
   const std::string png = tinygltf::base64_decode(png_base64);
   nlohmann::json doc;
-  std::ifstream(test::sharedData() / "scenes/cornell_box.gltf") >> doc;
+  std::ifstream(test::testData() / "scenes/cornell_box.gltf") >> doc;
   doc["images"] = {{{"uri", "data:image/png;base64," + png_base64}}, {{"uri", "wall.png"}}};
   doc["samplers"] = {nlohmann::json::object()};
   doc["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 1}}};
@@ -290,7 +290,7 @@ TEST(GlbExport, SourceImagesAreCopiedByteForByte) {
 
 TEST(GlbExport, ClassroomGlbSplitsDoubleSidedMaterials) {
   REQUIRE_VALIDATOR();
-  const fs::path source = test::sharedData() / "scenes/classroom.glb";
+  const fs::path source = test::testData() / "scenes/classroom.glb";
   ASSERT_TRUE(fs::exists(source));
   const Exported e = exportImported(source, "glb-classroom");
   EXPECT_GT(e.stats.back_faces, 0u);

@@ -509,7 +509,7 @@ TEST(GltfImport, FilesThatAreNotGltfAreRefused) {
 }
 
 TEST(GltfImport, CornellBox) {
-  const Scene scene = loadGltf(test::sharedData() / "scenes" / "cornell_box.gltf");
+  const Scene scene = loadGltf(test::testData() / "scenes" / "cornell_box.gltf");
   ASSERT_EQ(scene.materials.size(), 4u);
   const auto light = std::find_if(scene.materials.begin(), scene.materials.end(),
                                   [](const Material& m) { return m.name == "light"; });
@@ -525,7 +525,7 @@ TEST(GltfImport, CornellBox) {
 }
 
 TEST(GltfImport, Classroom) {
-  const Scene scene = loadGltf(test::sharedData() / "scenes" / "classroom.glb");
+  const Scene scene = loadGltf(test::testData() / "scenes" / "classroom.glb");
   EXPECT_EQ(scene.input_triangles, 6276u);
   EXPECT_EQ(scene.triangles.size(), 6276u);
   EXPECT_EQ(scene.materials.size(), 6u);

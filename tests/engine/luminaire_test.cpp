@@ -92,7 +92,7 @@ const Vec3 kFloorPoints[] = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {2, 0, -1.5}, {-2.
 
 TEST(Luminaire, RealIesFileAboveABlackFloorFollowsTheInverseSquareLaw) {
   const auto distribution = std::make_shared<const photometry::PhotometricDistribution>(
-      photometry::loadPhotometry(test::sharedData() / "photometry/ies/mgf_luminar.ies"));
+      photometry::loadPhotometry(test::testData() / "photometry/ies/mgf_luminar.ies"));
   const test::ReferenceTable table = test::referenceTable(distribution->data());
   Scene scene = blackFloor();
   scene.lights.push_back(photometricLight("luminar", -1, luminaireNode(0.0), distribution, Rgb(1.0), 1.0, "luminar", "test"));
@@ -112,7 +112,7 @@ TEST(Luminaire, RealIesFileAboveABlackFloorFollowsTheInverseSquareLaw) {
 
 TEST(Luminaire, TurningTheNodeAboutItsAxisTurnsThePattern) {
   const auto distribution = std::make_shared<const photometry::PhotometricDistribution>(
-      photometry::loadPhotometry(test::sharedData() / "photometry/ies/mgf_luminar.ies"));
+      photometry::loadPhotometry(test::testData() / "photometry/ies/mgf_luminar.ies"));
   const test::ReferenceTable table = test::referenceTable(distribution->data());
   Scene scene = blackFloor();
   scene.lights.push_back(photometricLight("luminar", -1, luminaireNode(90.0), distribution, Rgb(1.0), 1.0, "luminar", "test"));

@@ -32,7 +32,7 @@ constexpr double kDeg = kPi / 180.0;
 std::vector<fs::path> photometryFiles() {
   std::set<fs::path> files;
   for (const char* dir : {"photometry/ies", "photometry/ldt"})
-    for (const auto& e : fs::directory_iterator(test::sharedData() / dir)) files.insert(e.path());
+    for (const auto& e : fs::directory_iterator(test::testData() / dir)) files.insert(e.path());
   return {files.begin(), files.end()};
 }
 
@@ -85,7 +85,7 @@ const std::map<std::string, std::pair<double, const char*>> kInconsistentHeaders
 
 TEST(Photometry, EveryFileParsesAndIntegratesAsTheIndependentQuadrature) {
   const auto files = photometryFiles();
-  ASSERT_GE(files.size(), 44u);  // the 29 IES and 15 EULUMDAT files of ../shared/data
+  ASSERT_GE(files.size(), 44u);  // the 29 IES and 15 EULUMDAT files of tests/data
   for (const auto& path : files) {
     SCOPED_TRACE(path.filename().string());
     const PhotometricDistribution d = loadPhotometry(path);
@@ -199,7 +199,7 @@ void expectSameDistribution(const PhotometricDistribution& a, const PhotometricD
 TEST(Photometry, IesQuadrantSymmetryExpandsLikeTheExplicitFile) {
   for (const char* name : {"mgf_luminar.ies", "mgf_rs2gn.ies", "mgf_to2c-a01.ies", "mgf_flexxa.ies"}) {
     SCOPED_TRACE(name);
-    const std::string text = readText(test::sharedData() / "photometry/ies" / name);
+    const std::string text = readText(test::testData() / "photometry/ies" / name);
     const size_t tilt = text.find("TILT=NONE");
     const size_t body = text.find('\n', tilt) + 1;
     const std::vector<double> n = numbersOf(std::string_view(text).substr(body));
@@ -239,7 +239,7 @@ TEST(Photometry, EulumdatSymmetriesExpandLikeTheExplicitFile) {
     SCOPED_TRACE(name);
     std::vector<std::string> lines;
     {
-      std::istringstream in(readText(test::sharedData() / "photometry/ldt" / name));
+      std::istringstream in(readText(test::testData() / "photometry/ldt" / name));
       for (std::string l; std::getline(in, l);) lines.push_back(l);
     }
     const int isym = std::stoi(lines[2]), mc = std::stoi(lines[3]), ng = std::stoi(lines[5]);
@@ -270,7 +270,7 @@ TEST(Photometry, EulumdatSymmetriesExpandLikeTheExplicitFile) {
     for (size_t i = 0; i < c_first + mc + ng; ++i) full << (i == 2 ? "0" : lines[i]) << "\n";
     for (int k = 0; k < mc; ++k)
       for (int g = 0; g < ng; ++g) full << lines[i_first + static_cast<size_t>(stored(k)) * ng + g] << "\n";
-    const auto symmetric = loadPhotometry(test::sharedData() / "photometry/ldt" / name);
+    const auto symmetric = loadPhotometry(test::testData() / "photometry/ldt" / name);
     const auto explicit_file = parseEulumdat(full.str(), "full.ldt");
     EXPECT_EQ(explicit_file.data().symmetry, photometry::Symmetry::none);
     expectSameDistribution(symmetric, explicit_file);
@@ -282,15 +282,15 @@ TEST(Photometry, EulumdatSymmetriesExpandLikeTheExplicitFile) {
 // in any other plane order breaks the identity, so it checks the storage order against the
 // files' own writer.
 TEST(Photometry, EulumdatC90C270FileIsTheC0C180FileTurned) {
-  const auto c0 = loadPhotometry(test::sharedData() / "photometry/ldt/symmetry_to_c0c180.ldt");
-  const auto c90 = loadPhotometry(test::sharedData() / "photometry/ldt/symmetry_to_c90c270.ldt");
+  const auto c0 = loadPhotometry(test::testData() / "photometry/ldt/symmetry_to_c0c180.ldt");
+  const auto c90 = loadPhotometry(test::testData() / "photometry/ldt/symmetry_to_c90c270.ldt");
   for (double c = 0.0; c < 360.0; c += 5.0)
     for (double g = 0.0; g <= 90.0; g += 2.5) ASSERT_NEAR(c90.intensityAt(c, g), c0.intensityAt(c + 90.0, g), 1e-9) << c << "," << g;
   EXPECT_GT(std::abs(c90.intensityAt(10.0, 30.0) - c0.intensityAt(10.0, 30.0)), 1.0);  // not trivially equal
 }
 
 TEST(Photometry, NumbersWrapAnyWayAndCommasSeparate) {
-  const fs::path path = test::sharedData() / "photometry/ies/mgf_luminar.ies";
+  const fs::path path = test::testData() / "photometry/ies/mgf_luminar.ies";
   const std::string text = readText(path);
   const size_t body = text.find('\n', text.find("TILT=NONE")) + 1;
   std::string wrapped = text.substr(0, body);
@@ -304,7 +304,7 @@ TEST(Photometry, NumbersWrapAnyWayAndCommasSeparate) {
 }
 
 TEST(Photometry, MultipliersUnitsAndAbsolutePhotometry) {
-  const fs::path dir = test::sharedData() / "photometry/ies";
+  const fs::path dir = test::testData() / "photometry/ies";
   const auto plain = loadPhotometry(dir / "lm63-1995_absolute_photometry.ies");
   const auto times = loadPhotometry(dir / "lm63-1995_absolute_photometry_with_multiplier.ies");
   EXPECT_TRUE(plain.data().absolute);
@@ -328,7 +328,7 @@ TEST(Photometry, MultipliersUnitsAndAbsolutePhotometry) {
   const auto newer = parseIes("IESNA:LM-63-2002\nTILT=NONE\n1 1000 2 2 1 1 2 0 0 0 0.5 0.8 10\n0 90\n0\n100 100\n", "new.ies");
   EXPECT_NEAR(newer.maxIntensity(), 100.0 * 2 * 0.5, 1e-9);
   // EULUMDAT: lamp sets add up (500 + 1200 + 500 lm).
-  EXPECT_NEAR(loadPhotometry(test::sharedData() / "photometry/ldt/multiple_lamp_sets.ldt").data().lamp_lumens, 2200.0, 1e-9);
+  EXPECT_NEAR(loadPhotometry(test::testData() / "photometry/ldt/multiple_lamp_sets.ldt").data().lamp_lumens, 2200.0, 1e-9);
   // Keywords and [MORE].
   const auto relative = loadPhotometry(dir / "lm63-1995_relative_photometry.ies");
   const auto& header = relative.data().header;
@@ -397,7 +397,7 @@ TEST(Photometry, BadIesFilesGiveOneLineErrors) {
 }
 
 TEST(Photometry, BadEulumdatFilesGiveOneLineErrors) {
-  const std::string good = readText(test::sharedData() / "photometry/ldt/symmetry_to_c90c270.ldt");
+  const std::string good = readText(test::testData() / "photometry/ldt/symmetry_to_c90c270.ldt");
   auto ldt = [](std::string text) { return [text] { parseEulumdat(text, "bad.ldt"); }; };
   auto replaceLine = [&](int line, const std::string& value) {
     std::istringstream in(good);

@@ -289,7 +289,7 @@ TEST(Polygon, WeldsAcrossAQuantisationBoundary) {
 }
 
 TEST(Polygon, ClassroomMergesIntoAtMostItsRectangles) {
-  const Scene scene = loadGltf(test::sharedData() / "scenes" / "classroom.glb");
+  const Scene scene = loadGltf(test::testData() / "scenes" / "classroom.glb");
   OverlapStats overlaps;
   const auto polygons = mergeCoplanarTriangles(scene, {}, &overlaps);
   std::cout << "[ classroom ] " << scene.triangles.size() << " triangles -> " << polygons.size() << " polygons ("

@@ -254,7 +254,7 @@ INSTANTIATE_TEST_SUITE_P(Gathering, FluxBalance, kGatheringCases, closedRoomCase
 
 std::vector<double> cornellLeaves(int threads) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
-  const auto s = solve(loadGltf(test::sharedData() / "scenes/cornell_box.gltf"));
+  const auto s = solve(loadGltf(test::testData() / "scenes/cornell_box.gltf"));
   std::vector<double> values;
   for (const auto& h : s->solver->solution().hierarchies)
     for (const Element& e : h.elements) values.push_back(luminance(e.irradiance));

@@ -30,7 +30,7 @@ constexpr double kFlux = 1000.0;  // lm
 const Vec3 kRoom{4.0, 3.0, 5.0};
 constexpr const char* kPatch = "orange";  // ColorChecker patch 7: steep around the sodium line
 
-std::filesystem::path spectrumFile(const std::string& name) { return rad::test::sharedData() / "spectra" / name; }
+std::filesystem::path spectrumFile(const std::string& name) { return rad::test::testData() / "spectra" / name; }
 
 double referenceMeanLux(const std::string& lamp_file) {
   const test::ReferenceTable lamp = test::readReferenceTable(spectrumFile(lamp_file));
@@ -38,8 +38,8 @@ double referenceMeanLux(const std::string& lamp_file) {
   const size_t patch = cc.column(kPatch);
   const auto s = [&](double nm) { return lamp.at(nm, 1, false); };
   const double numerator =
-      test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return s(nm) / (1.0 - cc.at(nm, patch, true)); }).y;
-  const double denominator = test::trapezoidCmf(rad::test::sharedData(), s).y;
+      test::trapezoidCmf(rad::test::testData(), [&](double nm) { return s(nm) / (1.0 - cc.at(nm, patch, true)); }).y;
+  const double denominator = test::trapezoidCmf(rad::test::testData(), s).y;
   const double area = 2.0 * (kRoom.x * kRoom.y + kRoom.x * kRoom.z + kRoom.y * kRoom.z);
   return kFlux / area * numerator / denominator;
 }

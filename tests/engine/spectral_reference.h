@@ -57,8 +57,8 @@ inline ReferenceTable readReferenceTable(const std::filesystem::path& path) {
 
 // ∫ f(λ) (x̄, ȳ, z̄)(λ) dλ, trapezoid rule on the CMF CSV's 1 nm grid.
 template <class F>
-Vec3 trapezoidCmf(const std::filesystem::path& shared_data, F f) {
-  const ReferenceTable cmf = readReferenceTable(shared_data / "spectra/cie_1931_2deg_cmf.csv");
+Vec3 trapezoidCmf(const std::filesystem::path& test_data, F f) {
+  const ReferenceTable cmf = readReferenceTable(test_data / "spectra/cie_1931_2deg_cmf.csv");
   Vec3 sum(0.0);
   for (size_t i = 0; i + 1 < cmf.rows.size(); ++i) {
     const auto& a = cmf.rows[i];

@@ -21,7 +21,7 @@ namespace {
 using test::ReferenceTable;
 using test::readReferenceTable;
 
-std::filesystem::path spectrumFile(const std::string& name) { return rad::test::sharedData() / "spectra" / name; }
+std::filesystem::path spectrumFile(const std::string& name) { return rad::test::testData() / "spectra" / name; }
 
 // The message of the InputError that parsing `text` throws ("" when it parses).
 std::string parseError(const std::string& text) {
@@ -83,7 +83,7 @@ TEST(SpectrumCsv, ASeveralColumnFileNeedsAColumn) {
 TEST(SpectrumCsv, MissingFileIsAnInputError) {
   EXPECT_THROW(readSpectrumCsv("/nonexistent/lamp.csv"), InputError);
   try {
-    readSpectrumCsv(rad::test::sharedData() / "spectra");
+    readSpectrumCsv(rad::test::testData() / "spectra");
     FAIL() << "a folder read as a spectrum";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(": is a folder, expected a spectrum file (.csv)"), std::string::npos) << e.what();
@@ -153,7 +153,7 @@ std::vector<SpectralBasis> allBases() {
 
 TEST(SpectralBasis, ConstantSpectrumRoundTrips) {
   const SampledSpectrum c = SampledSpectrum::constant(0.7);
-  const double white_y = test::trapezoidCmf(rad::test::sharedData(), [](double) { return 1.0; })[1];
+  const double white_y = test::trapezoidCmf(rad::test::testData(), [](double) { return 1.0; })[1];
   for (const auto& basis : allBases()) {
     const Coefficients refl = basis.project(c, Quantity::reflectance);
     for (double v : refl) EXPECT_NEAR(v, 0.7, 1e-9) << basis.name();
@@ -167,7 +167,7 @@ TEST(SpectralBasis, ConstantSpectrumRoundTrips) {
 TEST(SpectralBasis, LuminanceOfIlluminantsAgainstTrapezoid) {
   for (const char* file : {"cie_illuminant_D65.csv", "cie_illuminant_A.csv", "lamp_incandescent.csv"}) {
     const ReferenceTable ref = readReferenceTable(spectrumFile(file));
-    const Vec3 truth = test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return ref.at(nm, 1, false); });
+    const Vec3 truth = test::trapezoidCmf(rad::test::testData(), [&](double nm) { return ref.at(nm, 1, false); });
     const SampledSpectrum s = readSpectrumCsv(spectrumFile(file)).spectrum("", Outside::zero);
     EXPECT_NEAR(spectrumToXyz(s).y / truth.y, 1.0, 1e-4) << file;
     EXPECT_NEAR(SpectralBasis::rgb().toXyz(SpectralBasis::rgb().project(s, Quantity::emission)).y / truth.y, 1.0, 1e-4) << file;
@@ -263,12 +263,12 @@ TEST(SpectralPlan, ASaturatedReflectanceUnderASmoothLampNeedsBands) {
   const size_t red_column = cc.column("red");
   double carried = 0.0, light = 0.0;
   for (int k = 0; k < 4; ++k) {
-    const double w = test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return hat(k, nm); }).y;
+    const double w = test::trapezoidCmf(rad::test::testData(), [&](double nm) { return hat(k, nm); }).y;
     carried += cc.at(nodes[k], red_column, true) * a.at(nodes[k], 1, false) * w;
     light += a.at(nodes[k], 1, false) * w;
   }
-  const double truth = test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return cc.at(nm, red_column, true) * a.at(nm, 1, false); }).y /
-                       test::trapezoidCmf(rad::test::sharedData(), [&](double nm) { return a.at(nm, 1, false); }).y;
+  const double truth = test::trapezoidCmf(rad::test::testData(), [&](double nm) { return cc.at(nm, red_column, true) * a.at(nm, 1, false); }).y /
+                       test::trapezoidCmf(rad::test::testData(), [&](double nm) { return a.at(nm, 1, false); }).y;
   const double expected_error = carried / light - truth;
   ASSERT_GT(std::abs(expected_error), kFourSampleThreshold);
 

@@ -188,7 +188,7 @@ double referenceLumensOfTheLm63TestTable(double multiplier) {
 
 TEST(Cli, PhotometryPrintsHeaderLumensAndTheIntegral) {
   const fs::path dir = test::freshTempDir("cli_photometry");
-  const fs::path file = test::sharedData() / "photometry/ies/lm63-1995_relative_photometry_with_multiplier.ies";
+  const fs::path file = test::testData() / "photometry/ies/lm63-1995_relative_photometry_with_multiplier.ies";
   const CliResult text = runCli({"photometry", file.string()}, dir);
   EXPECT_EQ(text.exit_code, 0) << text.err;
   EXPECT_TRUE(contains(text.out, "IES LM-63-1995")) << text.out;
@@ -206,7 +206,7 @@ TEST(Cli, PhotometryPrintsHeaderLumensAndTheIntegral) {
   // Half of 2200 cd lies between 12.5° (1115.1) and 15° (900.5): γ = 12.5 + 2.5 · 15.1/214.6.
   EXPECT_NEAR(j["beam_angle_deg"]["plane_0_180"].get<double>(), 2.0 * (12.5 + 2.5 * 15.1 / 214.6), 0.02);
 
-  const CliResult ldt = runCli({"photometry", (test::sharedData() / "photometry/ldt/multiple_lamp_sets.ldt").string(), "--json"}, dir);
+  const CliResult ldt = runCli({"photometry", (test::testData() / "photometry/ldt/multiple_lamp_sets.ldt").string(), "--json"}, dir);
   ASSERT_EQ(ldt.exit_code, 0) << ldt.err;
   EXPECT_EQ(nlohmann::json::parse(ldt.out)["format"], "EULUMDAT");
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(ldt.out)["lamp_lumens"].get<double>(), 2200.0);
@@ -624,7 +624,7 @@ TEST(Cli, MalformedSpectrumFlagIsBadUsage) {
 TEST(Cli, SpectrumForAnUnknownMaterialFailsListingTheMaterials) {
   const fs::path dir = test::freshTempDir("cli_spectrum_unknown");
   const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
-  const fs::path lamp = test::sharedData() / "spectra" / "lamp_incandescent.csv";
+  const fs::path lamp = test::testData() / "spectra" / "lamp_incandescent.csv";
   const CliResult result = runCli(
       {"bake", scene.string(), "--out", (dir / "out").string(), "--spectrum", "material:floor=" + lamp.string()}, dir);
   EXPECT_EQ(result.exit_code, 1);
@@ -648,7 +648,7 @@ TEST(Cli, SodiumLampBakesInBandsAndTheReportSaysWhy) {
   const fs::path dir = test::freshTempDir("cli_spectrum_sodium");
   const fs::path out = dir / "out";
   const fs::path scene = test::sourceDir() / "examples" / "cornell_box.gltf";
-  const fs::path lamp = test::sharedData() / "spectra" / "lamp_low_pressure_sodium.csv";
+  const fs::path lamp = test::testData() / "spectra" / "lamp_low_pressure_sodium.csv";
   const fs::path spec = writeFile(dir / "job.json", R"({"spectra": {"light:light": ")" + lamp.string() + R"("}, "residual": 0.1})");
   const CliResult baked =
       runCli({"bake", scene.string(), "--out", out.string(), "--config", spec.string(), "--texel-size", "0.05"}, dir);

@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const fs::path kScene = fs::path(RADIOSITY_SHARED_DATA) / "scenes/cornell_box.gltf";
+const fs::path kScene = fs::path(RADIOSITY_TEST_DATA) / "scenes/cornell_box.gltf";
 
 void writePoints(const fs::path& path) {
   std::ofstream out(path);
@@ -193,7 +193,7 @@ TEST(Resume, AFinishedBakeUnderABudgetResumesToItsOwnAnswer) {
 TEST(Resume, AFinishedSpectralBakeResumesToItsOwnAnswer) {
   const fs::path dir = test::freshTempDir("resume_spectral");
   writePoints(dir / "points.csv");
-  const fs::path light = fs::path(RADIOSITY_SHARED_DATA) / "spectra/cornell_box_light.csv";
+  const fs::path light = fs::path(RADIOSITY_TEST_DATA) / "spectra/cornell_box_light.csv";
   std::vector<std::string> args = bakeArgs(dir / "out", dir / "points.csv",
                                            {"--spectrum", "light:light=" + light.string(), "--spectral", "four_sample"});
   args[std::find(args.begin(), args.end(), "--residual") - args.begin() + 1] = "0.1";

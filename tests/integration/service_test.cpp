@@ -1,5 +1,5 @@
 // The job service end to end: the real `radiosity serve` on loopback, driven over HTTP and by the
-// `radiosity` client, with real scenes from ../shared/data and the bundled example.
+// `radiosity` client, with real scenes from tests/data and the bundled example.
 #include "tests/server_process.h"
 #include "tests/test_paths.h"
 
@@ -233,7 +233,7 @@ TEST(Service, SubmitSendsTheFilesTheSpecNames) {
   // is that the files arrive, and 81 band solves took 200 s of this test on CI.
   const fs::path dir = test::freshTempDir("service_spec_files");
   Server server(dir / "data", 1);
-  const fs::path spectra = test::sharedData() / "spectra";
+  const fs::path spectra = test::testData() / "spectra";
   fs::copy_file(spectra / "cornell_box_reflectance.csv", dir / "reflectance.csv");
   fs::copy_file(spectra / "cornell_box_light.csv", dir / "light.csv");
   std::ofstream(dir / "spec.json") << R"({"spectra": {"material:red": "reflectance.csv#red",

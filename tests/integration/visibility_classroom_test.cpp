@@ -69,7 +69,7 @@ struct ComponentBake {
 };
 
 ComponentBake bakeWith(VisibilityKind kind, const std::string& name, const std::vector<IlluminancePoint>& points) {
-  const auto scene = test::sharedData() / "scenes/classroom.glb";
+  const auto scene = test::testData() / "scenes/classroom.glb";
   const auto out = test::freshTempDir("visibility-classroom-" + name);
   BakeOptions options;
   options.visibility = kind;
@@ -87,7 +87,7 @@ ComponentBake bakeWith(VisibilityKind kind, const std::string& name, const std::
 }
 
 TEST(VisibilityClassroom, HybridMatchesEmbreeAtTheWorkPlane) {
-  const auto points = workPlanePoints(test::sharedData() / "scenes/classroom.glb");
+  const auto points = workPlanePoints(test::testData() / "scenes/classroom.glb");
   ASSERT_EQ(points.size(), 200u);
   const ComponentBake embree = bakeWith(VisibilityKind::embree, "embree", points);
   const ComponentBake hybrid = bakeWith(VisibilityKind::hybrid, "hybrid", points);

@@ -46,9 +46,9 @@ std::string failure(const fs::path& dir) {
 TEST(UploadCheck, AcceptsAConsistentUploadAndTheBundledScenes) {
   const fs::path dir = writeUpload("upload_ok", triangleGltf());
   EXPECT_EQ(failure(dir), "");
-  const fs::path cornell = test::sharedData() / "scenes" / "cornell_box.gltf";
+  const fs::path cornell = test::testData() / "scenes" / "cornell_box.gltf";
   EXPECT_NO_THROW(checkGltfUpload(cornell, cornell.parent_path()));
-  const fs::path classroom = test::sharedData() / "scenes" / "classroom.glb";
+  const fs::path classroom = test::testData() / "scenes" / "classroom.glb";
   EXPECT_NO_THROW(checkGltfUpload(classroom, classroom.parent_path()));
 }
 

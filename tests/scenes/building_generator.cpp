@@ -13,8 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#ifndef RADIOSITY_SHARED_DATA
-#define RADIOSITY_SHARED_DATA "../shared/data"
+#ifndef RADIOSITY_TEST_DATA
+#define RADIOSITY_TEST_DATA "tests/data"
 #endif
 
 namespace rad::scenes {
@@ -561,7 +561,7 @@ void addRoom(tinygltf::Model& model, ModelWriter& writer, tinygltf::Scene& scene
   }
 }
 
-fs::path defaultIes() { return fs::path(RADIOSITY_SHARED_DATA) / "photometry/ies/mgf_luminar.ies"; }
+fs::path defaultIes() { return fs::path(RADIOSITY_TEST_DATA) / "photometry/ies/mgf_luminar.ies"; }
 
 std::string formatNumber(double x) {
   std::ostringstream out;

@@ -7,7 +7,7 @@
 #   slurm_executor_test.sh RADIOSITY_BINARY SOURCE_DIR SHARED_DATA
 set -euo pipefail
 
-readonly radiosity="$1" source_dir="$2" shared_data="$3"
+readonly radiosity="$1" source_dir="$2" test_data="$3"
 readonly work="$(mktemp -d /tmp/radiosity-slurm-test.XXXXXX)"
 server_pid=""
 
@@ -96,7 +96,7 @@ echo "restart: job $restart kept Slurm job $restart_ref through a server SIGKILL
 
 echo "== a bake over its --mem is killed by Slurm and reported"
 echo '{"limits": {"memory_mib": 20}}' > "$work/small.json"
-if "$radiosity" submit "$shared_data/scenes/classroom.glb" --spec "$work/small.json" --wait "${client[@]}" \
+if "$radiosity" submit "$test_data/scenes/classroom.glb" --spec "$work/small.json" --wait "${client[@]}" \
      > "$work/oom.out" 2> "$work/oom.err"; then
   fail "a bake over its memory limit succeeded"
 fi

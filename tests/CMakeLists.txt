@@ -84,3 +84,10 @@ add_test(NAME nightly_regression
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/nightly)
 set_tests_properties(nightly_regression PROPERTIES LABELS nightly TIMEOUT 600
   ENVIRONMENT "RADIOSITY_BUILD=${CMAKE_BINARY_DIR}")
+
+# tests/docs: the documentation against the program: every option of every subcommand's --help in
+# docs/cli.md, every job-spec key the sources accept in docs/job-spec.md, the README's length
+# and every relative link of README.md and docs/.
+add_test(NAME docs
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/docs_test.py $<TARGET_FILE:radiosity> ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs PROPERTIES LABELS docs TIMEOUT 120)

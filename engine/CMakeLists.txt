@@ -16,7 +16,7 @@ add_library(radiosity_openvdb MODULE visibility/openvdb/openvdb_voxel_grid.cpp)
 target_include_directories(radiosity_openvdb PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(radiosity_openvdb PRIVATE OpenVDB::openvdb glm::glm TBB::tbb)
 # Default symbol visibility: hidden copies of OpenVDB's header-instantiated statics crash
-# openvdb::initialize() (measured); RTLD_LOCAL keeps the module's symbols out of everyone else's way.
+# openvdb::initialize(); RTLD_LOCAL keeps the module's symbols out of everyone else's way.
 set_target_properties(radiosity_openvdb PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${RADIOSITY_MODULE_DIR})
 if(NOT RADIOSITY_SANITIZE)
   # Every symbol resolved at link time: the module must not lean on the engine's.

@@ -15,7 +15,7 @@ struct LightFile {
   std::filesystem::path file;  // .ies or .ldt
 };
 
-// The components of a bake (issue 3). Each value is a named choice of the job spec;
+// The components of a bake. Each value is a named choice of the job spec;
 // engine/components.cpp lists the names a build accepts and their parameters.
 enum class BasisKind { haar, linear, quadratic };       // M1 (1 function), M2 (4), M3 (9)
 enum class VisibilityKind { embree, voxel, hybrid };     // exact rays, OpenVDB grid, both
@@ -54,10 +54,10 @@ struct BakeOptions {
   double time_limit_s = std::numeric_limits<double>::infinity();
   int threads = 0;         // 0: all cores
   // The whole process's resident memory the bake keeps near (MiB; 0: no budget). See
-  // planMemory in engine/bake.cpp: what the scene and its ray-tracing index hold is measured,
+  // engine/plan/memory_plan.h: what the scene and its ray-tracing index hold is measured,
   // a lightmap page and the outputs are set aside, and the rest is the mesh's.
   double memory_budget_mib = 0.0;
-  // The shooting solve's resident hierarchies (MiB of ShootingSolver::meshBytes; 0: all in
+  // The shooting solve's resident hierarchies (MiB of SolverMesh::meshBytes; 0: all in
   // memory). The others are paged out to the element store, so it needs checkpoints on (the
   // SQLite store). The outputs read them back through a cache of the same size.
   double mesh_cache_mib = 0.0;
@@ -92,7 +92,7 @@ struct BakeOptions {
   int link_rays = 2048;         // rays cast from a surface the first time it shoots
   // 0: a surface shoots to what its own link rays hit. Above 0: every surface's links are found
   // before the first shot and a surface also shoots to each one whose rays hit it that share
-  // of the time (thin surfaces most other surfaces' rays miss; ShootingSolver::findMutualLinks).
+  // of the time (thin surfaces most other surfaces' rays miss; LinkSet::findMutual).
   double mutual_link_share = 0.0;
   // The gathering solver keeps every refined link (16 bytes each) and refuses a scene whose
   // links would pass this many.
@@ -101,7 +101,7 @@ struct BakeOptions {
   // false: elements are never split, the mesh stays as constructed or loaded (the spectral
   // channel solves run on the mesh the luminance solve refined).
   bool refine_mesh = true;
-  // false: the direct pass only, no shooting. The plan (engine/plan.h) sets it when nothing
+  // false: the direct pass only, no shooting. The plan (engine/plan/bake_plan.h) sets it when nothing
   // reflects and nothing emits, so there is no interreflection phase to run.
   bool interreflection = true;
 
@@ -117,12 +117,12 @@ struct BakeOptions {
   // horizontal plane (lux); 0: no sky.
   double sky_horizontal_illuminance_lux = 0.0;
 
-  // Checkpoints (issue 5): the solver's state is committed to DIR/checkpoint.sqlite at most this
+  // Checkpoints: the solver's state is committed to DIR/checkpoint.sqlite at most this
   // many seconds apart (0: no checkpoints, the element store stays in memory), and `resume`
   // continues from the last one instead of starting from the emission.
   double checkpoint_interval_s = 30.0;
   bool resume = false;
-  // Error against run time (issue 7): with calculation points, the illuminance at them is also
+  // Error against run time: with calculation points, the illuminance at them is also
   // recorded while the solve runs, at solve times growing geometrically, into
   // DIR/illuminance_series.csv (the time spent recording is not counted in its times). A
   // spectral bake records its final answer only (its channel groups solve after the luminance).
@@ -139,6 +139,6 @@ struct BakeOptions {
 // emitting one facing it; a room beyond the walls the rays stopped at is left out. `facing`:
 // every surface facing it, each leaf then found hidden or not by its own shadow rays; the point
 // visits every leaf of the scene, so it costs points × leaves.
-enum class GatherScope { seen, facing };
+enum class QueryScope { seen, facing };
 
 }  // namespace rad

@@ -5,14 +5,15 @@
 
 #include "engine/bake.h"
 #include "engine/components.h"
+#include "engine/core/process_settings.h"
 #include "engine/core/types.h"
 #include "engine/photometry/photometry_file.h"
 #include "jobs/job_spec.h"
 #include "jobs/progress.h"
+#include "jobs/resume_record.h"
 #include "service/cli_args.h"
 #include "service/commands.h"
 #include "service/photometry_report.h"
-#include "storage/checksum.h"
 
 #include <nlohmann/json.hpp>
 
@@ -21,7 +22,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <new>
@@ -387,30 +387,6 @@ bool reportWarnings(const std::vector<std::string>& warnings) {
   return no_light;
 }
 
-// What `radiosity resume DIR` needs to run the same bake again: the bake's arguments, the
-// folder they are relative to, and the scene's size and checksum (a changed scene is refused).
-constexpr const char* kResumeFile = "resume.json";
-
-uint64_t fileChecksum(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  storage::Checksum sum;
-  std::array<char, 1 << 16> buffer{};
-  while (in.read(buffer.data(), buffer.size()) || in.gcount() > 0) sum.add(buffer.data(), static_cast<size_t>(in.gcount()));
-  return sum.value;
-}
-
-void writeResumeFile(const BakeRequest& request, std::span<const std::string> raw_args) {
-  fs::create_directories(request.out_dir);
-  const nlohmann::json resume = {{"version", 1},
-                                 {"cwd", fs::current_path().string()},
-                                 {"args", std::vector<std::string>(raw_args.begin(), raw_args.end())},
-                                 {"scene_bytes", fs::file_size(request.scene)},
-                                 {"scene_checksum", fileChecksum(request.scene)}};
-  const fs::path path = request.out_dir / kResumeFile, temp = path.string() + ".tmp";
-  std::ofstream(temp) << resume.dump(2) << "\n";
-  fs::rename(temp, path);
-}
-
 int runBakeRequest(const BakeRequest& request) {
   requireFile(request.scene, "a .gltf or .glb file");
   checkOutputFolder(request.out_dir);
@@ -422,8 +398,9 @@ int runBakeRequest(const BakeRequest& request) {
     printer(p);
     tracker.update(p);
   };
-  const BakeSummary summary =
-      bake(request.scene, request.out_dir, request.options, points, progress);
+  // The allocator's and TBB's settings are the process's: held from here, put back on return.
+  const ProcessSettings process(request.options);
+  const BakeSummary summary = bake(request.scene, request.out_dir, request.options, points, progress);
   tracker.finish();
 
   printSummary(std::cout, summary, request.out_dir);
@@ -437,18 +414,6 @@ int runBakeRequest(const BakeRequest& request) {
   return kOk;
 }
 
-// The resume file of DIR when it records exactly these arguments and the scene is unchanged.
-bool sameBakeRecorded(const fs::path& out_dir, std::span<const std::string> raw_args, const fs::path& scene) {
-  std::ifstream in(out_dir / kResumeFile);
-  if (!in) return false;
-  const nlohmann::json saved = nlohmann::json::parse(in, nullptr, false);
-  return !saved.is_discarded() && saved.value("version", 0) == 1 &&
-         saved.value("cwd", std::string()) == fs::current_path().string() &&
-         saved.value("args", std::vector<std::string>()) == std::vector<std::string>(raw_args.begin(), raw_args.end()) &&
-         saved.value("scene_bytes", uint64_t{0}) == fs::file_size(scene) &&
-         saved.value("scene_checksum", uint64_t{0}) == fileChecksum(scene);
-}
-
 int runBake(std::span<const std::string> raw_args) {
   const ParsedArgs args = parseArgs(raw_args, kBakeFlags, kBakeSwitches);
   if (args.help) {
@@ -460,10 +425,10 @@ int runBake(std::span<const std::string> raw_args) {
   checkOutputFolder(request.out_dir);
   // --resume: the job runner's form, the same command after a crash or a Slurm requeue
   // continues the checkpoint this very command left.
-  if (args.has("--resume") && sameBakeRecorded(request.out_dir, raw_args, request.scene))
+  if (args.has("--resume") && jobs::sameBakeRecorded(request.out_dir, raw_args, request.scene))
     request.options.resume = true;
   else
-    writeResumeFile(request, raw_args);
+    jobs::writeResumeRecord(request.out_dir, request.scene, raw_args);
   return runBakeRequest(request);
 }
 
@@ -475,25 +440,13 @@ int runResume(const ParsedArgs& args) {
   if (args.positional.size() != 1) throw UsageError("expected one DIR (the --out folder of a bake)");
   const fs::path dir = fs::absolute(args.positional[0]);
   requireFolder(dir, "the --out folder of a bake");
-  const fs::path file = dir / kResumeFile;
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": missing: " + dir.string() + " is not the folder of a bake");
-  const nlohmann::json saved = nlohmann::json::parse(in, nullptr, false);
-  if (saved.is_discarded() || saved.value("version", 0) != 1 || !saved.contains("args") || !saved["args"].is_array())
-    throw InputError(file.string() + ": not a resume file of this program");
-  // The bake's relative paths are relative to where it was started.
-  std::error_code ec;
-  fs::current_path(saved.value("cwd", dir.string()), ec);
-  if (ec) throw InputError(file.string() + ": the bake's folder " + saved.value("cwd", std::string()) + " is gone");
-  const std::vector<std::string> raw = saved["args"].get<std::vector<std::string>>();
-  BakeRequest request = bakeRequestFrom(parseArgs(raw, kBakeFlags, kBakeSwitches));
+  const jobs::ResumeRecord record = jobs::ResumeRecord::enter(dir);
+  BakeRequest request = bakeRequestFrom(parseArgs(record.args(), kBakeFlags, kBakeSwitches));
   // The bake goes on in DIR, where its checkpoint is: a folder copied or moved since would
   // otherwise be resumed into the --out it was first given.
   request.out_dir = dir;
   requireFile(request.scene, "a .gltf or .glb file");
-  if (fs::file_size(request.scene) != saved.value("scene_bytes", uint64_t{0}) ||
-      fileChecksum(request.scene) != saved.value("scene_checksum", uint64_t{0}))
-    throw InputError(request.scene.string() + ": the scene has changed since the bake began; bake it again");
+  record.checkSceneUnchanged(request.scene);
   request.options.resume = true;
   return runBakeRequest(request);
 }
@@ -516,7 +469,7 @@ int runIlluminance(const ParsedArgs& args) {
   requireFile(*points_file, "a points file (.csv)");
   const auto points = readPointsCsv(*points_file);
   const auto lux = illuminanceFromBake(bake_dir, points,
-                                       args.has("--every-facing-surface") ? GatherScope::facing : GatherScope::seen);
+                                       args.has("--every-facing-surface") ? QueryScope::facing : QueryScope::seen);
   writeIlluminanceCsv(std::cout, points, lux);
   std::cout.flush();
   if (!std::cout) throw std::runtime_error("cannot write to standard output");

@@ -13,10 +13,10 @@ namespace rad::cli {
 enum ExitCode : int { kOk = 0, kFailure = 1, kUsage = 2 };
 
 // `serve` and the client commands: they need cpp-httplib, and through it OpenSSL, which cost
-// every process that loads them about 3.5 MiB of resident memory (measured), so they live in
-// their own program, radiosity-http, beside radiosity. runHttpCommand runs them: in
-// radiosity-http itself (http_in_process.cpp), or from radiosity by replacing the process with
-// radiosity-http, same arguments, same process id (http_exec.cpp).
+// every process that loads them about 3.5 MiB of resident memory, so they live in their own
+// program, radiosity-http, beside radiosity. runHttpCommand runs them: in radiosity-http itself
+// (http_in_process.cpp), or from radiosity by replacing the process with radiosity-http, same
+// arguments, same process id (http_exec.cpp).
 bool isHttpCommand(std::string_view command);
 int runHttpCommand(std::string_view command, std::span<const std::string> args);
 inline constexpr const char* kHttpProgram = "radiosity-http";

@@ -189,8 +189,15 @@ void HttpService::stop() {
 }
 
 void HttpService::routes() {
-  httplib::Server& s = *server_;
+  installHandlers();
+  routeSubmission();
+  routeJobs();
+  routeMetrics();
+}
 
+// What runs around every route: the upload limit before the body is read, the JSON errors, the log.
+void HttpService::installHandlers() {
+  httplib::Server& s = *server_;
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     // Before the body is read: httplib would otherwise read (and drop) a declared 2 TB body.
     if (req.has_header("Content-Length")) {
@@ -241,7 +248,11 @@ void HttpService::routes() {
     if (req.path.starts_with("/v1/jobs/") && req.path.size() >= 41) fields["job"] = req.path.substr(9, 32);
     if (req.path != "/healthz" && req.path != "/metrics") jobs::logEvent("http_request", fields);
   });
+}
 
+// GET /healthz and POST /v1/jobs.
+void HttpService::routeSubmission() {
+  httplib::Server& s = *server_;
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { sendJson(res, 200, {{"status", "ok"}}); });
 
   s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
@@ -287,7 +298,17 @@ void HttpService::routes() {
     res.set_header("Location", "/v1/jobs/" + id);
     sendJson(res, 201, {{"id", id}, {"state", "queued"}});
   });
+}
 
+std::optional<jobs::JobRecord> HttpService::findJob(const std::string& id, httplib::Response& res) const {
+  auto job = jobs::isJobId(id) ? queue_.get(id) : std::nullopt;
+  if (!job) sendError(res, 404, "no job '" + id + "'");
+  return job;
+}
+
+// The job list, one job, its cancellation and its artifacts.
+void HttpService::routeJobs() {
+  httplib::Server& s = *server_;
   s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
     size_t limit = kDefaultPage;
     if (req.has_param("limit")) {
@@ -307,17 +328,11 @@ void HttpService::routes() {
     sendJson(res, 200, {{"jobs", jobs}, {"next", next}});
   });
 
-  const auto findJob = [this](const std::string& id, httplib::Response& res) -> std::optional<jobs::JobRecord> {
-    auto job = jobs::isJobId(id) ? queue_.get(id) : std::nullopt;
-    if (!job) sendError(res, 404, "no job '" + id + "'");
-    return job;
-  };
-
-  s.Get(R"(/v1/jobs/([^/]+))", [findJob](const httplib::Request& req, httplib::Response& res) {
+  s.Get(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
     if (const auto job = findJob(req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
   });
 
-  s.Delete(R"(/v1/jobs/([^/]+))", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+  s.Delete(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req.matches[1], res);
     if (!job) return;
     if (jobs::isFinal(job->state))
@@ -327,14 +342,14 @@ void HttpService::routes() {
     sendJson(res, 200, jobs::toJson(*after));
   });
 
-  s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+  s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req.matches[1], res);
     if (!job) return;
     sendJson(res, 200, {{"id", job->id}, {"state", jobs::stateName(job->state)},
                         {"artifacts", artifactList(jobs::jobFolder(config_.data_dir, job->id).out())}});
   });
 
-  s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this, findJob](const httplib::Request& req, httplib::Response& res) {
+  s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req.matches[1], res);
     if (!job) return;
     const std::string name = req.matches[2];
@@ -357,7 +372,11 @@ void HttpService::routes() {
         },
         [in](bool) {});
   });
+}
 
+// GET /metrics.
+void HttpService::routeMetrics() {
+  httplib::Server& s = *server_;
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
     const auto counts = queue_.countByState();
     std::ostringstream out;
@@ -386,5 +405,6 @@ void HttpService::routes() {
     res.set_content(out.str(), "text/plain; version=0.0.4");
   });
 }
+
 
 }  // namespace rad::service

@@ -20,6 +20,7 @@
 
 namespace httplib {
 class Server;
+struct Response;
 }
 
 namespace rad::service {
@@ -47,6 +48,12 @@ class HttpService {
 
  private:
   void routes();
+  void installHandlers();
+  void routeSubmission();
+  void routeJobs();
+  void routeMetrics();
+  // The job `id` names, or a 404 sent and nullopt.
+  std::optional<jobs::JobRecord> findJob(const std::string& id, httplib::Response& res) const;
   ServiceConfig config_;
   jobs::JobQueue& queue_;
   jobs::Executor& executor_;

@@ -1,5 +1,5 @@
 #pragma once
-// The out-of-core element store (issue 5): every record in one SQLite database (WAL journal,
+// The out-of-core element store: every record in one SQLite database (WAL journal,
 // memory-mapped reads) and a bounded write-back cache in front of it. put() lands in the
 // cache; a record leaves the cache (least recently used first) when the cache passes its
 // budget, written into the open transaction when it changed. checkpoint() writes what is

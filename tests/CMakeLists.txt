@@ -28,7 +28,7 @@ add_dependencies(unit_tests radiosity generate_building)
 include(GoogleTest)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
-# tests/stability: the numerical-stability suite (issue 7 item 1): stiff rooms, extreme scales,
+# tests/stability: the numerical-stability suite: stiff rooms, extreme scales,
 # bad shapes and extreme values, each against a closed form. Its own executable and label, so CI
 # can run it apart from the unit tests.
 file(GLOB_RECURSE STABILITY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stability/*_test.cpp)

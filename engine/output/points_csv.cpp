@@ -1,6 +1,4 @@
-// Points files (input of `illuminance` and `bake --points`) and the illuminance CSV written
-// back: x,y,z,nx,ny,nz in, x,y,z,nx,ny,nz,lux out.
-#include "engine/bake.h"
+#include "engine/output/points_csv.h"
 
 #include <algorithm>
 #include <array>

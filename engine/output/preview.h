@@ -4,7 +4,7 @@
 // to 0.9, then sRGB-encoded.
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
-#include "engine/solver/solution.h"
+#include "engine/mesh/solution.h"
 #include "engine/visibility/visibility.h"
 
 #include <glm/vec3.hpp>
@@ -23,9 +23,8 @@ Camera choosePreviewCamera(const Scene& scene, const Visibility& vis);
 
 struct PreviewImage {
   int width = 0, height = 0;
-  // cd/m², row-major from the top row, in single precision (an 8-bit PNG needs no more): a
-  // 512 × 384 preview takes 2.4 MB, where in double it took 4.7 MB at the end of a bake that a
-  // memory budget may hold (measured: the bake's peak came in the preview).
+  // cd/m², row-major from the top row, in single precision (an 8-bit PNG needs no more): the
+  // preview comes at the end of a bake that a memory budget may hold, where its peak can fall.
   std::vector<glm::vec3> radiance;
 };
 

@@ -30,8 +30,8 @@ Vec2 Frame::local(const Vec3& x) const {
 namespace {
 
 // Zero area relative to the triangle's size (collinear vertices, a repeated vertex): its normal is
-// 0/0. The importer drops such triangles (the same test in gltf_import.cpp); scenes built in code
-// reach the merge with them, and one as a seed would give its polygon a NaN plane, while as a
+// 0/0. The importer drops such triangles (the same test in gltf_primitives.cpp); scenes built in
+// code reach the merge with them, and one as a seed would give its polygon a NaN plane, while as a
 // candidate its NaN normal would pass the coplanarity test. It adds no area, so it is skipped.
 bool hasNoArea(const Triangle& t) {
   const Vec3 e0 = t.p[1] - t.p[0], e1 = t.p[2] - t.p[0], e2 = t.p[2] - t.p[1];

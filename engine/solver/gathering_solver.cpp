@@ -2,8 +2,9 @@
 
 #include "engine/core/memory.h"
 #include "engine/core/types.h"
-#include "engine/solver/basis.h"
-#include "engine/solver/hierarchy.h"
+#include "engine/mesh/basis.h"
+#include "engine/mesh/hierarchy.h"
+#include "engine/mesh/surfaces_at.h"
 
 #include <chrono>
 #include <cmath>
@@ -36,12 +37,13 @@ bool canGiveLight(const Surface& s) { return luminance(s.exitance) > 0.0 || lumi
 
 }  // namespace
 
-GatheringSolver::GatheringSolver(ShootingSolver& mesh, const std::vector<Polygon>& polygons,
-                                 const BakeOptions& options)
-    : mesh_(mesh), polygons_(polygons), options_(options) {
+GatheringSolver::GatheringSolver(const Scene& scene, const std::vector<Polygon>& polygons,
+                                 const Visibility& visibility, storage::ElementStore& store, const BakeOptions& options)
+    : Solver(scene, polygons, visibility, store, options),
+      links_(mesh_), refiner_(mesh_), direct_pass_(mesh_), checkpoint_(mesh_) {
   if (options.basis != BasisKind::haar)
     throw InputError(std::string("the gathering solver has the haar basis only, not ") + basisName(options.basis));
-  const Solution& solution = mesh_.solution();
+  const Solution& solution = mesh_.solution;
   for (uint32_t s = 0; s < solution.surfaces.size(); ++s)
     if (solution.surfaces[s].basis != BasisKind::haar)
       throw InputError("the gathering solver has the haar basis only: polygon " +
@@ -49,8 +51,30 @@ GatheringSolver::GatheringSolver(ShootingSolver& mesh, const std::vector<Polygon
                        basisName(solution.surfaces[s].basis));
 }
 
+size_t GatheringSolver::startFromEmission() {
+  mesh_.resetToEmission();
+  const size_t pairs = direct_pass_.run();
+  mesh_.pager.makeAllResident();  // the gathering solver reads every hierarchy
+  return pairs;
+}
+
+std::vector<ReceiverLinks> GatheringSolver::linksFrom(uint32_t source, double injected_flux, SolveStats& stats) {
+  // The oracle weighs a transfer by the radiosity the shooter has not shot: here all it has.
+  for (Element& e : mesh_.solution.hierarchies[source].elements) e.unshot = e.radiosity;
+  const std::vector<uint32_t> receivers = links_.of(source);
+  std::vector<ReceiverLinks> links;
+  // No closure here: the kernels serve every later radiosity of the source, and a scale fitted
+  // to one distribution over-delivers for another (a closed room of ρ 0.9 read 2% high).
+  refiner_.transfer(source, receivers, mesh_.receiverBlocks(receivers), false, injected_flux, nullptr, &links, stats);
+  for (uint32_t r : receivers)
+    for (Element& e : mesh_.solution.hierarchies[r].elements) e.gathered = Rgb(0.0);
+  clearUnshot(mesh_.solution.hierarchies[source]);
+  dropEmpty(links);
+  return links;
+}
+
 void GatheringSolver::keepDirectIrradiance() {
-  const Solution& solution = mesh_.solution();
+  const Solution& solution = mesh_.solution;
   direct_.assign(solution.surfaces.size(), {});
   for (uint32_t s = 0; s < solution.surfaces.size(); ++s)
     for (const Element& e : solution.hierarchies[s].elements) direct_[s].push_back(e.irradiance);
@@ -60,7 +84,7 @@ void GatheringSolver::keepDirectIrradiance() {
 // found the parent's average good enough, so its pieces share it. Children always come after
 // their parent, so one pass in index order reaches every new generation.
 void GatheringSolver::inheritDirect(const std::vector<size_t>& sizes_before) {
-  const Solution& solution = mesh_.solution();
+  const Solution& solution = mesh_.solution;
   for (uint32_t s = 0; s < solution.surfaces.size(); ++s) {
     const auto& elements = solution.hierarchies[s].elements;
     auto& direct = direct_[s];
@@ -74,22 +98,22 @@ void GatheringSolver::inheritDirect(const std::vector<size_t>& sizes_before) {
 }
 
 size_t GatheringSolver::buildLinks(double injected_flux, SolveStats& stats) {
-  const Solution& solution = mesh_.solution();
-  links_.assign(solution.surfaces.size(), {});
+  const Solution& solution = mesh_.solution;
+  gather_links_.assign(solution.surfaces.size(), {});
   size_t count = 0;
   for (uint32_t source = 0; source < solution.surfaces.size(); ++source) {
     if (!canGiveLight(solution.surfaces[source])) continue;
-    for (const ReceiverLinks& r : mesh_.linksFrom(source, injected_flux, stats)) {
+    for (const ReceiverLinks& r : linksFrom(source, injected_flux, stats)) {
       for (const StoredLink& l : r.links)
-        links_[r.receiver].push_back({l.receiver_element, source, l.source_element, static_cast<float>(l.kernel)});
+        gather_links_[r.receiver].push_back({l.receiver_element, source, l.source_element, static_cast<float>(l.kernel)});
       count += r.links.size();
     }
-    if (count > options_.max_links)
-      throw InputError("the gathering solver's links pass max_links (" + std::to_string(options_.max_links) +
+    if (count > mesh_.options.max_links)
+      throw InputError("the gathering solver's links pass max_links (" + std::to_string(mesh_.options.max_links) +
                        ") after " + std::to_string(source + 1) + " of " + std::to_string(solution.surfaces.size()) +
                        " surfaces: use --solver shooting for a scene this size, or raise max_links");
   }
-  for (auto& l : links_) l.shrink_to_fit();
+  for (auto& l : gather_links_) l.shrink_to_fit();
   return count;
 }
 
@@ -97,10 +121,10 @@ size_t GatheringSolver::buildLinks(double injected_flux, SolveStats& stats) {
 // sources gathered earlier in this sweep included: Gauss–Seidel), and pushes and pulls it.
 // Returns the flux its radiosity changed by (lm).
 double GatheringSolver::gatherInto(uint32_t receiver) {
-  Solution& solution = mesh_.solution();
+  Solution& solution = mesh_.solution;
   SurfaceHierarchy& h = solution.hierarchies[receiver];
   const Surface& s = solution.surfaces[receiver];
-  for (const GatherLink& l : links_[receiver])
+  for (const GatherLink& l : gather_links_[receiver])
     h.elements[l.receiver_element].gathered +=
         static_cast<double>(l.kernel) * solution.hierarchies[l.source_surface].elements[l.source_element].radiosity;
   previous_.assign(h.elements.size(), 0.0);
@@ -112,7 +136,7 @@ double GatheringSolver::gatherInto(uint32_t receiver) {
     e.radiosity = s.exitance + s.reflectance * direct_[receiver][i];
   }
   pushPull(h, s.reflectance);
-  const Frame& f = polygons_[s.polygon].frame;
+  const Frame& f = mesh_.polygons[s.polygon].frame;
   double change = 0.0;
   for (size_t i = 0; i < h.elements.size(); ++i)
     if (h.elements[i].isLeaf()) change += leafArea(f, h.elements[i]) * std::abs(luminance(h.elements[i].radiosity) - previous_[i]);
@@ -121,22 +145,22 @@ double GatheringSolver::gatherInto(uint32_t receiver) {
 
 double GatheringSolver::sweep() {
   double change = 0.0;
-  for (uint32_t r = 0; r < links_.size(); ++r) change += gatherInto(r);
+  for (uint32_t r = 0; r < gather_links_.size(); ++r) change += gatherInto(r);
   return change;
 }
 
-SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoint&, size_t)>& progress) {
+SolveStats GatheringSolver::solve(const Progress& progress) {
   SolveStats stats;
   const auto t0 = Clock::now();
-  Solution& solution = mesh_.solution();
-  stats.direct_light_pairs = mesh_.startFromEmission();
+  Solution& solution = mesh_.solution;
+  stats.direct_light_pairs = startFromEmission();
   stats.direct_s = secondsSince(t0);
   keepDirectIrradiance();
   // Emission plus the first reflection of direct light, as the shooting solver counts it.
-  const double injected = totalFlux(solution, polygons_);
+  const double injected = totalFlux(solution, mesh_.polygons);
   for (auto& h : solution.hierarchies) clearUnshot(h);
   stats.injected_flux_lm = injected;
-  const double stop = options_.residual * injected;
+  const double stop = mesh_.options.residual * injected;
   const auto t_solve = Clock::now();
   const auto record = [&](double change, bool last) {
     ConvergencePoint p;
@@ -148,14 +172,14 @@ SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoin
     if (last || stats.iterations < 64 || (stats.iterations & (stats.iterations - 1)) == 0) stats.convergence.push_back(p);
     if (progress) progress(p, static_cast<size_t>(stats.iterations));
   };
-  for (int round = 0; round < std::max(1, options_.passes); ++round) {
+  for (int round = 0; round < std::max(1, mesh_.options.passes); ++round) {
     std::vector<size_t> sizes;
     for (const auto& h : solution.hierarchies) sizes.push_back(h.elements.size());
     const size_t before = elementCount(solution);
     const size_t links = buildLinks(injected, stats);
     stats.stored_links = std::max(stats.stored_links, links);
     stats.stored_link_bytes = std::max(stats.stored_link_bytes, links * sizeof(GatherLink) +
-                                                                     links_.size() * sizeof(links_[0]));
+                                                                     gather_links_.size() * sizeof(gather_links_[0]));
     inheritDirect(sizes);
     stats.converged = false;
     double change = injected;
@@ -164,7 +188,7 @@ SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoin
       ++stats.iterations;
       if (!std::isfinite(change)) throw std::runtime_error("gathering solver: the radiosity is not finite");
       const bool done = change <= stop;
-      const bool out_of_time = secondsSince(t0) > options_.time_limit_s;
+      const bool out_of_time = secondsSince(t0) > mesh_.options.time_limit_s;
       record(change, done || out_of_time);
       if (done) {
         stats.converged = true;
@@ -181,9 +205,9 @@ SolveStats GatheringSolver::solve(const std::function<void(const ConvergencePoin
   // Nothing is left unshot: every element holds its solved radiosity.
   for (auto& h : solution.hierarchies) clearUnshot(h);
   stats.shooting_s = secondsSince(t_solve);
-  stats.top_level_links = mesh_.topLevelLinks();
-  stats.refined_interactions = mesh_.refinedInteractions();
-  mesh_.storeHierarchies();
+  stats.top_level_links = links_.total();
+  stats.refined_interactions = refiner_.refinedInteractions();
+  checkpoint_.storeHierarchies();
   return stats;
 }
 

@@ -1,6 +1,6 @@
 #include "engine/spectral/channel_solve.h"
 
-#include "engine/solver/hierarchy.h"
+#include "engine/mesh/hierarchy.h"
 
 #include <algorithm>
 #include <chrono>

@@ -12,7 +12,7 @@
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 #include "engine/solver/shooting_solver.h"
-#include "engine/spectral/spectral_plan.h"
+#include "engine/plan/spectral_plan.h"
 #include "storage/element_store.h"
 
 #include <functional>

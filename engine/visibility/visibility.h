@@ -1,6 +1,6 @@
 #pragma once
-// The visibility component of a bake (issue 3): shadow-ray queries between two points and from a
-// point towards a direction, answered by exact Embree rays, by an OpenVDB voxel grid, or by both.
+// The visibility component of a bake: shadow-ray queries between two points and from a point
+// towards a direction, answered by exact Embree rays, by an OpenVDB voxel grid, or by both.
 // First-hit queries (link discovery, the preview) are Embree's in every component: a voxel grid
 // knows which cells are occupied, not which polygon a ray meets first.
 #include "engine/core/types.h"

@@ -11,7 +11,7 @@ foreach(src ${BENCH_SOURCES})
   add_dependencies(${name} radiosity)
 endforeach()
 
-# The seed's experiments (issue 3) and error against run time (issue 7): not Google Benchmarks,
+# The seed's experiments and error against run time: not Google Benchmarks,
 # drivers of `radiosity bake` runs.
 add_library(bake_runner STATIC bake_runner.cpp)
 target_include_directories(bake_runner PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// Error against run time (issue 7), the way the seed compares algorithms over time: each chosen
+// Error against run time, the way the seed compares algorithms over time: each chosen
 // configuration (bases, visibility, link policies, solvers, spectral representations) is one
 // `radiosity bake --points-series` of a scene, which records the illuminance at the calculation
 // points as its solve goes; each record's error against a converged reference bake gives the

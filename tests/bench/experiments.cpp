@@ -1,4 +1,4 @@
-// The seed's experiments redone on this machine (issue 3): each configuration is one
+// The seed's experiments redone on this machine: each configuration is one
 // `radiosity bake` of a scene in a process of its own (so its peak memory is its own), with
 // the work-plane points; a converged reference bake gives the error at those points. Writes a
 // Markdown table per experiment to --table (and stdout).

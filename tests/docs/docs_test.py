@@ -28,7 +28,7 @@ README_MAX_LINES = 150
 
 # Documents written in another change that the README and the docs already link to: a link to
 # one of these that does not exist yet is reported, not failed. Remove a name once it exists.
-PENDING_DOCUMENTS = {"docs/architecture.md"}
+PENDING_DOCUMENTS: set = set()
 
 OPTION = re.compile(r"(?<![\w=/-])(--[a-z][a-z0-9-]*|-h)(?![\w-])")
 

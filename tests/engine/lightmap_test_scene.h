@@ -3,7 +3,7 @@
 // triangles, polygons (frame = the quad), and a Solution with chosen irradiance.
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
-#include "engine/solver/solution.h"
+#include "engine/mesh/solution.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 

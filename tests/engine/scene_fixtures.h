@@ -2,8 +2,8 @@
 // Scenes built in code for the physics tests: quads, boxes and rooms with known answers.
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
-#include "engine/solver/hierarchy.h"
-#include "engine/solver/solution.h"
+#include "engine/mesh/hierarchy.h"
+#include "engine/mesh/solution.h"
 
 #include <numbers>
 #include <vector>

@@ -2,8 +2,8 @@
 // A scene built in code, merged, ray-traced and solved, for the physics tests: everything the
 // solver borrows kept alive together, and the illuminance query at a point.
 #include "engine/scene/polygon.h"
-#include "engine/solver/gathering_solver.h"
-#include "engine/solver/shooting_solver.h"
+#include "engine/query/point_irradiance.h"
+#include "engine/solver/solver.h"
 #include "storage/memory_store.h"
 
 #include <memory>
@@ -16,11 +16,11 @@ struct SolvedScene {
   std::vector<Polygon> polygons;
   std::unique_ptr<Visibility> vis;
   storage::MemoryStore store;
-  std::unique_ptr<ShootingSolver> solver;
+  std::unique_ptr<Solver> solver;
   SolveStats stats;
 
   double luxAt(const Vec3& x, const Vec3& n) const {
-    return luminance(gatherIrradiance(scene, polygons, solver->solution(), *vis, x, n));
+    return luminance(irradianceAtPoint(scene, polygons, solver->solution(), *vis, x, n));
   }
 };
 
@@ -33,9 +33,8 @@ std::unique_ptr<S> solveScene(Scene scene, const BakeOptions& options = {}) {
   merge.merge = options.input_geometry == InputGeometry::polygons;
   s->polygons = mergeCoplanarTriangles(s->scene, merge);
   s->vis = makeVisibility(options.visibility, s->scene, s->polygons, options.voxel_size);
-  s->solver = std::make_unique<ShootingSolver>(s->scene, s->polygons, *s->vis, s->store, options);
-  s->stats = options.solver == SolverKind::gathering ? GatheringSolver(*s->solver, s->polygons, options).solve()
-                                                      : s->solver->solve();
+  s->solver = Solver::create(s->scene, s->polygons, *s->vis, s->store, options);
+  s->stats = s->solver->solve();
   return s;
 }
 

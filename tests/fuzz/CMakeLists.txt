@@ -6,12 +6,13 @@ add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-
 add_link_options(-fsanitize=fuzzer,address,undefined)
 
 file(GLOB PHOTOMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/photometry/*.cpp)
+file(GLOB GLTF_IMPORT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/scene/gltf_*.cpp)
 add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
   ${PROJECT_SOURCE_DIR}/engine/components.cpp
   ${PROJECT_SOURCE_DIR}/engine/core/safe_path.cpp
-  ${PROJECT_SOURCE_DIR}/engine/scene/gltf_import.cpp
+  ${GLTF_IMPORT_SOURCES}
   ${PROJECT_SOURCE_DIR}/engine/scene/luminaire.cpp
   ${PROJECT_SOURCE_DIR}/engine/scene/scene.cpp
   ${PROJECT_SOURCE_DIR}/engine/spectral/spectrum_csv.cpp

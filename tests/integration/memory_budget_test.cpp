@@ -124,8 +124,8 @@ TEST_F(MemoryBudget, ABindingBudgetHoldsTheResidentMemoryAndKeepsThePointsIllumi
   EXPECT_TRUE(report.at("result").at("converged").get<bool>());
   EXPECT_LE(double(tight.sampled_peak_bytes), 1.1 * budget) << "sampled from outside";
   EXPECT_LE(report.at("memory").at("peak_rss_bytes").get<double>(), 1.1 * budget) << "getrusage";
-  // Measured (seed 3, 1,500 triangles): the coarser mesh moves the lit rooms' points by under
-  // 1%; 2% is the bound (the 1% is for a store four times the budget, out of core).
+  // The coarser mesh moves the lit rooms' points a little; 2% is the bound (1% holds for a
+  // store four times the budget, out of core: tests/bench/store_budget).
   const std::vector<double> lux = test::readLuxColumn(dir_ / "tight/illuminance.csv");
   ASSERT_EQ(lux.size(), reference.size());
   double worst = 0.0;

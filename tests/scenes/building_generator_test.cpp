@@ -278,8 +278,7 @@ SmallBake bakeSmallBuilding(const fs::path& dir) {
 // up, down and at each wall (through its doors and windows): the query that gathers only from
 // the surfaces a point's rays reach (and those inside the box of their hits) gives what the
 // query over every facing surface gives, each of whose leaves is found hidden or not by its own
-// rays: measured 1.1e-5 (8.2e-4 from the rays' surfaces alone, without the box). One test, so
-// one bake under ctest.
+// rays. One test, so one bake under ctest.
 TEST_F(BuildingGenerator, NoLightReachesSealedRoomsAndPointsSeeWhatTheirRaysReach) {
   const SmallBake b = bakeSmallBuilding(dir() / "small_bake");
   ASSERT_GE(b.g.building.sealed_rooms, 1u);
@@ -304,8 +303,8 @@ TEST_F(BuildingGenerator, NoLightReachesSealedRoomsAndPointsSeeWhatTheirRaysReac
   for (const Room& r : b.g.building.rooms)
     for (const double fx : {0.3, 0.7})
       for (const Vec3& n : normals) points.push_back({r.origin + Vec3(fx * r.size.x, 1.2, 0.4 * r.size.z), n});
-  const std::vector<double> seen = illuminanceFromBake(b.out, points, GatherScope::seen);
-  const std::vector<double> facing = illuminanceFromBake(b.out, points, GatherScope::facing);
+  const std::vector<double> seen = illuminanceFromBake(b.out, points, QueryScope::seen);
+  const std::vector<double> facing = illuminanceFromBake(b.out, points, QueryScope::facing);
   const double mean = std::accumulate(facing.begin(), facing.end(), 0.0) / static_cast<double>(facing.size());
   ASSERT_GT(mean, 0.0);
   // The sealed rooms' points: the leaf-by-leaf query lets up to 4.1e-5 of the mean through

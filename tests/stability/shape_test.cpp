@@ -140,7 +140,7 @@ TEST(Shape, SliverTrianglesKeepTheFurnaceMean) {
 }
 
 // Point by point, leaf by leaf and the mean, with mutual links (mutual_link_share 0.01,
-// ShootingSolver::findMutualLinks). With each surface's own rays only (the default), the 1 mm
+// LinkSet::findMutual). With each surface's own rays only (the default), the 1 mm
 // strips are found by few other surfaces' rays and stay nearly dark (one at 1.6e-5 of the closed
 // form), and a point a millimetre from the floor's corner reads 0.871; mutual, every point is
 // within 0.3%. The leaves: 0.983 to 1.007 of the closed form. Before every shooter deposited on
@@ -183,7 +183,7 @@ TEST(Shape, TriangulatedInputWithTJunctions) {
   expectFurnace(*solveTriangulatedTJunctions(), "triangulated T-junctions");
 }
 
-// The triangulated input of the plain box (issue: it lost 13–27% before the fix), in a room
+// The triangulated input of the plain box (it once lost 13–27% of its light), in a room
 // that is not a cube.
 TEST(Shape, TriangulatedFurnaceRoom) {
   Scene scene;

@@ -1,5 +1,5 @@
 #pragma once
-// Shared checks of the numerical-stability suite (issue 7 item 1): the closed forms the cases
+// Shared checks of the numerical-stability suite: the closed forms the cases
 // are held to, and the scan of a solution for values that are not finite numbers. The scenes
 // themselves come from tests/engine/scene_fixtures.h and are solved by tests/engine/solved_scene.h.
 #include "tests/engine/scene_fixtures.h"

@@ -95,10 +95,8 @@ void expectStableAndBelowTheClosedForm(const test::SolvedScene& s, double rho, d
   test::expectEnergyKept(s.stats);
 }
 
-// Each shot's form-factor sum is restored to 1 where no light can leave (ShootingSolver's
-// closure of enclosed shooters); before, ~3e-4 of each shot was lost, multiplied by the
-// ~1/(1 − ρ) bounces: 0.9836 of the closed form on this mesh (0.9650 at the default mesh).
-// Measured with the closure: 0.9960 (2065 shots).
+// Each shot's form-factor sum is restored to 1 where no light can leave (the Refiner's closure
+// of enclosed shooters): without it a small loss per shot is multiplied by the ~1/(1 − ρ) bounces.
 TEST(StiffRoom, Reflectance099MeetsTheFluxBalance) {
   const auto s = solveStiffRoom(0.99, 1e-3);
   EXPECT_NEAR(measuredMean(*s, 0.99) / expectedMean(0.99), 1.0, 0.01);

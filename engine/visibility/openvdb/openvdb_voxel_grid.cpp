@@ -372,7 +372,7 @@ VoxelVerdict OpenVdbVoxelGrid::classify(const Vec3& a, const Vec3& b) const {
     blocked = v == CellVerdict::blocked;
     uncertain = uncertain || v != CellVerdict::clear;
     // Stop at the first uncertain cell too: a certain block farther on would spare the Embree
-    // ray, but walking on costs more than the ray (measured on the classroom, visibility_bench).
+    // ray, but walking on to find it costs more than the ray.
     return !blocked && !uncertain;
   });
   if (blocked) return VoxelVerdict::blocked;

@@ -1,0 +1,57 @@
+#pragma once
+// Lightmap pages: texels of irradiance (lux, linear Rec.709) rendered from a Solution onto
+// the atlas, dilated into each chart's padding ring, and written as 32-bit float OpenEXR
+// (half floats overflow at 65504, direct sunlight reaches 1e5 lux).
+#include "engine/core/types.h"
+#include "engine/output/atlas.h"
+#include "engine/scene/polygon.h"
+#include "engine/mesh/solution.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rad {
+
+struct LightmapImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> rgb;  // row-major from the top row, 3 floats per texel
+
+  LightmapImage() = default;
+  LightmapImage(int w, int h) : width(w), height(h), rgb(static_cast<size_t>(w) * h * 3, 0.0f) {}
+  size_t index(int x, int y) const { return (static_cast<size_t>(y) * width + x) * 3; }
+  Rgb at(int x, int y) const {
+    const size_t i = index(x, y);
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+  void set(int x, int y, const Rgb& c);  // stores a finite, non-negative float triple
+};
+
+// "lightmaps/page_007.exr": the page's path relative to the bake directory (and to scene.glb).
+std::string lightmapPageUri(int page);
+
+// Texel value = mean irradiance at the 2×2 sub-samples of the texel that lie inside the
+// polygon (texels of the frame rectangle outside the polygon take their nearest inside
+// texel), then dilation: each chart's padding ring copies the nearest chart texel outward,
+// and free page texels within a few texels of a chart copy the nearest filled texel.
+LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
+                                 const Atlas& atlas, int page);
+// Every page, all in memory (tests; the bake writes them one at a time).
+std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
+                                               const Solution& solution, const Atlas& atlas);
+
+// Renders and writes every page under out_dir, holding one page at a time; returns the uris relative to out_dir.
+std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
+                                            const Solution& solution, const Atlas& atlas,
+                                            const std::filesystem::path& out_dir);
+
+// FLOAT channels R, G, B. Throws std::runtime_error naming the file on failure.
+void writeExr(const std::filesystem::path& path, const LightmapImage& image);
+LightmapImage readExr(const std::filesystem::path& path);
+// Channel name → pixel type ("float", "half", "uint") of an EXR file's header.
+std::map<std::string, std::string> exrChannelTypes(const std::filesystem::path& path);
+
+}  // namespace rad

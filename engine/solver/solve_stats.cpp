@@ -1,0 +1,32 @@
+#include "engine/solver/solve_stats.h"
+
+#include <algorithm>
+
+namespace rad {
+
+void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset, int pass_offset) {
+  total.shots += part.shots;
+  total.passes += part.passes;
+  total.top_level_links = std::max(total.top_level_links, part.top_level_links);
+  total.stored_links = std::max(total.stored_links, part.stored_links);
+  total.stored_link_bytes = std::max(total.stored_link_bytes, part.stored_link_bytes);
+  total.reused_shots += part.reused_shots;
+  total.iterations += part.iterations;
+  total.refined_interactions += part.refined_interactions;
+  total.direct_s += part.direct_s;
+  total.shooting_s += part.shooting_s;
+  total.converged = total.converged && part.converged;
+  total.stopped_by_time = total.stopped_by_time || part.stopped_by_time;
+  total.max_form_factor_sum = std::max(total.max_form_factor_sum, part.max_form_factor_sum);
+  total.max_raw_form_factor_sum = std::max(total.max_raw_form_factor_sum, part.max_raw_form_factor_sum);
+  total.max_closure_deficit = std::max(total.max_closure_deficit, part.max_closure_deficit);
+  total.closed_shots += part.closed_shots;
+  total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);
+  for (ConvergencePoint c : part.convergence) {
+    c.t_s += t_offset;
+    c.pass += pass_offset;
+    total.convergence.push_back(c);
+  }
+}
+
+}  // namespace rad

@@ -4,7 +4,7 @@
 #   docker run --rm -v "$PWD:/data" radiosity bake /data/scene.gltf --out /data/out
 #   docker run --rm -p 8080:8080 -v radiosity-data:/var/lib/radiosity -v "$PWD/token:/etc/radiosity/token:ro" \
 #     radiosity serve --data /var/lib/radiosity --listen 0.0.0.0:8080 --token-file /etc/radiosity/token
-# The same packages as README.md (scripts/install-deps.sh --build-only: no test tools).
+# The packages of scripts/install-deps.sh --build-only (no test tools).
 FROM debian:12
 
 ENV DEBIAN_FRONTEND=noninteractive

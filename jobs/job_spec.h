@@ -15,8 +15,8 @@
 // A component (basis, visibility, links, solver, oracle, spectral) is a name or an object
 // {"type": NAME, PARAMETER: NUMBER, ...}; engine/components.cpp lists the names and their
 // parameters, which set the same options as the flat keys ("solver": {"residual": 0.01} is
-// "residual": 0.01; one option given both ways is an error). Every key is optional; README.md
-// ("Job spec") is the reference. `points`, the spectrum files and the `lights` files are
+// "residual": 0.01; one option given both ways is an error). Every key is optional; docs/job-spec.md
+// is the reference. `points`, the spectrum files and the `lights` files are
 // relative to the spec file's folder. `lights` gives the glTF nodes of
 // each name a photometric file (.ies or .ldt); `sky` adds the CIE standard overcast sky of that
 // unobstructed horizontal illuminance. `limits` are enforced by the job runner (the bake is

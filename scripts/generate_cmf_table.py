@@ -4,7 +4,7 @@
 Usage: python3 scripts/generate_cmf_table.py tests/data/spectra/cie_1931_2deg_cmf.csv \
            > engine/spectral/cie_1931_cmf_table.cpp
 
-The values are copied digit for digit (as text), so the table is the CSV; tests/engine/spectral_test.cpp
+The values are copied digit for digit (as text), so the table is the CSV; tests/engine/spectral/spectral_test.cpp
 reads the CSV independently and compares.
 """
 import sys

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what building and testing radiosity needs on Debian 12: the compiler and build tools,
-# the libraries (see README.md, "Which library does what") and Node.js for the glTF validator
+# the libraries (see docs/development.md, "Which library does what") and Node.js for the glTF validator
 # used by the tests. Safe to run again: apt-get runs only when a package is missing, npm only
 # when tests/tools has no node_modules yet.
 set -euo pipefail

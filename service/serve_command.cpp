@@ -29,7 +29,7 @@ constexpr std::string_view kServeUsage =
     "usage: radiosity serve --data DIR [options]\n"
     "\n"
     "Runs the job service: a job database and job folders in DIR, a pool of workers that bake\n"
-    "queued jobs (each bake a child process), and the HTTP endpoint (see README.md, 'HTTP API').\n"
+    "queued jobs (each bake a child process), and the HTTP endpoint (see docs/http-api.md).\n"
     "Jobs that were running when the server stopped are queued again when it starts.\n"
     "\n"
     "options:\n"

@@ -643,7 +643,7 @@ TEST(Cli, BadSpectrumFileFailsNamingTheLine) {
 }
 
 // A sodium lamp in the Cornell box: the plan must run bands and say why, and the bake answers
-// illuminance queries (the physics is the enclosure test's, tests/engine/spectral_enclosure_test.cpp).
+// illuminance queries (the physics is the enclosure test's, tests/engine/spectral/spectral_enclosure_test.cpp).
 TEST(Cli, SodiumLampBakesInBandsAndTheReportSaysWhy) {
   const fs::path dir = test::freshTempDir("cli_spectrum_sodium");
   const fs::path out = dir / "out";

@@ -38,7 +38,7 @@ double directLux(const Vec3& x, const Vec3& n) {
 }
 
 // The mean is a global balance that neither the mesh nor the order effect changes (see
-// FluxBalance in tests/engine/shooting_solver_test.cpp), so a coarse mesh (2 m elements at the
+// FluxBalance in tests/engine/solver/shooting_solver_test.cpp), so a coarse mesh (2 m elements at the
 // finest, a loose oracle) and one pass answer it: at ρ = 0.999 the room needs ~15 000 shots,
 // 30 s at this mesh and several minutes at the default one. `residual`: the unshot fraction left
 // leaves a deficit of about residual × ρ of the mean (that power would still bounce 1/(1 − ρ)

@@ -113,7 +113,9 @@ const std::vector<uint32_t>& LinkSet::of(uint32_t surface) {
     // The record is the receivers' indices, then kEnclosedMark when the surface is enclosed.
     if (auto bytes = mesh_.store.get(key)) {
       links_[surface].resize(bytes->size() / sizeof(uint32_t));
-      std::memcpy(links_[surface].data(), bytes->data(), links_[surface].size() * sizeof(uint32_t));
+      // A surface that sees nothing has an empty record (and memcpy no null pointers).
+      if (!links_[surface].empty())
+        std::memcpy(links_[surface].data(), bytes->data(), links_[surface].size() * sizeof(uint32_t));
       enclosed_[surface] = !links_[surface].empty() && links_[surface].back() == kEnclosedMark;
       if (enclosed_[surface]) links_[surface].pop_back();
     } else {

@@ -106,6 +106,18 @@ CheckpointStore openCheckpointStore(const std::filesystem::path& out_dir, const 
   return c;
 }
 
+// The gathering solver's refusals (its Haar-only basis, max_links) name the scene; the shooting
+// solver's errors pass as they are.
+template <class F>
+auto namingTheSceneForGathering(const std::string& scene_name, const BakeOptions& options, F&& f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    if (options.solver != SolverKind::gathering) throw;
+    throw InputError(scene_name + ": " + e.what());
+  }
+}
+
 struct Solved {
   SolveStats stats;
   std::optional<spectral::ChannelSolveStats> channels;  // a spectral bake's channel groups
@@ -128,15 +140,7 @@ Solved solve(const std::string& scene_name, const PreparedScene& p, const Plan& 
   clock.start(resumed ? "solve_resumed" : "solve");
   Solved solved;
   SolveStats& stats = solved.stats;
-  if (options.solver == SolverKind::gathering) {
-    try {
-      stats = solver.solve(report_progress);
-    } catch (const InputError& e) {
-      throw InputError(scene_name + ": " + e.what());
-    }
-  } else {
-    stats = solver.solve(report_progress);
-  }
+  stats = namingTheSceneForGathering(scene_name, options, [&] { return solver.solve(report_progress); });
   clock.stop();
   if (plan.spectral_solve) {
     clock.start("spectral_solve");
@@ -151,16 +155,11 @@ Solved solve(const std::string& scene_name, const PreparedScene& p, const Plan& 
   return solved;
 }
 
-// The solver the spec names, on a fresh mesh. The gathering solver's refusals (its Haar-only
-// basis) name the scene, as its solve's do.
+// The solver the spec names, on a fresh mesh.
 std::unique_ptr<Solver> createSolver(const std::string& scene_name, const PreparedScene& p, const BakeOptions& options,
                                      storage::ElementStore& store) {
-  try {
-    return Solver::create(p.scene, p.polygons, *p.visibility, store, options);
-  } catch (const InputError& e) {
-    if (options.solver != SolverKind::gathering) throw;
-    throw InputError(scene_name + ": " + e.what());
-  }
+  return namingTheSceneForGathering(scene_name, options,
+                                    [&] { return Solver::create(p.scene, p.polygons, *p.visibility, store, options); });
 }
 
 // convergence.svg and preview.png, seen from the scene's first camera when it has one.

@@ -164,7 +164,7 @@ std::unique_ptr<Solver> createSolver(const std::string& scene_name, const Prepar
 
 // convergence.svg and preview.png, seen from the scene's first camera when it has one.
 void writeConvergenceAndPreview(const PreparedScene& p, const Solution& solution, const SolveStats& stats,
-                                const std::filesystem::path& out_dir) {
+                                const TexelIrradiance& texels, const std::filesystem::path& out_dir) {
   std::vector<ConvergenceSample> samples;
   for (const auto& c : stats.convergence) samples.push_back({c.t_s, c.residual});
   writeConvergenceSvg(samples, out_dir / "convergence.svg");
@@ -172,7 +172,8 @@ void writeConvergenceAndPreview(const PreparedScene& p, const Solution& solution
   if (!p.scene.cameras.empty()) camera = p.scene.cameras.front();
   const int width = 512;
   const int height = std::clamp(static_cast<int>(width / (camera ? camera->aspect : 4.0 / 3.0)), 64, 1024);
-  renderPreview(p.scene, p.polygons, solution, *p.visibility, camera, width, height, out_dir / "preview.png");
+  renderPreview(p.scene, p.polygons, solution, *p.visibility, camera, width, height, out_dir / "preview.png",
+                &texels);
 }
 
 }  // namespace
@@ -222,12 +223,13 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   BakeOptions lightmap_options = options;
   if (plan.memory) lightmap_options.lightmap_page_size = plan.memory->page_size;
   const Atlas atlas = Atlas::build(p.polygons, solution, lightmap_options);
-  const auto pages = writeLightmapPages(p.polygons, solution, atlas, out_dir);
+  const auto texels = makeTexelIrradiance(options.lightmap_texels, p.scene, p.polygons, solution, *p.visibility);
+  const auto pages = writeLightmapPages(p.polygons, solution, atlas, out_dir, *texels);
   const GlbExportStats glb = writeLightmappedGlb(p.scene, p.polygons, solution, atlas, out_dir / "scene.glb");
   clock.stop();
 
   clock.start("preview");
-  writeConvergenceAndPreview(p, solution, stats, out_dir);
+  writeConvergenceAndPreview(p, solution, stats, *texels, out_dir);
   clock.stop();
 
   if (!points.empty()) {

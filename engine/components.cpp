@@ -161,6 +161,8 @@ constexpr std::array kSolvers{Named<SolverKind>{"shooting", SolverKind::shooting
                               Named<SolverKind>{"gathering", SolverKind::gathering, kGatheringParameters}};
 constexpr std::array kInputGeometries{Named<InputGeometry>{"polygons", InputGeometry::polygons},
                                       Named<InputGeometry>{"triangles", InputGeometry::triangles}};
+constexpr std::array kTexelMethods{Named<TexelMethod>{"gathered", TexelMethod::gathered},
+                                   Named<TexelMethod>{"element", TexelMethod::element}};
 constexpr std::array kOracles{Named<OracleKind>{"transfer_error", OracleKind::transfer_error, kOracleParameters}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic, kBandParameters},
                                Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
@@ -211,6 +213,7 @@ const std::array kKinds{
     kindOf<kOracles, &BakeOptions::oracle>("oracle"),
     kindOf<kSpectral, &BakeOptions::spectral>("spectral"),
     kindOf<kInputGeometries, &BakeOptions::input_geometry>("input_geometry"),
+    kindOf<kTexelMethods, &BakeOptions::lightmap_texels>("lightmap_texels"),
 };
 
 const Kind& kindNamed(std::string_view key) {

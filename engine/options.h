@@ -39,6 +39,9 @@ struct SpectrumAssignment {
 // How the input triangles become the surfaces the solver meshes: merged into complex planar
 // polygons (concave, with holes), or each triangle on its own.
 enum class InputGeometry { polygons, triangles };
+// What a lightmap texel holds (output/texel_irradiance.h): the light gathered at the texel, or
+// the element function evaluated there.
+enum class TexelMethod { gathered, element };
 
 struct BakeOptions {
   InputGeometry input_geometry = InputGeometry::polygons;
@@ -129,6 +132,7 @@ struct BakeOptions {
   bool points_series = false;
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
+  TexelMethod lightmap_texels = TexelMethod::gathered;
   size_t target_texels = 1u << 19;
   int lightmap_page_size = 2048;
 };

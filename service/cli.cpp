@@ -104,6 +104,8 @@ constexpr std::string_view kBakeUsage =
     "  --mesh-cache SIZE      keep at most SIZE of the shooting solve's hierarchies in memory,\n"
     "                         the rest paged to DIR/checkpoint.sqlite (needs checkpoints on)\n"
     "  --threads N            worker threads, 0 for all cores (0)\n"
+    "  --lightmap-texels NAME  what a lightmap texel holds (available: {lightmap_texels}):\n"
+    "                         the light gathered at the texel, or the element function (gathered)\n"
     "  --texel-size METRES    lightmap texel edge, 0 to pick one from the scene (0)\n"
     "  --points FILE.csv      also write illuminance at these points (header x,y,z,nx,ny,nz)\n"
     "  --points-series        with --points, also record the illuminance there while the\n"
@@ -189,6 +191,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--strip-aspect", "strip_aspect"},
     SharedOption{"--memory-budget", "memory_budget_mib"},
     SharedOption{"--mesh-cache", "mesh_cache_mib"},
+    SharedOption{"--lightmap-texels", "lightmap_texels"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

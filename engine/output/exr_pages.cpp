@@ -90,6 +90,7 @@ bool overlapsBox(const std::array<Vec2, 3>& tri, const Vec2& lo, const Vec2& hi)
 struct ChartTexel {
   uint8_t inside_samples = 0;  // bit k: sub-sample k lies inside the polygon
   bool overlaps = false;       // the texel's square meets the polygon
+  bool centre_inside = false;  // the texel's centre lies inside the polygon
   Vec2 fallback{0.0};          // a frame point inside texel and polygon (texel units)
 };
 
@@ -99,7 +100,7 @@ constexpr std::array<Vec2, 4> kSubSamples{Vec2(0.25, 0.25), Vec2(0.75, 0.25), Ve
 std::vector<ChartTexel> classifyTexels(const Polygon& polygon, const Chart& chart) {
   std::vector<ChartTexel> texels(static_cast<size_t>(chart.width) * chart.height);
   if (polygon.local_tris.empty()) {  // no outline known: the whole frame is the polygon
-    for (ChartTexel& t : texels) t = {0xF, true, Vec2(0.5)};
+    for (ChartTexel& t : texels) t = {0xF, true, true, Vec2(0.5)};
     for (int j = 0; j < chart.height; ++j)
       for (int i = 0; i < chart.width; ++i)
         texels[static_cast<size_t>(j) * chart.width + i].fallback = Vec2(i + 0.5, j + 0.5);
@@ -122,28 +123,23 @@ std::vector<ChartTexel> classifyTexels(const Polygon& polygon, const Chart& char
         for (size_t k = 0; k < kSubSamples.size(); ++k)
           if (insideTriangle(tri, box_lo + kSubSamples[k])) t.inside_samples |= uint8_t(1u << k);
         if (!t.overlaps) t.fallback = closestOnTriangle(tri, box_lo + Vec2(0.5));
+        t.centre_inside = t.centre_inside || insideTriangle(tri, box_lo + Vec2(0.5));
         t.overlaps = true;
       }
   }
   return texels;
 }
 
-Rgb texelIrradiance(const SurfaceHierarchy& h, const Chart& chart, int i, int j,
-                    const ChartTexel& texel) {
+// The site a texel stands for: its centre when that lies in the polygon, else the point of the
+// polygon nearest to it in the texel; and its sub-samples inside the polygon.
+TexelSite siteOf(const Chart& chart, int i, int j, const ChartTexel& texel) {
   const Vec2 inv(1.0 / chart.width, 1.0 / chart.height);
-  Rgb sum(0.0);
-  int n = 0;
-  for (size_t k = 0; k < kSubSamples.size(); ++k) {
-    if (!(texel.inside_samples & (1u << k))) continue;
-    const Vec2 st = (Vec2(i, j) + kSubSamples[k]) * inv;
-    sum += h.valueAt(Field::irradiance, st.x, st.y);
-    ++n;
-  }
-  if (n == 0) {
-    const Vec2 st = texel.fallback * inv;
-    return h.valueAt(Field::irradiance, st.x, st.y);
-  }
-  return sum / double(n);
+  TexelSite site;
+  site.st = (texel.centre_inside ? Vec2(i + 0.5, j + 0.5) : texel.fallback) * inv;
+  for (size_t k = 0; k < kSubSamples.size(); ++k)
+    if (texel.inside_samples & (1u << k)) site.sub[site.sub_count++] = (Vec2(i, j) + kSubSamples[k]) * inv;
+  if (site.sub_count == 0) site.st = texel.fallback * inv;
+  return site;
 }
 
 // Breadth-first flood from the filled texels of the region [x0, x1) × [y0, y1): every
@@ -172,20 +168,27 @@ void floodFill(LightmapImage& page, std::vector<uint8_t>& filled, int x0, int y0
   }
 }
 
-void renderChart(const Polygon& polygon, const Solution& solution, const Chart& chart,
+void renderChart(const Polygon& polygon, const TexelIrradiance& source, const Chart& chart,
                  LightmapImage& page, std::vector<uint8_t>& filled) {
   const std::vector<ChartTexel> texels = classifyTexels(polygon, chart);
   const bool any_inside =
       std::any_of(texels.begin(), texels.end(), [](const ChartTexel& t) { return t.overlaps; });
-  const auto hierarchy = solution.hierarchy(chart.surface);
+  std::vector<TexelSite> sites;
+  std::vector<std::pair<int, int>> where;
   for (int j = 0; j < chart.height; ++j)
     for (int i = 0; i < chart.width; ++i) {
       ChartTexel t = texels[static_cast<size_t>(j) * chart.width + i];
       if (!t.overlaps && any_inside) continue;
-      if (!any_inside) t = {0xF, true, Vec2(i + 0.5, j + 0.5)};  // degenerate outline
-      page.set(chart.x + i, chart.y + j, texelIrradiance(*hierarchy, chart, i, j, t));
-      filled[static_cast<size_t>(chart.y + j) * page.width + chart.x + i] = 1;
+      if (!any_inside) t = {0xF, true, true, Vec2(i + 0.5, j + 0.5)};  // degenerate outline
+      sites.push_back(siteOf(chart, i, j, t));
+      where.emplace_back(chart.x + i, chart.y + j);
     }
+  const std::vector<Rgb> values = source.evaluate(chart.surface, sites);
+  for (size_t k = 0; k < sites.size(); ++k) {
+    const auto [x, y] = where[k];
+    page.set(x, y, values[k]);
+    filled[static_cast<size_t>(y) * page.width + x] = 1;
+  }
   // The chart's own cell: frame texels outside the polygon, then the padding ring.
   const int p = Atlas::kPadding;
   const int x0 = std::max(chart.x - p, 0), y0 = std::max(chart.y - p, 0);
@@ -210,7 +213,7 @@ std::string lightmapPageUri(int page) {
 }
 
 LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
-                                 const Atlas& atlas, int page) {
+                                 const Atlas& atlas, int page, const TexelIrradiance& source) {
   const int size = atlas.pageSize();
   LightmapImage image(size, size);
   std::vector<uint8_t> filled(size_t(size) * size, 0);
@@ -221,28 +224,47 @@ LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Sol
   tbb::parallel_for(size_t(0), charts.size(), [&](size_t c) {
     const Chart& chart = *charts[c];
     const Polygon& polygon = polygons.at(solution.surfaces.at(chart.surface).polygon);
-    renderChart(polygon, solution, chart, image, filled);
+    renderChart(polygon, source, chart, image, filled);
   });
   floodFill(image, filled, 0, 0, size, size, kFreeDilation);
   return image;
 }
 
+LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
+                                 const Atlas& atlas, int page) {
+  return renderLightmapPage(polygons, solution, atlas, page, ElementTexels(solution));
+}
+
+std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
+                                               const Atlas& atlas, const TexelIrradiance& source) {
+  std::vector<LightmapImage> pages;
+  for (int p = 0; p < atlas.pageCount(); ++p) pages.push_back(renderLightmapPage(polygons, solution, atlas, p, source));
+  return pages;
+}
+
 std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
                                                const Solution& solution, const Atlas& atlas) {
   std::vector<LightmapImage> pages;
-  for (int p = 0; p < atlas.pageCount(); ++p) pages.push_back(renderLightmapPage(polygons, solution, atlas, p));
+  const ElementTexels source(solution);
+  for (int p = 0; p < atlas.pageCount(); ++p) pages.push_back(renderLightmapPage(polygons, solution, atlas, p, source));
   return pages;
 }
 
 std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,
                                             const std::filesystem::path& out_dir) {
+  return writeLightmapPages(polygons, solution, atlas, out_dir, ElementTexels(solution));
+}
+
+std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
+                                            const Atlas& atlas, const std::filesystem::path& out_dir,
+                                            const TexelIrradiance& source) {
   std::filesystem::create_directories(out_dir / "lightmaps");
   std::vector<std::string> uris;
   // One page in memory at a time: a page is 48 MiB of float texels at 2048².
   for (int p = 0; p < atlas.pageCount(); ++p) {
     uris.push_back(lightmapPageUri(p));
-    writeExr(out_dir / uris.back(), renderLightmapPage(polygons, solution, atlas, p));
+    writeExr(out_dir / uris.back(), renderLightmapPage(polygons, solution, atlas, p, source));
   }
   return uris;
 }

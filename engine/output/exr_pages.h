@@ -4,6 +4,7 @@
 // (half floats overflow at 65504, direct sunlight reaches 1e5 lux).
 #include "engine/core/types.h"
 #include "engine/output/atlas.h"
+#include "engine/output/texel_irradiance.h"
 #include "engine/scene/polygon.h"
 #include "engine/mesh/solution.h"
 
@@ -33,17 +34,25 @@ struct LightmapImage {
 // "lightmaps/page_007.exr": the page's path relative to the bake directory (and to scene.glb).
 std::string lightmapPageUri(int page);
 
-// Texel value = mean irradiance at the 2×2 sub-samples of the texel that lie inside the
-// polygon (texels of the frame rectangle outside the polygon take their nearest inside
-// texel), then dilation: each chart's padding ring copies the nearest chart texel outward,
-// and free page texels within a few texels of a chart copy the nearest filled texel.
+// Texel value = `source` at the texel's site (texel_irradiance.h: its centre when that lies in
+// the polygon, else the polygon's nearest point in the texel) for every texel meeting the
+// polygon (texels of the frame rectangle outside it take their nearest such texel), then
+// dilation: each chart's padding ring copies the nearest chart texel outward, and free page
+// texels within a few texels of a chart copy the nearest filled texel.
+LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
+                                 const Atlas& atlas, int page, const TexelIrradiance& source);
+// Every page, all in memory (tests; the bake writes them one at a time).
+std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
+                                               const Atlas& atlas, const TexelIrradiance& source);
+// Renders and writes every page under out_dir, holding one page at a time; returns the uris relative to out_dir.
+std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
+                                            const Atlas& atlas, const std::filesystem::path& out_dir,
+                                            const TexelIrradiance& source);
+// The same with the element method (ElementTexels): the element functions at the texels.
 LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
                                  const Atlas& atlas, int page);
-// Every page, all in memory (tests; the bake writes them one at a time).
 std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
                                                const Solution& solution, const Atlas& atlas);
-
-// Renders and writes every page under out_dir, holding one page at a time; returns the uris relative to out_dir.
 std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,
                                             const std::filesystem::path& out_dir);

@@ -80,7 +80,7 @@ constexpr size_t kBandPixels = 8192;
 // Shades a band's hits grouped by surface, so that a paged-out hierarchy is read once per band
 // and one is held at a time (a floor is megabytes).
 void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
-                    std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance) {
+                    const TexelIrradiance& texels, std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance) {
   std::sort(hits.begin(), hits.end(), [](const PixelHit& a, const PixelHit& b) {
     return a.surface != b.surface ? a.surface < b.surface : a.pixel < b.pixel;
   });
@@ -88,11 +88,16 @@ void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, co
     const int32_t surface = hits[begin].surface;
     size_t end = begin;
     while (end < hits.size() && hits[end].surface == surface) ++end;
-    const auto h = surface >= 0 ? solution.hierarchy(uint32_t(surface)) : nullptr;
+    std::vector<Rgb> irradiance;
+    if (surface >= 0) {
+      std::vector<TexelSite> sites(end - begin);
+      for (size_t k = begin; k < end; ++k) sites[k - begin].st = hits[k].st;
+      irradiance = texels.evaluate(uint32_t(surface), sites);
+    }
     for (size_t k = begin; k < end; ++k) {
       const PixelHit& hit = hits[k];
       Rgb c = emittedAt(scene, polygons, hit);
-      if (h) c = solution.surfaces[surface].reflectance * h->valueAt(Field::irradiance, hit.st.x, hit.st.y) / kPi + c;
+      if (surface >= 0) c = solution.surfaces[surface].reflectance * irradiance[k - begin] / kPi + c;
       radiance[hit.pixel] = glm::vec3(c);
     }
     begin = end;
@@ -144,7 +149,9 @@ Camera choosePreviewCamera(const Scene& scene, const Visibility& vis) {
 
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
                             const Solution& solution, const Visibility& vis,
-                            const Camera& camera, int width, int height) {
+                            const Camera& camera, int width, int height, const TexelIrradiance* texels) {
+  const ElementTexels element_texels(solution);
+  const TexelIrradiance& source = texels ? *texels : element_texels;
   if (width <= 0 || height <= 0) throw std::invalid_argument("preview size must be positive");
   PreviewImage image{width, height, std::vector<glm::vec3>(size_t(width) * height, glm::vec3(0.0f))};
   const Vec3 forward = glm::normalize(camera.forward);
@@ -173,7 +180,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
     hits.clear();
     for (const auto& t : traced)
       if (t) hits.push_back(*t);
-    shadeBySurface(scene, polygons, solution, hits, image.radiance);
+    shadeBySurface(scene, polygons, solution, source, hits, image.radiance);
   }
   return image;
 }
@@ -181,9 +188,9 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
 void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
                    const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
-                   const std::filesystem::path& path) {
+                   const std::filesystem::path& path, const TexelIrradiance* texels) {
   const Camera cam = camera ? *camera : choosePreviewCamera(scene, vis);
-  const PreviewImage image = renderRadiance(scene, polygons, solution, vis, cam, width, height);
+  const PreviewImage image = renderRadiance(scene, polygons, solution, vis, cam, width, height, texels);
   const double scale = exposureScale(image);
   std::vector<uint8_t> pixels;
   pixels.reserve(image.radiance.size() * 3);

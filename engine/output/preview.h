@@ -5,6 +5,7 @@
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 #include "engine/mesh/solution.h"
+#include "engine/output/texel_irradiance.h"
 #include "engine/visibility/visibility.h"
 
 #include <glm/vec3.hpp>
@@ -28,16 +29,18 @@ struct PreviewImage {
   std::vector<glm::vec3> radiance;
 };
 
-// Linear radiance per pixel (black where the ray hits nothing).
+// Linear radiance per pixel (black where the ray hits nothing), the irradiance at each hit from
+// `texels` (the lightmaps' own method), else the element functions.
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
                             const Solution& solution, const Visibility& vis,
-                            const Camera& camera, int width, int height);
+                            const Camera& camera, int width, int height,
+                            const TexelIrradiance* texels = nullptr);
 
 // Renders from `camera`, or from choosePreviewCamera when it is empty, and writes an 8-bit
 // sRGB PNG. Throws std::runtime_error naming the file when it cannot be written.
 void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
                    const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
-                   const std::filesystem::path& path);
+                   const std::filesystem::path& path, const TexelIrradiance* texels = nullptr);
 
 }  // namespace rad

@@ -1,0 +1,290 @@
+#include "engine/output/texel_irradiance.h"
+
+#include "engine/core/sampling.h"
+#include "engine/kernel/emitter_samples.h"
+#include "engine/kernel/form_factor.h"
+#include "engine/kernel/light_irradiance.h"
+#include "engine/mesh/hierarchy.h"
+#include "engine/solver/sky_light.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace rad {
+namespace {
+
+// An emitter part nearer than this many diameters is cut: its rays fan out.
+constexpr double kNearDiameters = 2.0;
+constexpr int kMaxEmitterLevels = 4;
+// A leaf whose four direct samples differ by more than this share of their largest is
+// averaged over a 4 × 4 grid: a shadow edge crosses it.
+constexpr double kLeafDirectSpread = 0.05;
+constexpr int kLeafPenumbraSamples = 4;
+// The reflected light's plane is fitted to the leaves a 5 × 5 grid two leaves wide meets, within
+// kFitRadius leaves; a leaf whose light differs from the point's own leaf's by more than
+// kLeafDifference (a share of the larger) counts only when the point sees its centroid.
+constexpr int kFitTaps = 5;
+constexpr double kFitRadius = 1.25;
+constexpr double kLeafDifference = 0.1;
+constexpr double kFitConditioning = 1e-3;
+// The cosine rays per axis of the closure test.
+constexpr int kClosureRaysPerAxis = 4;
+
+std::vector<FrameRect> quarters(const FrameRect& r) {
+  const double sm = 0.5 * (r.s0 + r.s1), tm = 0.5 * (r.t0 + r.t1);
+  return {{r.s0, r.t0, sm, tm}, {sm, r.t0, r.s1, tm}, {r.s0, tm, sm, r.t1}, {sm, tm, r.s1, r.t1}};
+}
+
+double formFactorOf(const Frame& frame, const Vec3& emitter_normal, const Pieces& pieces, const Vec3& x,
+                    const Vec3& n) {
+  double f = 0.0;
+  for (const auto& piece : pieces) f += pointPolygonFormFactor(x, n, toWorld(frame, piece), emitter_normal);
+  return std::max(f, 0.0);
+}
+
+Vec3 surfacePoint(const Frame& frame, const Vec2& st) { return frame.point(st.x, st.y); }
+
+}  // namespace
+
+std::vector<Rgb> ElementTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
+  const auto h = solution_.hierarchy(surface);
+  std::vector<Rgb> out;
+  out.reserve(sites.size());
+  for (const TexelSite& site : sites) {
+    if (site.sub_count == 0) {
+      out.push_back(h->valueAt(Field::irradiance, site.st.x, site.st.y));
+      continue;
+    }
+    Rgb sum(0.0);
+    for (int k = 0; k < site.sub_count; ++k) sum += h->valueAt(Field::irradiance, site.sub[k].x, site.sub[k].y);
+    out.push_back(sum / double(site.sub_count));
+  }
+  return out;
+}
+
+DirectLight::DirectLight(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
+                         const Visibility& vis)
+    : scene_(scene), vis_(vis) {
+  for (const Surface& s : solution.surfaces)
+    if (s.exitance != Rgb(0.0)) {
+      const Polygon& p = polygons.at(s.polygon);
+      emitters_.push_back({p.frame, s.normal, s.exitance, polygonPieces(p)});
+    }
+}
+
+// The closed-form factor of the part times the share of it the point sees: four samples where
+// they agree and the part is not near, else the part's quarters, down to a kernel-weighted
+// 5 × 5 grid.
+double DirectLight::emitterVisibleFormFactor(const Emitter& e, const Vec3& x, const Vec3& n, const FrameRect& r,
+                                             const Pieces& pieces, int level) const {
+  const double f = formFactorOf(e.frame, e.normal, pieces, x, n);
+  if (f <= 0.0) return 0.0;
+  const Vec3 origin = x + vis_.epsilon() * n;
+  const Vec3 centre = e.frame.point(0.5 * (r.s0 + r.s1), 0.5 * (r.t0 + r.t1));
+  const double diameter = glm::length((r.s1 - r.s0) * e.frame.u + (r.t1 - r.t0) * e.frame.v);
+  const bool near = glm::length(centre - x) < kNearDiameters * diameter;
+  if (!near) {
+    const double v = visibleFraction(vis_, origin, n, emitterSamples(e.frame, r, pieces, e.normal, vis_.epsilon()));
+    if (v <= 0.0 || v >= 1.0) return f * v;
+  }
+  if (level + 1 < kMaxEmitterLevels) {
+    double sum = 0.0;
+    for (const FrameRect& q : quarters(r)) {
+      const Pieces p = clipPieces(pieces, q.s0, q.t0, q.s1, q.t1);
+      if (!p.empty()) sum += emitterVisibleFormFactor(e, x, n, q, p, level + 1);
+    }
+    return sum;
+  }
+  return f * kernelWeightedVisibleFraction(
+                 vis_, origin, n, penumbraSamples(e.frame, r, pieces, e.normal, vis_.epsilon(), kPenumbraSamplesPerAxis),
+                 e.normal);
+}
+
+Rgb DirectLight::at(const Vec3& x, const Vec3& n) const {
+  Rgb e(0.0);
+  for (const PunctualLight& light : scene_.lights) e += punctualIrradiance(light, vis_, x, n);
+  if (scene_.sky) e += skyIrradiance(*scene_.sky, vis_, x, n).irradiance;
+  for (const Emitter& emitter : emitters_)
+    e += emitter.exitance * emitterVisibleFormFactor(emitter, x, n, FrameRect{0.0, 0.0, 1.0, 1.0}, emitter.pieces, 0);
+  return e;
+}
+
+GatheredTexels::GatheredTexels(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
+                               const Visibility& vis)
+    : polygons_(polygons), solution_(solution), vis_(vis), direct_(scene, polygons, solution, vis),
+      leaves_(solution.surfaces.size()) {
+  tbb::parallel_for(size_t(0), solution.surfaces.size(), [&](size_t s) { leaves_[s] = leafIndirect(uint32_t(s)); });
+}
+
+bool GatheredTexels::closedAt(const Vec3& x, const Vec3& n) const {
+  const Vec3 origin = x + vis_.epsilon() * n;
+  const auto first = vis_.intersect(origin, n, 0.0, vis_.farDistance());
+  if (!first || !first->back) return false;
+  Vec3 a, b;
+  orthonormalBasis(n, a, b);
+  int back = 0;
+  for (int j = 0; j < kClosureRaysPerAxis; ++j)
+    for (int i = 0; i < kClosureRaysPerAxis; ++i) {
+      const Vec3 d = cosineDirection(a, b, n, (i + 0.5) / kClosureRaysPerAxis,
+                                     2.0 * std::numbers::pi * (j + 0.5) / kClosureRaysPerAxis);
+      const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
+      back += hit && hit->back;
+    }
+  return 2 * back >= kClosureRaysPerAxis * kClosureRaysPerAxis;
+}
+
+// Each leaf's mean irradiance less its mean direct light, over its open part: the light the leaf
+// got from other surfaces' reflection, which varies slowly and so survives a filter one leaf wide.
+GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
+  const Surface& s = solution_.surfaces[surface];
+  const Polygon& polygon = polygons_.at(s.polygon);
+  const Pieces all = polygonPieces(polygon);
+  const auto h = solution_.hierarchy(surface);
+  LeafLight out{std::vector<glm::vec3>(h->elements.size(), glm::vec3(0.0f)),
+                std::vector<float>(h->elements.size(), 0.0f), std::vector<Vec2>(h->elements.size(), Vec2(0.0))};
+  const double eps = vis_.epsilon();
+  // The mean direct light over the open points, the open share, and the spread of the direct
+  // light's luminance over them (a share of the largest).
+  struct Means {
+    Rgb direct{0.0};
+    double open = 0.0, spread = 0.0;
+    Vec2 centre{0.0};
+  };
+  const auto meansOver = [&](const std::vector<Vec3>& points) {
+    Means m;
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    int open = 0;
+    for (const Vec3& x : points) {
+      if (closedAt(x, s.normal)) continue;
+      const Rgb d = direct_.at(x, s.normal);
+      m.direct += d;
+      m.centre += polygon.frame.local(x);
+      ++open;
+      lo = std::min(lo, luminance(d));
+      hi = std::max(hi, luminance(d));
+    }
+    if (open == 0) return m;
+    m.direct /= double(open);
+    m.centre /= double(open);
+    m.open = double(open) / double(points.size());
+    m.spread = hi > 0.0 ? (hi - lo) / hi : 0.0;
+    return m;
+  };
+  for (size_t k = 0; k < h->elements.size(); ++k) {
+    const Element& leaf = h->elements[k];
+    if (!leaf.isLeaf() || leaf.coverage <= 0.0) continue;
+    const FrameRect r = rectOf(leaf);
+    const Pieces pieces = clipPieces(all, r.s0, r.t0, r.s1, r.t1);
+    if (pieces.empty()) continue;
+    const std::vector<Vec3> points = emitterSamples(polygon.frame, r, pieces, s.normal, eps);
+    if (points.empty()) continue;
+    Means m = meansOver(points);
+    if (m.spread > kLeafDirectSpread || (m.open > 0.0 && m.open < 1.0)) {
+      const auto grid = penumbraSamples(polygon.frame, r, pieces, s.normal, eps, kLeafPenumbraSamples);
+      if (!grid.empty()) m = meansOver(grid);
+    }
+    if (m.open <= 0.0) continue;
+    // E = open · (D + I) over the leaf: the open part's reflected light is E / open − D.
+    out.indirect[k] = glm::vec3(leaf.irradiance / m.open - m.direct);
+    out.open[k] = float(m.open);
+    out.centre[k] = m.centre;
+  }
+  return out;
+}
+
+// The reflected light at st: the plane fitted to the leaves met by a 5 × 5 grid two leaves wide
+// around st, each at its centroid, weighted (1 − d/R)² with R 1.25 leaves.
+Rgb GatheredTexels::reflectedAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
+                                const Vec3& lift, const Vec2& st) const {
+  const int32_t own = h.leafIndexAt(st.x, st.y);
+  const Element& at = h.elements[own];
+  const Vec2 size(at.s1 - at.s0, at.t1 - at.t0);
+  const Vec2 metres(glm::length(frame.u), glm::length(frame.v));
+  const double radius = kFitRadius * std::max(size.x * metres.x, size.y * metres.y);
+  int32_t found[kFitTaps * kFitTaps];
+  int count = 0;
+  for (int b = 0; b < kFitTaps; ++b)
+    for (int a = 0; a < kFitTaps; ++a) {
+      const Vec2 offset(double(a) / (kFitTaps - 1) - 0.5, double(b) / (kFitTaps - 1) - 0.5);
+      const Vec2 q = glm::clamp(st + 2.0 * offset * size, Vec2(0.0), Vec2(1.0));
+      const int32_t k = h.leafIndexAt(q.x, q.y);
+      if (leaves.open[k] <= 0.0f || std::find(found, found + count, k) != found + count) continue;
+      found[count++] = k;
+    }
+  const Vec3 x = frame.point(st.x, st.y) + lift;
+  const double own_luminance = luminance(Rgb(leaves.indirect[own]));
+  // Normal equations of the weighted plane fit, in metres about st.
+  double m[3][3] = {}, w_sum = 0.0;
+  Rgb rhs[3] = {Rgb(0.0), Rgb(0.0), Rgb(0.0)}, mean(0.0);
+  Rgb lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (int i = 0; i < count; ++i) {
+    const int32_t k = found[i];
+    const Vec2 d = (leaves.centre[k] - st) * metres;
+    const double dist = glm::length(d);
+    if (dist >= radius && k != own) continue;
+    const Rgb v(leaves.indirect[k]);
+    const double other = luminance(v);
+    const bool differs = std::abs(other - own_luminance) > kLeafDifference * std::max(other, own_luminance);
+    if (k != own && differs && vis_.occluded(x, frame.point(leaves.centre[k].x, leaves.centre[k].y) + lift)) continue;
+    const double w = k == own && dist >= radius ? 1e-3 : std::pow(1.0 - dist / radius, 2) + 1e-6;
+    const double basis[3] = {1.0, d.x, d.y};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) m[r][c] += w * basis[r] * basis[c];
+      rhs[r] += w * basis[r] * v;
+    }
+    mean += w * v;
+    w_sum += w;
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
+  }
+  if (w_sum <= 0.0) return glm::max(Rgb(leaves.indirect[own]), Rgb(0.0));
+  mean /= w_sum;
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  // Fewer than three leaves off one line: the weighted mean.
+  const double scale = m[0][0] * m[1][1] * m[2][2];
+  if (!(scale > 0.0) || std::abs(det) < kFitConditioning * scale) return glm::max(mean, Rgb(0.0));
+  // The plane's value at st: Cramer's rule for the constant term.
+  const Rgb value = (rhs[0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (rhs[1] * m[2][2] - m[1][2] * rhs[2]) +
+                     m[0][2] * (rhs[1] * m[2][1] - m[1][1] * rhs[2])) /
+                    det;
+  // An extrapolation stays within half the neighbours' spread of their range.
+  const Rgb spread = 0.5 * (hi - lo);
+  return glm::max(glm::clamp(value, lo - spread, hi + spread), Rgb(0.0));
+}
+
+std::vector<Rgb> GatheredTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
+  const Surface& s = solution_.surfaces[surface];
+  const Polygon& polygon = polygons_.at(s.polygon);
+  const auto h = solution_.hierarchy(surface);
+  const LeafLight& leaves = leaves_[surface];
+  std::vector<Rgb> out;
+  out.reserve(sites.size());
+  const Vec3 lift = vis_.epsilon() * s.normal;
+  for (const TexelSite& site : sites) {
+    const Vec3 x = surfacePoint(polygon.frame, site.st);
+    const int32_t own = h->leafIndexAt(site.st.x, site.st.y);
+    const bool closed = leaves.open[own] < 1.0f && closedAt(x, s.normal);
+    if (closed) {
+      out.push_back(Rgb(0.0));
+      continue;
+    }
+    out.push_back(direct_.at(x, s.normal) + reflectedAt(*h, leaves, polygon.frame, lift, site.st));
+  }
+  return out;
+}
+
+std::unique_ptr<TexelIrradiance> makeTexelIrradiance(TexelMethod method, const Scene& scene,
+                                                     const std::vector<Polygon>& polygons,
+                                                     const Solution& solution, const Visibility& vis) {
+  if (method == TexelMethod::element) return std::make_unique<ElementTexels>(solution);
+  return std::make_unique<GatheredTexels>(scene, polygons, solution, vis);
+}
+
+}  // namespace rad

@@ -1,5 +1,7 @@
 #include "service/photometry_report.h"
 
+#include "engine/photometry/header_text.h"
+
 #include <cstdio>
 #include <string>
 
@@ -21,7 +23,8 @@ nlohmann::json photometryJson(const photometry::PhotometricDistribution& d, cons
   nlohmann::json tilt = nullptr;
   if (p.tilt) tilt = {{"source", p.tilt->source}, {"lamp_geometry", p.tilt->lamp_geometry}, {"angles", p.tilt->angles_deg.size()}};
   return {
-      {"file", file.string()},
+      // A path is bytes on Linux; JSON needs UTF-8 (the header text is converted when parsed).
+      {"file", photometry::headerText(file.string(), file.string().size())},
       {"format", photometry::formatName(p.format)},
       {"photometric_type", photometry::typeName(p.type)},
       {"symmetry", photometry::symmetryName(p.symmetry)},

@@ -2,6 +2,7 @@
 // read as a stream of numbers, so a file that puts several on a line still reads.
 #include "engine/photometry/eulumdat.h"
 
+#include "engine/photometry/header_text.h"
 #include "engine/photometry/number_tokens.h"
 
 #include <algorithm>
@@ -16,10 +17,7 @@ constexpr int kDirectRatios = 10;
 std::string printable(std::string_view s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  std::string out(s.substr(0, 200));
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  return out;
+  return headerText(s);
 }
 
 class LdtParser {

@@ -3,6 +3,7 @@
 #include "engine/photometry/ies.h"
 
 #include "engine/core/safe_path.h"
+#include "engine/photometry/header_text.h"
 #include "engine/photometry/number_tokens.h"
 
 #include <algorithm>
@@ -44,12 +45,7 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::string printable(std::string_view s) {
-  std::string out(s.substr(0, 200));
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  return out;
-}
+std::string printable(std::string_view s) { return headerText(s); }
 
 std::optional<FileFormat> identifierFormat(std::string_view first) {
   const std::string_view id = trim(first);
@@ -158,7 +154,7 @@ class IesParser {
     text << in.rdbuf();
     const std::string content = text.str();
     NumberTokens numbers(content, 1, tilt_path.string());
-    return readTilt(numbers, name);
+    return readTilt(numbers, printable(name));
   }
 
   void readPhotometry(NumberTokens& n) {

@@ -212,6 +212,42 @@ TEST(Cli, PhotometryPrintsHeaderLumensAndTheIntegral) {
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(ldt.out)["lamp_lumens"].get<double>(), 2200.0);
 }
 
+std::string blackQuadsWithALampNode();
+
+// Manufacturers' files are often Latin-1 or CP1252: the header comes out as UTF-8 on every
+// output, and a bake with the file writes a report.json that parses (JSON is UTF-8 only).
+TEST(Cli, PhotometryOfALatin1FileIsUtf8InEveryOutput) {
+  const fs::path dir = test::freshTempDir("cli_photometry_latin1");
+  std::string ies = readText(test::testData() / "photometry/ies/lm63-1995_relative_photometry_with_multiplier.ies");
+  const std::string line = "[TEST] Photometry test file";
+  ASSERT_NE(ies.find(line), std::string::npos);
+  ies.replace(ies.find(line), line.size(), "[TEST] Lumi\xE8re 50\xB0 \x80 \x96 na\xEFve");
+  const fs::path file = writeFile(dir / "latin1.ies", ies);
+  const std::string utf8 = "Lumi\xC3\xA8re 50\xC2\xB0 \xE2\x82\xAC \xE2\x80\x93 na\xC3\xAFve";
+
+  const CliResult json = runCli({"photometry", file.string(), "--json"}, dir);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  ASSERT_GT(j["header"].size(), 0u);
+  EXPECT_EQ(j["header"][0]["key"], "TEST");
+  EXPECT_EQ(j["header"][0]["value"], utf8);
+  const CliResult text = runCli({"photometry", file.string()}, dir);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_TRUE(contains(text.out, "TEST: " + utf8)) << text.out;
+
+  std::string ldt = readText(test::testData() / "photometry/ldt/multiple_lamp_sets.ldt");
+  ldt = "Soci\xE9t\xE9 \xC9" "clairage" + ldt.substr(ldt.find('\n'));
+  const CliResult ldt_json = runCli({"photometry", writeFile(dir / "latin1.ldt", ldt).string(), "--json"}, dir);
+  ASSERT_EQ(ldt_json.exit_code, 0) << ldt_json.err;
+  EXPECT_EQ(nlohmann::json::parse(ldt_json.out)["header"][0]["value"], "Soci\xC3\xA9t\xC3\xA9 \xC3\x89" "clairage");
+
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  const CliResult bake = runCli({"bake", scene.string(), "--out", (dir / "out").string(), "--light", "lamp=" + file.string()}, dir);
+  ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  const nlohmann::json report = nlohmann::json::parse(readText(dir / "out" / "report.json"));
+  EXPECT_EQ(report["scene"]["photometric_lights"], 1);
+}
+
 TEST(Cli, PhotometryRejectsBadUsageAndBadFiles) {
   const fs::path dir = test::freshTempDir("cli_photometry_bad");
   EXPECT_EQ(runCli({"photometry"}, dir).exit_code, 2);

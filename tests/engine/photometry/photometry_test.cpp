@@ -2,6 +2,7 @@
 // tables computed here independently, files rewritten here without their symmetry, and bad
 // input of every kind.
 #include "engine/photometry/eulumdat.h"
+#include "engine/photometry/header_text.h"
 #include "engine/photometry/ies.h"
 #include "engine/photometry/photometry_file.h"
 #include "tests/engine/photometry_reference.h"
@@ -433,7 +434,10 @@ TEST(Photometry, TruncatedAndRandomBytesNeverEscapeAsAnythingButInputError) {
       std::string noisy = text;
       for (int j = 0; j < 8; ++j) noisy[random() % noisy.size()] = static_cast<char>(random() % 256);
       try {
-        photometry::parsePhotometry(noisy, path);
+        // Noise in the header must still come out as UTF-8 (it reaches JSON).
+        const PhotometricDistribution d = photometry::parsePhotometry(noisy, path);
+        for (const auto& [key, value] : d.data().header)
+          EXPECT_TRUE(photometry::isValidUtf8(key) && photometry::isValidUtf8(value)) << path << ": " << key;
       } catch (const InputError&) {
       }
     }

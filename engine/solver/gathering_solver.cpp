@@ -41,6 +41,7 @@ GatheringSolver::GatheringSolver(const Scene& scene, const std::vector<Polygon>&
                                  const Visibility& visibility, storage::ElementStore& store, const BakeOptions& options)
     : Solver(scene, polygons, visibility, store, options),
       links_(mesh_), refiner_(mesh_), direct_pass_(mesh_), checkpoint_(mesh_) {
+  refiner_.setClosure(false);
   if (options.basis != BasisKind::haar)
     throw InputError(std::string("the gathering solver has the haar basis only, not ") + basisName(options.basis));
   const Solution& solution = mesh_.solution;
@@ -63,9 +64,11 @@ std::vector<ReceiverLinks> GatheringSolver::linksFrom(uint32_t source, double in
   for (Element& e : mesh_.solution.hierarchies[source].elements) e.unshot = e.radiosity;
   const std::vector<uint32_t> receivers = links_.of(source);
   std::vector<ReceiverLinks> links;
-  // No closure here: the kernels serve every later radiosity of the source, and a scale fitted
-  // to one distribution over-delivers for another (a closed room of ρ 0.9 read 2% high).
-  refiner_.transfer(source, receivers, mesh_.receiverBlocks(receivers), false, injected_flux, nullptr, &links, stats);
+  // No closure here (setClosure(false) in the constructor): the kernels serve every later
+  // radiosity of the source, and a scale fitted to one distribution over-delivers for another (a
+  // closed room of ρ 0.9 read 2% high). Its deficit is still recorded.
+  refiner_.transfer(source, receivers, mesh_.receiverBlocks(receivers), links_.enclosed(source), injected_flux,
+                    nullptr, &links, stats);
   for (uint32_t r : receivers)
     for (Element& e : mesh_.solution.hierarchies[r].elements) e.gathered = Rgb(0.0);
   clearUnshot(mesh_.solution.hierarchies[source]);

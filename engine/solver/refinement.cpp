@@ -321,15 +321,18 @@ double Refiner::transfer(uint32_t shooter, const std::vector<uint32_t>& receiver
     stats.max_raw_form_factor_sum = form_factor_sum;
     stats.max_form_factor_surface = shooter;
   }
+  if (shot_flux > 0.0 && stats.shot_sums.size() < SolveStats::kMaxShotSums)
+    stats.shot_sums.push_back({shooter, form_factor_sum, enclosed});
   // Quadrature can overshoot by a hair next to the emitter; never let a shot create light. Nor
   // lose it where none can leave (an enclosed shooter's sum is 1).
   const double deficit = 1.0 - form_factor_sum;
-  const bool close = enclosed && form_factor_sum > 0.0 && deficit > 0.0 && deficit < kClosureDeficit;
-  const double scale = form_factor_sum > 1.0 || close ? 1.0 / form_factor_sum : 1.0;
-  if (close) {
+  if (enclosed && shot_flux > 0.0) {
     stats.max_closure_deficit = std::max(stats.max_closure_deficit, deficit);
-    ++stats.closed_shots;
+    ++stats.enclosed_shots;
   }
+  const bool close = restore_closure_ && enclosed && form_factor_sum > 0.0 && deficit > 0.0 && deficit < kClosureDeficit;
+  const double scale = form_factor_sum > 1.0 || close ? 1.0 / form_factor_sum : 1.0;
+  if (close) ++stats.closed_shots;
   if (scale != 1.0 && keep)
     for (auto& r : *keep)
       for (StoredLink& l : r.links) l.kernel *= scale;

@@ -23,10 +23,14 @@ class Refiner {
   // `kept` when given) into their elements' `gathered`; keeps the refined interactions in
   // `keep` when given, scaled. Returns the scale that brings the shot's form-factor sum to at
   // most 1 (or closes an enclosed shooter's): the caller applies it to the gathered light.
-  // Each receiver is refined to its surface's tolerance × `injected_flux`.
+  // Each receiver is refined to its surface's tolerance × `injected_flux`. The raw sum goes into
+  // `stats` (max_raw_form_factor_sum, shot_sums, and for an `enclosed` shooter its deficit).
   double transfer(uint32_t shooter, const std::vector<uint32_t>& receivers, const SolverMesh::ReceiverBlocks& blocks,
                   bool enclosed, double injected_flux, const std::vector<ReceiverLinks>* kept,
                   std::vector<ReceiverLinks>* keep, SolveStats& stats);
+  // Off: an enclosed shooter's deficit is recorded but not restored (the gathering solver's
+  // kernels serve every later radiosity of the source, which one scale does not fit).
+  void setClosure(bool restore) { restore_closure_ = restore; }
   size_t refinedInteractions() const { return refined_interactions_; }
   void setRefinedInteractions(size_t n) { refined_interactions_ = n; }  // a resumed solve's count
 
@@ -43,6 +47,7 @@ class Refiner {
   uint32_t shooter_surface_ = 0;           // the surface shooting now; read-only during a shot
   std::vector<Rgb> shooter_subtree_flux_;  // its subtreeUnshotFlux (not Haar); read-only during a shot
   size_t refined_interactions_ = 0;
+  bool restore_closure_ = true;
 };
 
 }  // namespace rad

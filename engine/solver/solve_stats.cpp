@@ -21,6 +21,9 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   total.max_raw_form_factor_sum = std::max(total.max_raw_form_factor_sum, part.max_raw_form_factor_sum);
   total.max_closure_deficit = std::max(total.max_closure_deficit, part.max_closure_deficit);
   total.closed_shots += part.closed_shots;
+  total.enclosed_shots += part.enclosed_shots;
+  for (const SolveStats::ShotSum& sum : part.shot_sums)
+    if (total.shot_sums.size() < SolveStats::kMaxShotSums) total.shot_sums.push_back(sum);
   total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);
   for (ConvergencePoint c : part.convergence) {
     c.t_s += t_offset;

@@ -38,20 +38,34 @@ struct SolveStats {
   // The direct pass's element size over the unbounded one's (1; 2, 4, ... when it started
   // again coarser to fit the budget).
   double direct_coarsening = 1.0;
-  // Energy accounting: the largest flux received in one shot over the flux shot (the
-  // shooter's form-factor sum; quadrature next to the shooter and coincident receivers can
-  // push it over 1, and the shot is then scaled back to 1), and the largest rise of the total unshot
-  // power in one shot (a shot can only lower it when every reflectance is below 1).
+  // Energy accounting, from each shot's raw form-factor sum: the flux its receivers got over the
+  // flux it shot, as the quadrature gave it, before any rescale. A sum over 1 is scaled back to 1
+  // (quadrature next to the shooter and coincident receivers can overshoot; a shot must never
+  // create light), so the delivered maximum is at most 1 by construction: the raw figures are
+  // the ones a wrong kernel moves. The gathering solver records its sources' link sums the same way.
   double max_form_factor_sum = 0.0;      // as delivered, after the conservation clamp
   double max_raw_form_factor_sum = 0.0;  // as the quadrature gave it
   uint32_t max_form_factor_surface = 0;  // the shooter of the raw maximum
+  // The largest rise of the total unshot power in one shot (a shot can only lower it when every
+  // reflectance is below 1). Shooting only.
   double max_power_created_lm = 0.0;
   // An enclosed shooter (every link-discovery ray hit a receiving surface) sends all its light
-  // somewhere, so its form-factor sum is 1; a quadrature deficit below kClosureDeficit is
-  // restored to 1 (without it a closed room of reflectance 0.999 lost a quarter of its light
-  // over its thousand bounces). The largest deficit restored, and how many shots were.
+  // somewhere, so its raw sum is 1 up to quadrature. The largest 1 − raw sum of an enclosed
+  // shot, whatever its size (enclosed_shots counts them); the shooting solver restores deficits
+  // below kClosureDeficit to 1 (closed_shots): without it a closed room of reflectance 0.999 lost
+  // a quarter of its light over its thousand bounces.
   double max_closure_deficit = 0.0;
+  size_t enclosed_shots = 0;
   size_t closed_shots = 0;
+  // The first kMaxShotSums shots' raw sums, in order (a surface's first shot from its emission
+  // has a closed form in an open room); not kept across a resume.
+  struct ShotSum {
+    uint32_t surface = 0;
+    double raw_sum = 0.0;
+    bool enclosed = false;
+  };
+  static constexpr size_t kMaxShotSums = 4096;
+  std::vector<ShotSum> shot_sums;
   std::vector<ConvergencePoint> convergence;
 };
 

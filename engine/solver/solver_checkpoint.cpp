@@ -63,6 +63,7 @@ void SolverCheckpoint::save(const LoopState& loop, const SolveStats& stats, doub
                    {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},
                    {"max_closure_deficit", stats.max_closure_deficit},
                    {"closed_shots", stats.closed_shots},
+                   {"enclosed_shots", stats.enclosed_shots},
                    {"max_form_factor_surface", stats.max_form_factor_surface},
                    {"max_power_created_lm", stats.max_power_created_lm},
                    {"top_level_links", stats.top_level_links},
@@ -108,6 +109,7 @@ std::optional<SolverCheckpoint::Resumed> SolverCheckpoint::load(LoopState& loop,
     stats.max_raw_form_factor_sum = j.at("max_raw_form_factor_sum").get<double>();
     stats.max_closure_deficit = j.value("max_closure_deficit", 0.0);
     stats.closed_shots = j.value("closed_shots", size_t{0});
+    stats.enclosed_shots = j.value("enclosed_shots", size_t{0});
     stats.max_form_factor_surface = j.at("max_form_factor_surface").get<uint32_t>();
     stats.max_power_created_lm = j.at("max_power_created_lm").get<double>();
     stats.top_level_links = j.at("top_level_links").get<size_t>();

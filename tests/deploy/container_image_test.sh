@@ -2,25 +2,26 @@
 # deploy/Dockerfile builds with Debian's buildah (chroot isolation, vfs storage: no daemon, no
 # privileges beyond root) and `radiosity --help` runs inside the image, as its non-root user.
 # The debian:12 base comes from a registry when one answers, otherwise from debootstrap and a
-# Debian mirror. Exits 77, saying why, where this machine cannot build images.
+# Debian mirror. Exits 77, saying why, where this machine cannot build images (1 under CI=true).
 #   container_image_test.sh SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 readonly source_dir="$1" scratch="$2"
 readonly base="docker.io/library/debian:12" image="localhost/radiosity:test"
-skip() { echo "SKIPPED: this machine cannot build images: $*" >&2; exit 77; }
+# shellcheck source=../skip.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../skip.sh"
 
-command -v buildah >/dev/null || skip "buildah is not installed (apt-get install buildah)"
-[[ "$(id -u)" -eq 0 ]] || skip "buildah with chroot isolation and vfs storage needs root here"
+command -v buildah >/dev/null || skip "this machine cannot build images: buildah is not installed (apt-get install buildah)"
+[[ "$(id -u)" -eq 0 ]] || skip "this machine cannot build images: buildah with chroot isolation and vfs storage needs root here"
 bah=(buildah --storage-driver vfs)
 
 if ! "${bah[@]}" inspect --type image "$base" >/dev/null 2>&1; then
   if ! pull_error="$(timeout 60 "${bah[@]}" pull -q "$base" 2>&1)"; then
     echo "no registry answers ($(echo "$pull_error" | tail -n 1)); building $base with debootstrap"
-    command -v debootstrap >/dev/null || skip "cannot pull $base and debootstrap is not installed"
+    command -v debootstrap >/dev/null || skip "this machine cannot build images: cannot pull $base and debootstrap is not installed"
     rootfs="$scratch/debian12-rootfs"
     rm -rf "$rootfs"
     debootstrap --variant=minbase bookworm "$rootfs" http://deb.debian.org/debian >"$scratch/debootstrap.log" 2>&1 ||
-      skip "cannot pull $base, and debootstrap cannot reach a Debian mirror (see $scratch/debootstrap.log)"
+      skip "this machine cannot build images: cannot pull $base, and debootstrap cannot reach a Debian mirror (see $scratch/debootstrap.log)"
     ctr="$("${bah[@]}" from scratch)"
     mnt="$("${bah[@]}" mount "$ctr")"
     cp -a "$rootfs/." "$mnt/"

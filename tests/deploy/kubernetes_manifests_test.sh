@@ -2,15 +2,16 @@
 # deploy/kubernetes manifests against the Kubernetes API schemas (kubernetes-validate, strict:
 # no unknown fields), and what the manifests promise: the bake Job's retry, deadline and
 # clean-up, a non-root server probed on /healthz, a Service that selects it, valid names.
-# Exits 77 where kubernetes-validate cannot be installed (no python3-venv, no PyPI).
+# Exits 77 where kubernetes-validate cannot be installed (no python3-venv, no PyPI); 1 under CI=true.
 #   kubernetes_manifests_test.sh SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 readonly source_dir="$1" scratch="$2"
 readonly venv="$scratch/kubernetes-validate-venv"
+# shellcheck source=../skip.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../skip.sh"
 if [[ ! -x "$venv/bin/kubernetes-validate" ]]; then
   if ! python3 -m venv "$venv" >/dev/null 2>&1 || ! "$venv/bin/pip" install -q kubernetes-validate >/dev/null 2>&1; then
-    echo "cannot install kubernetes-validate from PyPI into a venv (python3-venv, network): not checked" >&2
-    exit 77
+    skip "cannot install kubernetes-validate from PyPI into a venv (python3-venv, network): not checked"
   fi
 fi
 "$venv/bin/kubernetes-validate" --strict --kubernetes-version 1.29.0 "$source_dir"/deploy/kubernetes/*.yaml

@@ -2,14 +2,13 @@
 # deploy/systemd units pass `systemd-analyze verify` with no complaint at all (unknown keys and
 # sandbox options only warn, so any output fails the test). They are verified in a scratch root
 # holding the system's units, the built radiosity at /usr/local/bin, and the nightly script at
-# /opt/radiosity/tests/nightly/run, as the units expect. Exits 77 without systemd-analyze.
+# /opt/radiosity/tests/nightly/run, as the units expect. Exits 77 without systemd-analyze (1 under CI=true).
 #   systemd_units_test.sh RADIOSITY_BINARY SOURCE_DIR
 set -euo pipefail
 readonly radiosity="$1" source_dir="$2"
-if ! command -v systemd-analyze >/dev/null; then
-  echo "systemd-analyze not installed (apt-get install systemd): cannot verify the units" >&2
-  exit 77
-fi
+# shellcheck source=../skip.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../skip.sh"
+command -v systemd-analyze >/dev/null || skip "systemd-analyze not installed (apt-get install systemd): cannot verify the units"
 readonly root="$(mktemp -d /tmp/radiosity-units.XXXXXX)"
 trap 'rm -rf "$root"' EXIT
 mkdir -p "$root/usr/local/bin" "$root/etc/systemd/system" "$root/usr/lib/systemd" "$root/opt"

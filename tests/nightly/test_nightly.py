@@ -112,11 +112,15 @@ class Comparison(unittest.TestCase):
         self.assertEqual(svg.count("<polyline"), 2)
 
 
-@unittest.skipUnless(os.environ.get("RADIOSITY_BUILD"), "RADIOSITY_BUILD names the build folder")
 class WholeScript(unittest.TestCase):
     """tests/nightly/run on the smallest generated building, against a baseline it makes itself."""
 
     def setUp(self):
+        if not os.environ.get("RADIOSITY_BUILD"):
+            # Skipped by hand; under CI=true a skip would let the regression pass unseen.
+            if os.environ.get("CI") == "true":
+                self.fail("CI=true and RADIOSITY_BUILD (the build folder) is not set")
+            self.skipTest("RADIOSITY_BUILD names the build folder")
         self.build = Path(os.environ["RADIOSITY_BUILD"])
         self.tmp = Path(tempfile.mkdtemp(prefix="radiosity-nightly-test-"))
         self.scenes = self.tmp / "scenes.json"

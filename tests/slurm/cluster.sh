@@ -3,7 +3,7 @@
 # daemons run as root in the foreground of background jobs, no systemd.
 #   cluster.sh start DIR     prints the environment to use (SLURM_CONF=...)
 #   cluster.sh stop DIR
-# Needs root and Debian's slurm-wlm and munge. Memory limits are enforced by polling
+# Needs root and Debian's slurm-wlm and munge (exits 77 without them, 1 under CI=true). Memory limits are enforced by polling
 # (jobacct_gather/linux with OverMemoryKill): no cgroups needed, so it works in containers.
 set -euo pipefail
 
@@ -33,15 +33,11 @@ if [[ "$action" == "stop" ]]; then
   exit 0
 fi
 
-if [[ "$(id -u)" -ne 0 ]]; then
-  echo "cluster.sh: needs root (slurmd and munged run as root here)" >&2
-  exit 77
-fi
+# shellcheck source=../skip.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../skip.sh"
+[[ "$(id -u)" -eq 0 ]] || skip "cluster.sh: needs root (slurmd and munged run as root here)"
 for tool in munged slurmctld slurmd sbatch squeue scontrol scancel; do
-  if ! command -v "$tool" >/dev/null; then
-    echo "cluster.sh: $tool not installed (apt-get install slurm-wlm munge)" >&2
-    exit 77
-  fi
+  command -v "$tool" >/dev/null || skip "cluster.sh: $tool not installed (apt-get install slurm-wlm munge)"
 done
 
 mkdir -p "$dir"/{run,log,state,spool,munge}

@@ -48,10 +48,10 @@ inline double expectFiniteSolution(const Solution& s) {
   return max_leaf;
 }
 
-// The energy accounting every stable solve keeps: no shot delivers more than it shot and no
-// shot raises the total unshot power.
+// The energy accounting every stable solve keeps: no shot raises the total unshot power. (The
+// delivered form-factor sum is at most 1 by construction; the closed forms each test compares
+// with are what a wrong kernel moves.)
 inline void expectEnergyKept(const SolveStats& stats) {
-  EXPECT_LE(stats.max_form_factor_sum, 1.0 + 1e-6);
   EXPECT_LE(stats.max_power_created_lm, 0.0);
   EXPECT_TRUE(std::isfinite(stats.injected_flux_lm));
 }

@@ -7,6 +7,7 @@
 #include "engine/mesh/hierarchy.h"
 #include "engine/solver/shooting_solver.h"
 #include "engine/visibility/embree_scene.h"
+#include "tests/engine/energy_checks.h"
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/solved_scene.h"
 
@@ -370,7 +371,7 @@ TEST_P(Penumbra, FloorIlluminanceMatchesMonteCarlo) {
     EXPECT_LT(point_error, basis == BasisKind::haar ? 0.15 : 0.03) << x.x << "," << x.z;
   }
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bases, Penumbra, ::testing::Values(BasisKind::haar, BasisKind::linear, BasisKind::quadratic),
@@ -409,7 +410,7 @@ TEST(MixedBases, ConserveEnergyAndMatchTheSingleBasisAnswer) {
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   const double mean = test::meanLeafLux(sol, mixed->polygons);
   EXPECT_NEAR(mean / (flux / (area * (1.0 - rho))), 1.0, 0.02);
-  EXPECT_LE(mixed->stats.max_form_factor_sum, 1.0 + 1e-6);
+  test::expectClosedRoomSums(mixed->stats);
   EXPECT_LE(mixed->stats.max_power_created_lm, 0.0);
   // Wall by wall, the mean illuminance agrees with the all-Haar solve.
   for (uint32_t i = 0; i < sol.surfaces.size(); ++i) {

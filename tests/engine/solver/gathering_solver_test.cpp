@@ -3,6 +3,7 @@
 #include "engine/solver/gathering_solver.h"
 
 #include "engine/scene/gltf_import.h"
+#include "tests/engine/energy_checks.h"
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/solved_scene.h"
 #include "tests/test_paths.h"
@@ -82,7 +83,7 @@ TEST(LinkPolicies, NoneTopAndAllGiveTheFurnaceClosedFormAndAllCastsFewestRays) {
         if (e.isLeaf()) {
           ASSERT_NEAR(luminance(e.irradiance) / expected, 1.0, 0.01) << static_cast<int>(policy);
         }
-    EXPECT_LE(s.stats.max_form_factor_sum, 1.0 + 1e-6);
+    test::expectClosedRoomSums(s.stats);
     EXPECT_LE(s.stats.max_power_created_lm, 0.0);
     // Every wall shoots more than once, so a kept interaction is used again.
     EXPECT_GT(s.stats.shots, 2 * sol.surfaces.size());
@@ -131,7 +132,8 @@ std::vector<double> cornellLeaves(int threads, const BakeOptions& options) {
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
   const auto s = test::solveScene(loadGltf(test::testData() / "scenes/cornell_box.gltf"), options);
   EXPECT_TRUE(s->stats.converged);
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
+  EXPECT_FALSE(s->stats.shot_sums.empty());  // the sources' link sums are recorded
+  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.01);
   std::vector<double> values;
   for (const auto& h : s->solver->solution().hierarchies)
     for (const Element& e : h.elements) values.push_back(luminance(e.irradiance));

@@ -6,6 +6,7 @@
 #include "engine/scene/luminaire.h"
 #include "engine/scene/polygon.h"
 #include "storage/memory_store.h"
+#include "tests/engine/energy_checks.h"
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/solved_scene.h"
 #include "tests/test_paths.h"
@@ -185,8 +186,7 @@ TEST_P(Furnace, ClosedBoxReachesTheClosedForm) {
           ASSERT_NEAR(luminance(evaluate(h.basis, h.coeffs(i, Field::irradiance), u, v)) / expected, 1.0, 0.02);
     }
   }
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
-  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.01);
+  test::expectClosedRoomSums(s->stats);
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
@@ -216,12 +216,10 @@ TEST_P(Basis, TriangulatedFurnaceReachesTheClosedForm) {
   for (const Vec3 x : {Vec3(0.5, 0, 0.5), Vec3(0.2, 0, 0.7), Vec3(0.8, 0, 0.1), Vec3(0.05, 0, 0.95)})
     EXPECT_NEAR(s->luxAt(x, {0, 1, 0}) / expected, 1.0, 0.01) << x.x << "," << x.z;
   EXPECT_NEAR(test::meanLeafLux(s->solver->solution(), s->polygons) / expected, 1.0, 0.01);
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
   // Light lost off a triangle would show as a sum short of 1. The polynomial bases overshoot by
   // up to 2.3% (their projection, extended past the hypotenuse by a constant, integrated over
-  // the triangle); the shot is scaled back to 1, so no light is created.
-  EXPECT_GE(s->stats.max_raw_form_factor_sum, 0.99);
-  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.03);
+  // the triangle), Haar by 1.1%; the shot is scaled back to 1, so no light is created.
+  test::expectClosedRoomSums(s->stats, 0.03);
 }
 INSTANTIATE_TEST_SUITE_P(Gathering, Furnace, kGatheringCases, closedRoomCaseName);
 
@@ -244,8 +242,7 @@ TEST_P(FluxBalance, MeanIlluminanceOfAClosedRoom) {
   const auto s = solve(std::move(scene), options);
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   EXPECT_NEAR(s->meanLux() / (flux / (area * (1.0 - rho))), 1.0, 0.02);
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
-  EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.01);
+  test::expectClosedRoomSums(s->stats);
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
 }
 
@@ -258,7 +255,6 @@ std::vector<double> cornellLeaves(int threads) {
   std::vector<double> values;
   for (const auto& h : s->solver->solution().hierarchies)
     for (const Element& e : h.elements) values.push_back(luminance(e.irradiance));
-  EXPECT_LE(s->stats.max_form_factor_sum, 1.0 + 1e-6);
   EXPECT_LE(s->stats.max_raw_form_factor_sum, 1.01);
   EXPECT_LE(s->stats.max_power_created_lm, 0.0);
   return values;
@@ -387,17 +383,17 @@ TEST(Closure, RestoresEnclosedShotsOnlyAndNeverCreatesLight) {
   const auto closed = solveRoom(true);
   EXPECT_GT(closed->stats.closed_shots, 0u);
   EXPECT_GT(closed->stats.max_closure_deficit, 0.0);
-  EXPECT_LT(closed->stats.max_closure_deficit, 0.01);
-  EXPECT_LE(closed->stats.max_form_factor_sum, 1.0 + 1e-12);
+  test::expectClosedRoomSums(closed->stats);
   // ρ = 0.9: the closed form Φ / (S (1 − ρ)) within 1%.
   const double area = 2.0 * (4 * 3 + 4 * 5 + 3 * 5);
   EXPECT_NEAR(closed->meanLux() / (1000.0 / (area * 0.1)), 1.0, 0.01);
   const auto open = solveRoom(false);
   ASSERT_EQ(open->polygons.size(), 5u);
   EXPECT_EQ(open->stats.closed_shots, 0u);
+  EXPECT_EQ(open->stats.enclosed_shots, 0u);
   EXPECT_LE(open->stats.max_power_created_lm, 0.0);
   // Every shot of the open room sends part of its light out: the sums stay well below 1.
-  EXPECT_LT(open->stats.max_form_factor_sum, 0.99);
+  EXPECT_LT(open->stats.max_raw_form_factor_sum, 0.99);
 }
 
 }  // namespace

@@ -87,7 +87,8 @@ EnclosureBake bakeEnclosure(const std::string& lamp_file, SpectralChoice choice,
   if (spectral) {
     const ChannelSolveStats channels = solveChannels(scene, polygons, vis, store, options, *coefficients, solver.solution(), 0.0);
     EXPECT_TRUE(channels.total.converged);
-    EXPECT_LE(channels.total.max_form_factor_sum, 1.0 + 1e-6);
+    EXPECT_LT(channels.total.max_closure_deficit, 0.01);
+    EXPECT_LE(channels.total.max_raw_form_factor_sum, 1.01);
     out.group_solves = channels.group_solves;
   }
   out.mean_lux = rad::test::meanLeafLux(solver.solution(), polygons);

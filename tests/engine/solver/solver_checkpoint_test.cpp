@@ -37,6 +37,7 @@ SolveStats someStats() {
   s.max_raw_form_factor_sum = 1.03125;
   s.max_closure_deficit = 0.0078125;
   s.closed_shots = 5;
+  s.enclosed_shots = 7;
   s.max_form_factor_surface = 1;
   s.max_power_created_lm = -0.5;
   s.top_level_links = 2;
@@ -60,6 +61,7 @@ void expectSameStats(const SolveStats& a, const SolveStats& b) {
   EXPECT_EQ(a.max_raw_form_factor_sum, b.max_raw_form_factor_sum);
   EXPECT_EQ(a.max_closure_deficit, b.max_closure_deficit);
   EXPECT_EQ(a.closed_shots, b.closed_shots);
+  EXPECT_EQ(a.enclosed_shots, b.enclosed_shots);
   EXPECT_EQ(a.max_form_factor_surface, b.max_form_factor_surface);
   EXPECT_EQ(a.max_power_created_lm, b.max_power_created_lm);
   EXPECT_EQ(a.top_level_links, b.top_level_links);

@@ -112,6 +112,43 @@ def main():
         want = [100 * y / 4, 100 * y * s / 8, 100 * y * (2 / np.sqrt(6)) / 6]
         ok &= check("point light I cos θ / d²", direct(work, pts, [[0, 1, 0]] * 3), want, 0.01)
 
+        # 2b. KHR spot light pointing down (node turned −90° about X), the product's a² falloff:
+        # a = clamp((cos θ − cos outer) / (cos inner − cos outer), 0, 1).
+        work = os.path.join(tmp, "spot")
+        os.makedirs(work)
+        inner, outer = 0.2, 0.6
+        node = {"translation": [0, 2, 0], "rotation": [-np.sin(np.pi / 4), 0, 0, np.cos(np.pi / 4)],
+                "extensions": {"KHR_lights_punctual": {"light": 0}}}
+        floor_gltf(os.path.join(work, "s.gltf"), [node],
+                   {"KHR_lights_punctual": {"lights": [{"type": "spot", "intensity": 100,
+                                                        "spot": {"innerConeAngle": inner, "outerConeAngle": outer}}]}},
+                   ["KHR_lights_punctual"])
+        radiance_scene.convert(os.path.join(work, "s.gltf"), work)
+        thetas = np.array([0.1, 0.4, 0.5, 0.7])
+        pts = [[2 * np.tan(t), 0, 0] for t in thetas]
+        a = np.clip((np.cos(thetas) - np.cos(outer)) / (np.cos(inner) - np.cos(outer)), 0, 1)
+        want = 100 * a * a * np.cos(thetas) ** 3 / 4  # cos θ / d², d = 2 / cos θ
+        got = direct(work, pts, [[0, 1, 0]] * 4)
+        ok &= check("spot light cone falloff", got[:3], want[:3], 0.01)
+        ok &= check("spot light dark outside its cone", got[3:], [0.0], 1e-6)
+
+        # 2c. KHR directional light, 1000 lx on a surface facing it, turned 60° from the zenith.
+        work = os.path.join(tmp, "sun")
+        os.makedirs(work)
+        q = [-np.sin(np.pi / 4), 0, 0, np.cos(np.pi / 4)]  # down
+        tilt = [0, 0, np.sin(np.pi / 6), np.cos(np.pi / 6)]  # then 60° about world Z
+        w1, x1, y1, z1 = q[3], *q[:3]
+        w2, x2, y2, z2 = tilt[3], *tilt[:3]
+        rot = [w2 * x1 + x2 * w1 + y2 * z1 - z2 * y1, w2 * y1 - x2 * z1 + y2 * w1 + z2 * x1,
+               w2 * z1 + x2 * y1 - y2 * x1 + z2 * w1, w2 * w1 - x2 * x1 - y2 * y1 - z2 * z1]
+        node = {"rotation": rot, "extensions": {"KHR_lights_punctual": {"light": 0}}}
+        floor_gltf(os.path.join(work, "s.gltf"), [node],
+                   {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 1000}]}},
+                   ["KHR_lights_punctual"])
+        radiance_scene.convert(os.path.join(work, "s.gltf"), work)
+        ok &= check("directional light 1000 lx at 60° from the zenith", direct(work, [[0, 0, 0]], [[0, 1, 0]]),
+                    [500.0], 0.01)
+
         # 3. Single-sided: a white square at y = 1 facing up, lit from above; a point under it
         # looking up sees its black back (0), one above it looking down sees its white front.
         work = os.path.join(tmp, "side")

@@ -155,7 +155,8 @@ def punctual_light(name, light, world):
         inner, outer = spot.get("innerConeAngle", 0.0), spot.get("outerConeAngle", math.pi / 4)
         scale = 1.0 / max(0.001, math.cos(inner) - math.cos(outer))
         # D points from the lit point toward the light: the emission direction is −D.
-        expr = (f"spot_cd = -(Dx*{d[0]!r} + Dy*{d[1]!r} + Dz*{d[2]!r}); "
+        dx, dy, dz = (float(v) for v in d)
+        expr = (f"spot_cd = -(Dx*{dx!r} + Dy*{dy!r} + Dz*{dz!r}); "
                 f"spot_a = max(0, min(1, (spot_cd - {math.cos(outer)!r}) * {scale!r})); spot_f = spot_a*spot_a;")
         return (f"void brightfunc {name}_cone\n2 spot_f {name}.cal\n0\n0\n"
                 f"{name}_cone light {name}_mat\n0\n0\n3 {fmt(rad)}\n"

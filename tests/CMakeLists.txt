@@ -91,3 +91,29 @@ set_tests_properties(nightly_regression PROPERTIES LABELS nightly TIMEOUT 600
 add_test(NAME docs
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/docs_test.py $<TARGET_FILE:radiosity> ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs PROPERTIES LABELS docs TIMEOUT 120)
+
+# tests/lightmap_reference: lightmap texels and the point query against Radiance (pyradiance from
+# PyPI, in a venv under the build folder; skipped, exit 77, where it cannot be installed). The
+# converter's own checks (closed forms, the classroom's mgf2rad reference) take about 40 s and
+# always run; the comparison of both scenes' default bakes takes about 15 minutes on 2 cores,
+# so it runs only with -DRADIOSITY_REFERENCE_TESTS=ON (ctest -L reference).
+set(lightmap_reference_venv ${CMAKE_BINARY_DIR}/lightmap-reference-venv)
+add_test(NAME lightmap_reference_converter
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/run.sh ${lightmap_reference_venv}
+          ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/test_converter.py)
+set_tests_properties(lightmap_reference_converter PROPERTIES LABELS reference SKIP_RETURN_CODE 77 TIMEOUT 600
+  RESOURCE_LOCK lightmap_reference_venv)
+option(RADIOSITY_REFERENCE_TESTS "compare lightmap texels with Radiance on the Cornell box and the classroom (slow)" OFF)
+if(RADIOSITY_REFERENCE_TESTS)
+  foreach(scene cornell_box.gltf classroom.glb)
+    string(REGEX REPLACE "\\..*" "" name ${scene})
+    add_test(NAME lightmap_reference_${name}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/run.sh ${lightmap_reference_venv}
+              ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/compare.py --radiosity $<TARGET_FILE:radiosity>
+              --scene ${PROJECT_SOURCE_DIR}/tests/data/scenes/${scene}
+              --work ${CMAKE_CURRENT_BINARY_DIR}/lightmap_reference/${name} -n 300
+              --max-median 0.02 --max-p90 0.06 --max-worst 0.25 --max-vs-query 0.01)
+    set_tests_properties(lightmap_reference_${name} PROPERTIES LABELS reference SKIP_RETURN_CODE 77 TIMEOUT 3600
+      RESOURCE_LOCK lightmap_reference_venv RUN_SERIAL TRUE)
+  endforeach()
+endif()

@@ -104,7 +104,7 @@ def main():
     ap.add_argument("--ad", type=int, default=1024)
     ap.add_argument("--lw", type=float, default=1e-5)
     ap.add_argument("--ds", type=float, default=0.05)
-    ap.add_argument("--procs", type=int, default=1, help="rtrace -n")
+    ap.add_argument("--procs", type=int, default=0, help="rtrace -n (0: every core)")
     ap.add_argument("--no-noise", action="store_true", help="skip the second Radiance run")
     ap.add_argument("--max-median", type=float)
     ap.add_argument("--max-p90", type=float)
@@ -115,29 +115,44 @@ def main():
     a = ap.parse_args()
 
     os.makedirs(a.work, exist_ok=True)
+    if a.procs <= 0:
+        a.procs = os.cpu_count() or 1
     timings = {}
     if a.scene:
         bake = os.path.join(a.work, "bake")
         shutil.rmtree(bake, ignore_errors=True)
         t0 = time.monotonic()
-        subprocess.run([a.radiosity, "bake", a.scene, "--out", bake, *a.bake_args.split()], check=True,
-                       stdout=subprocess.DEVNULL)
+        b = subprocess.run([a.radiosity, "bake", a.scene, "--out", bake, *a.bake_args.split()],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if b.returncode != 0:
+            raise RuntimeError(f"radiosity bake exited {b.returncode}: " + b.stderr[-2000:])
         timings["bake_s"] = time.monotonic() - t0
     else:
         bake = a.bake
 
-    texels, tstats = lightmap_texels.sample_texels(bake, a.texels, a.seed, a.margin)
-    pos = np.array([t["pos"] for t in texels])
-    nrm = np.array([t["normal"] for t in texels])
-    texel_lux = np.array([t["lux"] for t in texels])
-
+    # Candidates: 5 × N texels; many lie where no light goes (the back of a double-sided
+    # room's walls, the floor under a closed box), so a cheap one-bounce Radiance pass keeps the
+    # first N that receive over 1% of the brightest candidate's light.
+    texels, tstats = lightmap_texels.sample_texels(bake, 5 * a.texels, a.seed, a.margin)
     rad_dir = os.path.join(a.work, "radiance")
     shutil.rmtree(rad_dir, ignore_errors=True)
     info = radiance_scene.convert(os.path.join(bake, "scene.glb"), rad_dir)
     oconv(rad_dir)
+    pos = np.array([t["pos"] for t in texels])
+    nrm = np.array([t["normal"] for t in texels])
     allp = np.concatenate([t.reshape(-1, 3) for t, *_ in info.emitters] + [pos])
     diag = float(np.linalg.norm(allp.max(0) - allp.min(0)))
     offset = a.offset if a.offset is not None else 2e-4 * diag
+    pre, timings["radiance_prepass_s"] = rtrace(rad_dir, pos + nrm * offset, nrm,
+                                                ["-ab", "1", "-ad", "64", "-aa", "0", "-dj", "0.7", "-ds",
+                                                 repr(a.ds)], a.procs)
+    pre = pre @ Y709
+    lit = np.flatnonzero(pre > 0.01 * pre.max())[: a.texels]
+    tstats["candidates"] = len(texels)
+    tstats["candidates_lit"] = int((pre > 0.01 * pre.max()).sum())
+    texels = [texels[i] for i in lit]
+    pos, nrm = pos[lit], nrm[lit]
+    texel_lux = np.array([t["lux"] for t in texels])
     main_opts = ["-ab", str(a.ab), "-ad", str(a.ad), "-aa", "0", "-lw", repr(a.lw), "-dj", "0.7",
                  "-ds", repr(a.ds), "-dc", "1", "-dt", "0", "-st", "0"]
 

@@ -194,9 +194,15 @@ def convert(glb_path, out_dir, emitter_reflection=None):
         k = tuple(sorted(tuple(np.round(v / q).astype(np.int64)) for v in t))
         keys.setdefault(k, []).append(i)
     partner = -np.ones(len(tris), dtype=np.int64)
+    same = -np.ones(len(tris), dtype=np.int64)  # the first of ≥ 3 coincident, equal, non-emissive ones
     for group in keys.values():
         if len(group) == 2 and np.dot(normals[group[0]], normals[group[1]]) < -0.999:
             partner[group[0]], partner[group[1]] = group[1], group[0]
+        elif len(group) > 2:
+            ms = [mats[tri_mat[i]] for i in group]
+            if all(not np.any(m["emit"] > 0) and np.allclose(m["rho"], ms[0]["rho"], atol=1e-9) for m in ms):
+                for i in group:
+                    same[i] = group[0]
 
     out = ["# radiance_scene.py from " + os.path.basename(glb_path) + "\n",
            "void plastic rs_black\n0\n0\n5 0 0 0 0 0\n"]
@@ -219,6 +225,13 @@ def convert(glb_path, out_dir, emitter_reflection=None):
         m = mats[mi]
         emissive = np.any(m["emit"] > 0)
         pi = partner[i]
+        if same[i] >= 0:
+            # Several coincident copies of one reflectance (a double-sided pair already in the
+            # input, each side split again by the export): one double-sided plastic polygon.
+            if same[i] == i:
+                info.merged_pairs += 1
+                polygon(out, plastic(mi), f"t{i}", t)
+            continue
         if emissive:
             rad = m["emit"] / EFFICACY
             if emitter_reflection is not None:

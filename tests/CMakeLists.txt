@@ -95,8 +95,9 @@ set_tests_properties(docs PROPERTIES LABELS docs TIMEOUT 120)
 # tests/lightmap_reference: lightmap texels and the point query against Radiance (pyradiance from
 # PyPI, in a venv under the build folder; skipped, exit 77, where it cannot be installed). The
 # converter's own checks (closed forms, the classroom's mgf2rad reference) take about 40 s and
-# always run; the comparison of both scenes' default bakes takes about 15 minutes on 2 cores,
-# so it runs only with -DRADIOSITY_REFERENCE_TESTS=ON (ctest -L reference).
+# always run; the comparisons of both scenes' default bakes took 3.8 and 16.8 minutes on 2 busy
+# cores (CPU 71 s and 393 s), so they run only with -DRADIOSITY_REFERENCE_TESTS=ON
+# (ctest -L reference). Today's lightmaps fail their bounds (docs/validation.md).
 set(lightmap_reference_venv ${CMAKE_BINARY_DIR}/lightmap-reference-venv)
 add_test(NAME lightmap_reference_converter
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/run.sh ${lightmap_reference_venv}

@@ -4,13 +4,14 @@
 #   docker run --rm -v "$PWD:/data" radiosity bake /data/scene.gltf --out /data/out
 #   docker run --rm -p 8080:8080 -v radiosity-data:/var/lib/radiosity -v "$PWD/token:/etc/radiosity/token:ro" \
 #     radiosity serve --data /var/lib/radiosity --listen 0.0.0.0:8080 --token-file /etc/radiosity/token
-# The packages of scripts/install-deps.sh --build-only (no test tools).
+# The packages of scripts/install-deps.sh --build-only (no test tools; three.js from npm for the
+# viewer that `radiosity view` and GET /v1/jobs/{id}/view serve).
 FROM debian:12
 
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
 COPY . /src
-RUN rm -rf /src/build /src/build-* /src/out /src/tests/tools/node_modules \
+RUN rm -rf /src/build /src/build-* /src/out /src/tests/tools/node_modules /src/viewer/node_modules \
  && bash scripts/install-deps.sh --build-only \
  && bash scripts/build.sh -DRADIOSITY_BENCHMARKS=OFF -DRADIOSITY_TESTS=OFF \
  && cmake --install build --prefix /usr/local \

@@ -163,7 +163,7 @@ std::unique_ptr<Solver> createSolver(const std::string& scene_name, const Prepar
 }
 
 // convergence.svg and preview.png, seen from the scene's first camera when it has one.
-void writeConvergenceAndPreview(const PreparedScene& p, const Solution& solution, const SolveStats& stats,
+PreviewView writeConvergenceAndPreview(const PreparedScene& p, const Solution& solution, const SolveStats& stats,
                                 const std::filesystem::path& out_dir) {
   std::vector<ConvergenceSample> samples;
   for (const auto& c : stats.convergence) samples.push_back({c.t_s, c.residual});
@@ -172,7 +172,7 @@ void writeConvergenceAndPreview(const PreparedScene& p, const Solution& solution
   if (!p.scene.cameras.empty()) camera = p.scene.cameras.front();
   const int width = 512;
   const int height = std::clamp(static_cast<int>(width / (camera ? camera->aspect : 4.0 / 3.0)), 64, 1024);
-  renderPreview(p.scene, p.polygons, solution, *p.visibility, camera, width, height, out_dir / "preview.png");
+  return renderPreview(p.scene, p.polygons, solution, *p.visibility, camera, width, height, out_dir / "preview.png");
 }
 
 }  // namespace
@@ -227,7 +227,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   clock.stop();
 
   clock.start("preview");
-  writeConvergenceAndPreview(p, solution, stats, out_dir);
+  const PreviewView preview = writeConvergenceAndPreview(p, solution, stats, out_dir);
   clock.stop();
 
   if (!points.empty()) {
@@ -242,7 +242,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   writeBakeRecord(out_dir, scene_path, options, p.polygons.size(), solution.surfaces.size(), p.visibility->report());
 
   const BakeRun run{scene_path, p.scene, p.polygons, *p.visibility, plan, options, *solver, stats,
-                    solved.channels ? &*solved.channels : nullptr, resumed, atlas, pages, glb, store, clock};
+                    solved.channels ? &*solved.channels : nullptr, resumed, atlas, pages, glb, store, clock, preview};
   summarize(run, t0, summary);
   writeJson(out_dir / "report.json", reportJson(run, summary));
   return summary;

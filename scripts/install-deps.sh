@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs what building and testing radiosity needs on Debian 12: the compiler and build tools,
-# the libraries (see docs/development.md, "Which library does what") and Node.js for the glTF validator
-# used by the tests. Safe to run again: apt-get runs only when a package is missing, npm only
-# when tests/tools has no node_modules yet.
+# the libraries (see docs/development.md, "Which library does what"), Node.js with three.js for
+# the viewer (viewer/, built into share/radiosity/viewer) and, for the tests, the glTF validator
+# and the browser test's puppeteer-core and chromium. Safe to run again: apt-get runs only when a
+# package is missing, npm only when a folder's package-lock.json changed since its last install.
 set -euo pipefail
 
 readonly repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# --build-only: what building the `radiosity` command needs, nothing for the tests (the
-# container image, deploy/Dockerfile).
+# --build-only: what building the `radiosity` command needs (three.js for its viewer included),
+# nothing for the tests (the container image, deploy/Dockerfile).
 build_only=false
 [[ "${1:-}" == "--build-only" ]] && build_only=true
 readonly build_packages=(
@@ -20,6 +21,8 @@ readonly test_packages=(
   # for the tests of jobs/ and deploy/: a single-node Slurm cluster, systemd-analyze, buildah,
   # and Python for the Kubernetes manifest check
   slurm-wlm munge systemd buildah debootstrap python3 python3-venv curl
+  # the viewer's browser test (tests/browser): headless Chromium, driven by puppeteer-core
+  chromium
 )
 packages=("${build_packages[@]}")
 $build_only || packages+=("${test_packages[@]}")
@@ -46,7 +49,7 @@ missing=()
 for package in "${packages[@]}"; do
   is_installed "$package" || missing+=("$package")
 done
-if ! $build_only && { ! command -v node >/dev/null || ! command -v npm >/dev/null; }; then
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   missing+=("${node_packages[@]}")
 fi
 
@@ -58,12 +61,17 @@ else
   echo "install-deps.sh: all Debian packages present"
 fi
 
-readonly tools_dir="$repo_root/tests/tools"
-if ! $build_only && [[ -f "$tools_dir/package.json" ]]; then
-  if [[ -d "$tools_dir/node_modules" ]]; then
-    echo "install-deps.sh: $tools_dir/node_modules present"
+# `npm ci` in a folder whose package-lock.json differs from the one its last install recorded.
+npm_install_in() {
+  local dir="$1" stamp="$1/node_modules/.radiosity-installed-lock"
+  if [[ -f "$stamp" ]] && cmp -s "$dir/package-lock.json" "$stamp"; then
+    echo "install-deps.sh: $dir/node_modules up to date"
   else
-    echo "install-deps.sh: npm install in $tools_dir"
-    (cd "$tools_dir" && npm install --no-audit --no-fund)
+    echo "install-deps.sh: npm ci in $dir"
+    (cd "$dir" && npm ci --no-audit --no-fund)
+    cp "$dir/package-lock.json" "$stamp"
   fi
-fi
+}
+
+npm_install_in "$repo_root/viewer"
+$build_only || npm_install_in "$repo_root/tests/tools"

@@ -55,6 +55,7 @@ constexpr std::string_view kProgramUsage =
     "  fetch ID --out DIR --server URL       download a finished job's outputs\n"
     "  list --server URL                     the server's jobs\n"
     "  photometry FILE.(ies|ldt) [--json]    header, symmetry, integrated lumens, beam angle\n"
+    "  view DIR [--port N]                   a three.js viewer of a bake folder, on loopback\n"
     "\n"
     "options:\n"
     "  -h, --help     this help; 'radiosity <command> --help' for a command's options\n"
@@ -511,7 +512,7 @@ int runCommand(const std::string& command, std::span<const std::string> rest) {
     throw CommandUsageError{command, e.what()};
   }
   throw CommandUsageError{"", "unknown command '" + command +
-                                  "' (available: bake, resume, illuminance, photometry, serve, submit, status, fetch, cancel, list; see 'radiosity --help')"};
+                                  "' (available: bake, resume, illuminance, photometry, serve, submit, status, fetch, cancel, list, view; see 'radiosity --help')"};
 }
 
 int runProgram(const std::vector<std::string>& args) {

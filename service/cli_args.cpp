@@ -121,6 +121,8 @@ bool isClientCommand(std::string_view command) {
   return command == "submit" || command == "status" || command == "fetch" || command == "cancel" || command == "list";
 }
 
-bool isHttpCommand(std::string_view command) { return command == "serve" || isClientCommand(command); }
+bool isHttpCommand(std::string_view command) {
+  return command == "serve" || command == "view" || isClientCommand(command);
+}
 
 }  // namespace rad::cli

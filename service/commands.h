@@ -1,6 +1,6 @@
 #pragma once
 // The subcommands beyond bake and illuminance (service/cli.cpp dispatches to them): the server
-// (`serve`) and its client (`submit`, `status`, `fetch`, `cancel`, `list`).
+// (`serve`), its client (`submit`, `status`, `fetch`, `cancel`, `list`) and the viewer (`view`).
 #include "service/cli_args.h"
 
 #include <cstdint>
@@ -12,7 +12,7 @@ namespace rad::cli {
 
 enum ExitCode : int { kOk = 0, kFailure = 1, kUsage = 2 };
 
-// `serve` and the client commands: they need cpp-httplib, and through it OpenSSL, which cost
+// `serve`, `view` and the client commands: they need cpp-httplib, and through it OpenSSL, which cost
 // every process that loads them about 3.5 MiB of resident memory, so they live in their own
 // program, radiosity-http, beside radiosity. runHttpCommand runs them: in radiosity-http itself
 // (http_in_process.cpp), or from radiosity by replacing the process with radiosity-http, same
@@ -22,6 +22,7 @@ int runHttpCommand(std::string_view command, std::span<const std::string> args);
 inline constexpr const char* kHttpProgram = "radiosity-http";
 
 int runServe(std::span<const std::string> args);
+int runView(std::span<const std::string> args);
 int runClient(std::string_view command, std::span<const std::string> args);
 bool isClientCommand(std::string_view command);
 

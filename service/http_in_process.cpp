@@ -4,7 +4,9 @@
 namespace rad::cli {
 
 int runHttpCommand(std::string_view command, std::span<const std::string> args) {
-  return command == "serve" ? runServe(args) : runClient(command, args);
+  if (command == "serve") return runServe(args);
+  if (command == "view") return runView(args);
+  return runClient(command, args);
 }
 
 }  // namespace rad::cli

@@ -5,6 +5,7 @@
 #include "jobs/job_spec.h"
 #include "jobs/log.h"
 #include "jobs/upload_check.h"
+#include "service/http_viewer.h"
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -193,6 +194,7 @@ void HttpService::routes() {
   routeSubmission();
   routeJobs();
   routeMetrics();
+  routeViewer(*server_);
 }
 
 // What runs around every route: the upload limit before the body is read, the JSON errors, the log.
@@ -211,7 +213,8 @@ void HttpService::installHandlers() {
         return httplib::Server::HandlerResponse::Handled;
       }
     }
-    if (!config_.token || req.path == "/healthz") return httplib::Server::HandlerResponse::Unhandled;
+    if (!config_.token || req.path == "/healthz" || isViewerPath(req.path))
+      return httplib::Server::HandlerResponse::Unhandled;
     const std::string header = req.get_header_value("Authorization");
     if (!header.starts_with("Bearer ") || !tokensEqual(header.substr(7), *config_.token)) {
       res.set_header("WWW-Authenticate", "Bearer");

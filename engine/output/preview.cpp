@@ -178,7 +178,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
   return image;
 }
 
-void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
+PreviewView renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
                    const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
                    const std::filesystem::path& path) {
@@ -191,6 +191,7 @@ void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
     for (int k = 0; k < 3; ++k) pixels.push_back(srgb8(double(c[k]) * scale));
   if (!stbi_write_png(path.c_str(), width, height, 3, pixels.data(), width * 3))
     throw std::runtime_error(path.string() + ": cannot write the preview PNG");
+  return {cam, width, height, scale};
 }
 
 }  // namespace rad

@@ -33,9 +33,17 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
                             const Solution& solution, const Visibility& vis,
                             const Camera& camera, int width, int height);
 
+// What preview.png shows and how it was exposed (report.json's "preview"), so that a viewer can
+// reproduce it: pixel = sRGB(clamp(exposure × linear radiance)), channel by channel.
+struct PreviewView {
+  Camera camera;
+  int width = 0, height = 0;
+  double exposure = 1.0;
+};
+
 // Renders from `camera`, or from choosePreviewCamera when it is empty, and writes an 8-bit
 // sRGB PNG. Throws std::runtime_error naming the file when it cannot be written.
-void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
+PreviewView renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
                    const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
                    const std::filesystem::path& path);

@@ -139,6 +139,16 @@ json convergenceJson(const std::vector<ConvergencePoint>& series) {
   return out;
 }
 
+json previewJson(const PreviewView& v) {
+  const auto vec = [](const Vec3& x) { return json::array({x.x, x.y, x.z}); };
+  return {{"file", "preview.png"},
+          {"width", v.width},
+          {"height", v.height},
+          {"camera", {{"position", vec(v.camera.position)}, {"forward", vec(v.camera.forward)},
+                      {"up", vec(v.camera.up)}, {"yfov", v.camera.yfov}}},
+          {"exposure", v.exposure}};
+}
+
 }  // namespace
 
 void addSolveWarnings(std::vector<std::string>& warnings, const SolveStats& stats, const BakeOptions& options,
@@ -241,6 +251,7 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
                      {"texels", atlas.texelCount()},
                      {"glb_primitives", run.glb.primitives},
                      {"glb_back_faces", run.glb.back_faces}}},
+      {"preview", previewJson(run.preview)},
       {"memory", {{"peak_rss_bytes", summary.peak_rss_bytes},
                   {"store_bytes", run.store.byteCount()},
                   {"budget", memory ? memoryPlanJson(*memory, stats, solver.meshBytes()) : json(nullptr)},

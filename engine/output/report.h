@@ -6,6 +6,7 @@
 #include "engine/output/atlas.h"
 #include "engine/output/bake_summary.h"
 #include "engine/output/gltf_export.h"
+#include "engine/output/preview.h"
 #include "engine/plan/plan.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
@@ -41,6 +42,7 @@ struct BakeRun {
   const GlbExportStats& glb;
   const storage::ElementStore& store;
   const PhaseClock& clock;
+  const PreviewView& preview;
 };
 
 // The solve's warnings: stopped by the time limit, and what a memory budget cost the mesh.

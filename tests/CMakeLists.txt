@@ -91,3 +91,11 @@ set_tests_properties(nightly_regression PROPERTIES LABELS nightly TIMEOUT 600
 add_test(NAME docs
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/docs/docs_test.py $<TARGET_FILE:radiosity> ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs PROPERTIES LABELS docs TIMEOUT 120)
+
+# tests/browser: the viewer (viewer/) in Debian's headless chromium, driven by puppeteer-core
+# (tests/tools), against the Cornell box's and the classroom's bakes and a job server's page.
+find_program(NODE_PROGRAM node REQUIRED)
+add_test(NAME browser_viewer
+  COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs $<TARGET_FILE:radiosity>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_viewer)
+set_tests_properties(browser_viewer PROPERTIES LABELS browser TIMEOUT 900)

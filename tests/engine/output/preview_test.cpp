@@ -81,11 +81,17 @@ TEST(Preview, ExposureMapsThe95thPercentileToNinetyPercent) {
   cam.up = Vec3(0, 0, -1);
   cam.yfov = 1.6;  // the quad fills the middle, the corners see the sky
   const auto path = test::freshTempDir("preview-quad") / "preview.png";
-  renderPreview(lit.scene, lit.polygons, lit.solution, embree, cam, 40, 40, path);
+  const PreviewView view = renderPreview(lit.scene, lit.polygons, lit.solution, embree, cam, 40, 40, path);
   const Png png = readPng(path);
   ASSERT_NE(png.pixels, nullptr);
   // Uniform 50 cd/m² everywhere on the quad: the percentile is that value → 0.9 → sRGB 243.
   EXPECT_NEAR(png.at(20, 20, 0), 243, 2);
+  // What report.json's "preview" says: the scale that took 50 cd/m² to 0.9, and the view.
+  EXPECT_NEAR(view.exposure, 0.9 / (0.5 * 314.159 / 3.14159265358979), 1e-6);
+  EXPECT_EQ(view.width, 40);
+  EXPECT_EQ(view.height, 40);
+  EXPECT_EQ(view.camera.position, cam.position);
+  EXPECT_EQ(view.camera.yfov, cam.yfov);
   EXPECT_EQ(png.at(0, 0, 0), 0);
 
   const PreviewImage radiance = renderRadiance(lit.scene, lit.polygons, lit.solution, embree, cam, 8, 8);

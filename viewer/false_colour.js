@@ -105,7 +105,8 @@ export function luxScales(pages) {
   if (lit.length === 0) return { linear: { min: 0, max: 1, log: false }, log: { min: 0.001, max: 1, log: true } };
   const at = (q) => lit[Math.min(lit.length - 1, Math.floor(q * lit.length))];
   const max = at(0.995);
-  return { linear: { min: 0, max, log: false }, log: { min: Math.max(at(0.01), max / 1000), max, log: true } };
+  const low = at(0.01) < max ? Math.max(at(0.01), max / 1000) : max / 1000;
+  return { linear: { min: 0, max, log: false }, log: { min: low, max, log: true } };
 }
 
 // Tick values for the legend: 1-2-5 steps on a linear scale, powers of ten (and their 2 and 5

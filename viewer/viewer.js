@@ -73,7 +73,8 @@ async function loadPage(ref, parser) {
     if (page.encoded.encoding !== 'RGBM') throw new Error(`lightmap page ${ref.page}: unknown encoding '${page.encoded.encoding}'`);
     const texture = await parser.getDependency('texture', page.encoded.texture);
     texture.colorSpace = THREE.NoColorSpace;  // RGBM holds linear values: no sRGB decoding
-    return { texture, rgbmRange: page.encoded.range, luminances: new Float32Array(0) };
+    // Its texels are not read back here: the legend spans up to the encoding's range.
+    return { texture, rgbmRange: page.encoded.range, luminances: new Float32Array([page.encoded.range]) };
   }
   if (!hdr) throw new Error(`lightmap page ${ref.page} has no file named in scene.glb`);
   const data = new EXRLoader().parse(await fetchArtifact(hdr));
@@ -97,14 +98,29 @@ function pageLuminances(data) {
 
 // The material a lightmapped mesh is shown with: Lambert, lit by nothing but its lightmap, so
 // that outgoing radiance = albedo × E / π (three's BRDF_Lambert) plus the material's emission,
-// as the bake's preview computes it.
-function litMaterial(source, lightMap) {
-  return new THREE.MeshLambertMaterial({
+// as the bake's preview computes it. `rgbmRange` > 0: the lightmap is RGBM, decoded in the shader.
+function litMaterial(source, lightMap, rgbmRange = 0) {
+  const material = new THREE.MeshLambertMaterial({
     name: source.name, color: source.color, map: source.map, vertexColors: source.vertexColors,
     emissive: source.emissive ?? new THREE.Color(0), emissiveMap: source.emissiveMap ?? null,
     emissiveIntensity: source.emissiveIntensity ?? 1, side: source.side, transparent: source.transparent,
     opacity: source.opacity, alphaTest: source.alphaTest, lightMap, lightMapIntensity: 1,
   });
+  if (rgbmRange > 0) decodeRgbm(material, rgbmRange);
+  return material;
+}
+
+const LIGHTMAP_READ = 'vec4 lightMapTexel = texture2D( lightMap, vLightMapUv );';
+
+function decodeRgbm(material, range) {
+  const chunk = THREE.ShaderChunk.lights_fragment_maps;
+  if (!chunk.includes(LIGHTMAP_READ)) throw new Error('this three.js reads lightmaps differently: the RGBM decoding needs updating');
+  material.onBeforeCompile = (shader) => {
+    shader.uniforms.rgbmRange = { value: range };
+    shader.fragmentShader = 'uniform float rgbmRange;\n' + shader.fragmentShader.replace('#include <lights_fragment_maps>',
+      chunk.replace(LIGHTMAP_READ, `${LIGHTMAP_READ}\n lightMapTexel.rgb *= lightMapTexel.a * rgbmRange;`));
+  };
+  material.customProgramCacheKey = () => 'rgbm';
 }
 
 // Gives every mesh its lit and its false-colour material (mesh.userData.{lit, lux}); returns
@@ -129,10 +145,10 @@ async function applyLightmaps(gltf, uniforms) {
     const key = `${source.uuid}/${ref.page}`;
     if (!materials.has(key))
       materials.set(key, {
-        lit: litMaterial(source, page.texture),
+        lit: litMaterial(source, page.texture, page.rgbmRange),
         lux: falseColourMaterial(page.texture, uniforms, { rgbmRange: page.rgbmRange, side: source.side }),
       });
-    Object.assign(mesh.userData, materials.get(key));
+    Object.assign(mesh.userData, materials.get(key), { lightmapPage: ref.page });
   }
   const luminances = await Promise.all([...pages.values()].map(async (page) => (await page).luminances));
   return { meshes, luminances };
@@ -196,6 +212,8 @@ async function main() {
   const loader = new GLTFLoader();
   // Known to this page: without it GLTFLoader warns about the extension on every load.
   loader.register(() => ({ name: EXTENSION }));
+  // The images scene.glb names (the extension's RGBM pages) come from the artifacts too.
+  if (token) loader.setRequestHeader({ Authorization: `Bearer ${token}` });
   const gltf = await loader.parseAsync(await fetchArtifact('scene.glb'), artifactsBase.href);
   const uniforms = falseColourUniforms();
   const { meshes, luminances } = await applyLightmaps(gltf, uniforms);
@@ -259,7 +277,8 @@ async function main() {
   showExposure();
   showScale();
   render();
-  // For scripts driving the page (tests/browser): the surface under a canvas pixel.
+  // For scripts driving the page (tests/browser): the surface under a canvas pixel, with its
+  // lightmap page and TEXCOORD_1.
   window.radiosityViewer = {
     pick(x, y) {
       const size = renderer.getSize(new THREE.Vector2());
@@ -269,7 +288,8 @@ async function main() {
       const hit = ray.intersectObject(scene, true)[0];
       if (!hit) return null;
       const normal = hit.face.normal.clone().transformDirection(hit.object.matrixWorld);
-      return { point: hit.point.toArray(), normal: normal.toArray() };
+      return { point: hit.point.toArray(), normal: normal.toArray(), uv1: hit.uv1?.toArray() ?? null,
+               page: hit.object.userData.lightmapPage ?? null };
     },
   };
   setStatus(`${meshes.length} meshes, ${report.lightmaps.pages.length} lightmap page(s); drag to orbit`);

@@ -228,6 +228,25 @@ async function checkFalseColour(page, dir, name) {
   await frame(page, () => document.querySelector('input[name=mode][value=lit]').click());
 }
 
+// The JSON chunk of a .glb.
+function glbJson(file) {
+  const glb = fs.readFileSync(file);
+  return JSON.parse(glb.subarray(20, 20 + glb.readUInt32LE(12)).toString('utf8'));
+}
+
+// The RADIOSITY_lightmap extension's RGBM pages, shown with #lightmap=rgbm, against the preview
+// too: 8 bits a channel and a shared multiplier, so the same bounds.
+async function checkRgbm(browser, server, dir, name, problems) {
+  const pages = glbJson(path.join(dir, 'scene.glb')).extensions?.RADIOSITY_lightmap?.pages ?? [];
+  if (!pages.some((p) => p.encoded)) {
+    console.log(`${name}: scene.glb has no RGBM pages (RADIOSITY_lightmap): the RGBM path is not checked`);
+    return;
+  }
+  const page = await openPage(browser, `${server.url}/#size=preview&lightmap=rgbm`, problems);
+  await checkPreview(page, path.join(dir, 'preview.png'), `${name}_rgbm`, BOUNDS[name]);
+  await page.close();
+}
+
 async function checkScene(browser, scene) {
   const dir = path.join(scratch, scene.name);
   fs.rmSync(dir, { recursive: true, force: true });
@@ -241,8 +260,9 @@ async function checkScene(browser, scene) {
     await checkExposure(page, scene.name, base);
     await checkFalseColour(page, dir, scene.name);
     await page.screenshot({ path: path.join(scratch, `${scene.name}_page.png`) });
-    for (const p of problems) fail(`${scene.name}: ${p}`);
     await page.close();
+    await checkRgbm(browser, server, dir, scene.name, problems);
+    for (const p of problems) fail(`${scene.name}: ${p}`);
   } finally {
     stop(server);
   }

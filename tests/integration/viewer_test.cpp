@@ -88,7 +88,7 @@ fs::path bakeFolder() {
   writeFile(root / "bake" / "scene.glb", "glTF");
   writeFile(root / "bake" / "lightmaps" / "page_000.exr", "exr");
   writeFile(root / "bake" / "resume.json", "{}");
-  writeFile(root / "secret.txt", "secret");
+  writeFile(root / "secret.txt", "the content of a file outside the bake");
   fs::create_symlink(root / "secret.txt", root / "bake" / "link.txt");
   return root / "bake";
 }
@@ -124,7 +124,7 @@ TEST(View, ServesThePageItsScriptsAndTheBakeFolderOnly) {
     const auto res = client.Get(outside);
     ASSERT_TRUE(res) << outside;
     EXPECT_EQ(res->status, 404) << outside;
-    EXPECT_EQ(res->body.find("secret"), std::string::npos) << outside;
+    EXPECT_EQ(res->body.find("outside the bake"), std::string::npos) << outside;
   }
 }
 

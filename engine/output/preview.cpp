@@ -185,7 +185,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
   return image;
 }
 
-void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
+PreviewView renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
                    const Solution& solution, const Visibility& vis,
                    const std::optional<Camera>& camera, int width, int height,
                    const std::filesystem::path& path, const TexelIrradiance* texels) {
@@ -198,6 +198,7 @@ void renderPreview(const Scene& scene, const std::vector<Polygon>& polygons,
     for (int k = 0; k < 3; ++k) pixels.push_back(srgb8(double(c[k]) * scale));
   if (!stbi_write_png(path.c_str(), width, height, 3, pixels.data(), width * 3))
     throw std::runtime_error(path.string() + ": cannot write the preview PNG");
+  return {cam, width, height, scale};
 }
 
 }  // namespace rad

@@ -129,6 +129,9 @@ struct BakeOptions {
   bool points_series = false;
 
   double texel_size = 0.0;      // metres; 0 picks one giving about `target_texels` texels
+  double texel_density = 0.0;   // texels per metre, texel_size's inverse (one of the two, or neither)
+  // Also write lightmaps/checker_NNN.png: each chart's texels as a checkerboard, to see density.
+  bool lightmap_checker = false;
   size_t target_texels = 1u << 19;
   int lightmap_page_size = 2048;
 };

@@ -78,6 +78,7 @@ class SpecReader {
     if (key == "sky") return readSky(value);
     if (key == "version") return readVersion(value);
     if (key == "limits") return readLimits(value);
+    if (key == "lightmap_checker") return readLightmapChecker(value);
     fail(key, "unknown key (valid: " + validKeys() + ")");
   }
 
@@ -85,7 +86,7 @@ class SpecReader {
     std::vector<std::string_view> keys{"version"};
     for (const auto kind : componentKinds()) keys.push_back(kind);
     for (const auto key : numberOptionKeys()) keys.push_back(key);
-    for (const auto key : {"points", "spectra", "lights", "sky", "limits"}) keys.push_back(key);
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker"}) keys.push_back(key);
     return joinedNames(keys);
   }
 
@@ -94,6 +95,19 @@ class SpecReader {
     const auto [it, inserted] = option_keys_.emplace(std::string(option), key);
     if (!inserted && it->second != key)
       fail(key, "sets the same option as '" + it->second + "'; give it once");
+  }
+
+  void readLightmapChecker(const json& value) {
+    if (!value.is_boolean()) fail("lightmap_checker", "expected true or false, got " + typeName(value));
+    spec_.options.lightmap_checker = value.get<bool>();
+  }
+
+  // texel_density is texel_size's inverse: the two together would contradict each other.
+  void noteTexelDensity(const std::string& key) {
+    const std::string other = key == "texel_size" ? "texel_density" : "texel_size";
+    if (option_keys_.count(other))
+      fail(key, "the spec gives " + other + " too; texel_density (texels per metre) is the inverse of texel_size "
+                "(metres), give one");
   }
 
   void readVersion(const json& value) {
@@ -209,6 +223,7 @@ class SpecReader {
     } catch (const OptionValueError& e) {
       fail(key, e.what());
     }
+    if (key == "texel_size" || key == "texel_density") noteTexelDensity(key);
     noteOptionSet(key, key);
   }
 

@@ -23,6 +23,14 @@ int texelsAlong(double length, double texel, int usable) {
   return std::clamp(static_cast<int>(std::min(n, 1e9)), 1, usable);
 }
 
+// A chart's texel edge: its region's density, the texel grown (both ways alike) where the chart
+// would not fit a page; without a region density, the bake's texel (already made to fit).
+double chartTexel(const Frame& f, double density, double bake_texel, int usable) {
+  if (!(density > 0.0)) return bake_texel;
+  const double longest = std::max(glm::length(f.u), glm::length(f.v));
+  return std::max(1.0 / density, longest / usable * (1.0 + 1e-12));
+}
+
 // Next-fit shelf packing of charts sorted by decreasing height: O(n log n) for the sort,
 // O(n) for the placement, which matters at a million surfaces.
 class ShelfPacker {
@@ -86,18 +94,25 @@ int pageSideFor(const std::vector<Chart>& charts, const std::vector<uint32_t>& o
 
 }  // namespace
 
+double regionDensityOf(const std::vector<Polygon>& polygons, const Solution& solution,
+                       std::span<const double> region_density, uint32_t surface) {
+  const uint32_t region = polygons.at(solution.surfaces.at(surface).polygon).region;
+  return region < region_density.size() ? region_density[region] : 0.0;
+}
+
 double chooseTexelSize(const std::vector<Polygon>& polygons, const Solution& solution,
-                       const BakeOptions& options) {
+                       const BakeOptions& options, std::span<const double> region_density) {
   const int usable = usableSide(options);
   double total_area = 0.0;
   double longest_edge = 0.0;
   for (uint32_t s = 0; s < solution.surfaces.size(); ++s) {
     if (!solution.surfaces[s].lightmap) continue;  // the texel budget goes to the lightmapped ones
+    if (regionDensityOf(polygons, solution, region_density, s) > 0.0) continue;  // sized by its region
     const Frame& f = frameOf(polygons, solution, s);
     total_area += f.area();
     longest_edge = std::max({longest_edge, glm::length(f.u), glm::length(f.v)});
   }
-  double texel = options.texel_size;
+  double texel = options.texel_density > 0.0 ? 1.0 / options.texel_density : options.texel_size;
   if (!(texel > 0.0)) {
     const double target = static_cast<double>(std::max<size_t>(options.target_texels, 1));
     texel = total_area > 0.0 ? std::sqrt(total_area / target) : 1.0;
@@ -109,11 +124,11 @@ double chooseTexelSize(const std::vector<Polygon>& polygons, const Solution& sol
 }
 
 Atlas Atlas::build(const std::vector<Polygon>& polygons, const Solution& solution,
-                   const BakeOptions& options) {
+                   const BakeOptions& options, std::span<const double> region_density) {
   Atlas atlas;
   const int usable = usableSide(options);
   atlas.page_size_ = options.lightmap_page_size;
-  atlas.texel_size_ = chooseTexelSize(polygons, solution, options);
+  atlas.texel_size_ = chooseTexelSize(polygons, solution, options, region_density);
 
   atlas.charts_.resize(solution.surfaces.size());
   for (uint32_t s = 0; s < atlas.charts_.size(); ++s) {
@@ -125,8 +140,9 @@ Atlas Atlas::build(const std::vector<Polygon>& polygons, const Solution& solutio
       c.width = c.height = 0;
       continue;
     }
-    c.width = texelsAlong(glm::length(f.u), atlas.texel_size_, usable);
-    c.height = texelsAlong(glm::length(f.v), atlas.texel_size_, usable);
+    const double texel = chartTexel(f, regionDensityOf(polygons, solution, region_density, s), atlas.texel_size_, usable);
+    c.width = texelsAlong(glm::length(f.u), texel, usable);
+    c.height = texelsAlong(glm::length(f.v), texel, usable);
   }
 
   std::vector<uint32_t> order;

@@ -11,6 +11,7 @@
 #include "engine/mesh/solution.h"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace rad {
@@ -32,8 +33,11 @@ class Atlas {
   static constexpr int kPadding = 2;  // texels around each chart, filled by dilation
 
   // Deterministic: the same polygons, surfaces and options give the same atlas.
+  // `region_density` (texels per metre, by Polygon::region; 0 or absent: the bake's) sizes the
+  // charts of regions with a density of their own; such a chart too long for a page is shrunk
+  // alone (its texels grow until it fits), where the bake's texel grows for every other chart.
   static Atlas build(const std::vector<Polygon>& polygons, const Solution& solution,
-                     const BakeOptions& options);
+                     const BakeOptions& options, std::span<const double> region_density = {});
 
   // TEXCOORD_1 of frame point (s, t) of `surface` on the chart's page ((0, 0) without a chart).
   Vec2 uv(uint32_t surface, double s, double t) const;
@@ -42,7 +46,7 @@ class Atlas {
   const std::vector<Chart>& charts() const { return charts_; }  // indexed by surface
   int pageSize() const { return page_size_; }
   int pageCount() const { return page_count_; }
-  double texelSize() const { return texel_size_; }  // metres
+  double texelSize() const { return texel_size_; }  // metres: the bake's, for charts without a region density
   size_t texelCount() const;                        // chart interiors, all pages
 
  private:
@@ -52,9 +56,14 @@ class Atlas {
   double texel_size_ = 0.0;
 };
 
-// Chooses the texel edge (metres): options.texel_size, or about options.target_texels in
-// all, enlarged where needed so that no chart (plus its padding) exceeds a page.
+// Chooses the bake's texel edge (metres): 1 / options.texel_density, options.texel_size, or
+// about options.target_texels over the surfaces without a region density, enlarged where
+// needed so that none of their charts (plus its padding) exceeds a page.
 double chooseTexelSize(const std::vector<Polygon>& polygons, const Solution& solution,
-                       const BakeOptions& options);
+                       const BakeOptions& options, std::span<const double> region_density = {});
+
+// The density `surface`'s region asks for (texels per metre), 0 when it has none.
+double regionDensityOf(const std::vector<Polygon>& polygons, const Solution& solution,
+                       std::span<const double> region_density, uint32_t surface);
 
 }  // namespace rad

@@ -1,6 +1,6 @@
 #pragma once
 // Internal to the glTF import: region parameters from node extras
-// {"radiosity": {"tolerance": T, "basis": NAME, "bake": B}}.
+// {"radiosity": {"tolerance": T, "basis": NAME, "bake": B, "texel_density": D}}.
 #include "engine/scene/gltf_context.h"
 
 #include <cstdint>

@@ -44,6 +44,7 @@ struct Region {
   std::optional<double> tolerance;  // the oracle tolerance of receivers here (else the bake's)
   std::optional<BasisKind> basis;   // the basis of surfaces here (else the bake's)
   bool bake = true;                 // false: solved, lit and lighting, but given no lightmap
+  std::optional<double> texel_density;  // lightmap texels per metre here (else the bake's)
 };
 
 struct Triangle {

@@ -9,6 +9,7 @@
 #include "engine/output/convergence_svg.h"
 #include "engine/output/exr_pages.h"
 #include "engine/output/gltf_export.h"
+#include "engine/output/lightmap_outputs.h"
 #include "engine/output/points_series.h"
 #include "engine/output/preview.h"
 #include "engine/output/report.h"
@@ -181,6 +182,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                  const BakeOptions& options, const std::vector<IlluminancePoint>& points,
                  const ProgressCallback& progress) {
   const auto t0 = Clock::now();
+  checkTexelDensityOptions(options);  // before the solve, not after it
   // The thread limit the caller's ProcessSettings would hold (engine/core/process_settings.h).
   std::optional<ProcessSettings> threads;
   if (!ProcessSettings::held()) threads.emplace(options, ProcessSettings::Scope::threads_only);
@@ -221,9 +223,8 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   clock.start("lightmaps");
   BakeOptions lightmap_options = options;
   if (plan.memory) lightmap_options.lightmap_page_size = plan.memory->page_size;
-  const Atlas atlas = Atlas::build(p.polygons, solution, lightmap_options);
-  const auto pages = writeLightmapPages(p.polygons, solution, atlas, out_dir);
-  const GlbExportStats glb = writeLightmappedGlb(p.scene, p.polygons, solution, atlas, out_dir / "scene.glb");
+  const LightmapOutputs lightmaps = writeLightmapOutputs(p.scene, p.polygons, solution, lightmap_options, out_dir);
+  summary.warnings.insert(summary.warnings.end(), lightmaps.warnings.begin(), lightmaps.warnings.end());
   clock.stop();
 
   clock.start("preview");
@@ -242,7 +243,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   writeBakeRecord(out_dir, scene_path, options, p.polygons.size(), solution.surfaces.size(), p.visibility->report());
 
   const BakeRun run{scene_path, p.scene, p.polygons, *p.visibility, plan, options, *solver, stats,
-                    solved.channels ? &*solved.channels : nullptr, resumed, atlas, pages, glb, store, clock};
+                    solved.channels ? &*solved.channels : nullptr, resumed, lightmaps.atlas, lightmaps.pages, lightmaps.glb, store, clock};
   summarize(run, t0, summary);
   writeJson(out_dir / "report.json", reportJson(run, summary));
   return summary;

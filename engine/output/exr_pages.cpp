@@ -1,5 +1,7 @@
 #include "engine/output/exr_pages.h"
 
+#include "engine/output/lightmap_png.h"
+
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -234,17 +236,23 @@ std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polyg
   return pages;
 }
 
-std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
-                                            const Solution& solution, const Atlas& atlas,
-                                            const std::filesystem::path& out_dir) {
+std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons,
+                                                  const Solution& solution, const Atlas& atlas,
+                                                  const std::filesystem::path& out_dir) {
   std::filesystem::create_directories(out_dir / "lightmaps");
-  std::vector<std::string> uris;
+  std::vector<LightmapPageFiles> pages;
   // One page in memory at a time: a page is 48 MiB of float texels at 2048².
   for (int p = 0; p < atlas.pageCount(); ++p) {
-    uris.push_back(lightmapPageUri(p));
-    writeExr(out_dir / uris.back(), renderLightmapPage(polygons, solution, atlas, p));
+    const LightmapImage image = renderLightmapPage(polygons, solution, atlas, p);
+    LightmapPageFiles& files = pages.emplace_back();
+    files.hdr = lightmapPageUri(p);
+    files.encoded = lightmapRgbmUri(p);
+    files.width = image.width;
+    files.height = image.height;
+    writeExr(out_dir / files.hdr, image);
+    files.range = writeRgbmPng(out_dir / files.encoded, image);
   }
-  return uris;
+  return pages;
 }
 
 void writeExr(const std::filesystem::path& path, const LightmapImage& image) {

@@ -43,8 +43,17 @@ LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Sol
 std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polygons,
                                                const Solution& solution, const Atlas& atlas);
 
-// Renders and writes every page under out_dir, holding one page at a time; returns the uris relative to out_dir.
-std::vector<std::string> writeLightmapPages(const std::vector<Polygon>& polygons,
+// The files of one written page, relative to the bake directory (and to scene.glb).
+struct LightmapPageFiles {
+  std::string hdr;        // the float EXR
+  std::string encoded;    // its RGBM PNG (engine/output/lightmap_png.h)
+  double range = 1.0;     // the PNG's RGBM range: lux = rgb × a × range
+  int width = 0, height = 0;
+  std::string checker;    // the density checker PNG, when written (engine/output/lightmap_checker.h)
+};
+
+// Renders and writes every page under out_dir (the EXR and its RGBM PNG), holding one page at a time.
+std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,
                                             const std::filesystem::path& out_dir);
 

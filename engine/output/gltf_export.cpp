@@ -2,6 +2,7 @@
 
 #include "engine/core/safe_path.h"
 #include "engine/output/exr_pages.h"
+#include "engine/output/gltf_lightmap_extension.h"
 #include "engine/scene/tinygltf_base64.h"
 
 #include <nlohmann/json.hpp>
@@ -526,6 +527,7 @@ tinygltf::Primitive makePrimitive(const GroupKey& key, const Group& g, int mater
     prim.attributes["TEXCOORD_1"] =
         bin.addFloats(g.vertexCount(), 2, std::nullopt, attribute(Attribute::kTexcoord1));
     prim.extras = lightmapExtras(key.page);
+    prim.extensions[kLightmapExtension] = primitiveLightmapExtension(key.page);
   }
   return prim;
 }
@@ -566,15 +568,30 @@ void dropZeroZfar(nlohmann::json& gltf) {
       camera["perspective"].erase("zfar");
 }
 
+// External images (the RGBM pages) keep their uri as it is: tinygltf would try to embed them.
+bool keepImageUri(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) {
+  return false;
+}
+
+// tinygltf 2.7 writes an image's mimeType only beside a bufferView; glTF allows it beside a
+// uri too, and the external lightmap pages name theirs.
+void addExternalImageMimeTypes(const tinygltf::Model& model, nlohmann::json& gltf) {
+  for (size_t i = 0; i < model.images.size(); ++i)
+    if (!model.images[i].uri.empty() && !model.images[i].mimeType.empty())
+      gltf["images"][i]["mimeType"] = model.images[i].mimeType;
+}
+
 // The JSON chunk: tinygltf serialises the model (which has no buffer of its own: its bytes are
 // streamed), and the one buffer, the glb's BIN chunk, is named here.
 std::string jsonChunk(const tinygltf::Model& model, size_t bin_bytes, const fs::path& path) {
   std::ostringstream stream;
   tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(keepImageUri, nullptr);
   if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/false))
     throw std::runtime_error(path.string() + ": cannot serialise the glb");
   nlohmann::json gltf = nlohmann::json::parse(stream.str());
   dropZeroZfar(gltf);
+  addExternalImageMimeTypes(model, gltf);
   if (bin_bytes > 0) gltf["buffers"] = nlohmann::json::array({{{"byteLength", bin_bytes}}});
   std::string json = gltf.dump();
   json.resize((json.size() + 3) & ~size_t(3), ' ');
@@ -609,7 +626,8 @@ void writeGlb(const tinygltf::Model& model, const BinLayout& bin, const fs::path
 
 GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon>& polygons,
                                    const Solution& solution, const Atlas& atlas,
-                                   const fs::path& out_path) {
+                                   const std::vector<LightmapPageFiles>& pages,
+                                   const std::vector<RegionDensity>& density, const fs::path& out_path) {
   tinygltf::Model src = scene.source.empty() ? synthesiseSource(scene) : loadSource(scene.source);
 
   tinygltf::Model out;
@@ -627,6 +645,7 @@ GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon
 
   BinLayout bin(out);
   copyImages(src, out, bin);
+  addLightmapExtension(out, pages, density);
 
   std::vector<bool> double_sided;
   for (const tinygltf::Material& m : src.materials) double_sided.push_back(m.doubleSided);

@@ -14,7 +14,10 @@
 // both sides use a single-sided clone of the material ("<name> (lightmapped, single-sided)").
 // Without the split a renderer would shade both faces with the front chart.
 //
-// Each primitive's extras name its page:
+// Each lightmapped primitive names its page in the vendor extension RADIOSITY_lightmap
+// (engine/output/gltf_lightmap_extension.h, docs/outputs.md), whose root object lists the
+// pages (the EXR, and its RGBM PNG as a glTF texture) and the texel density by region; and,
+// as before the extension, in its extras:
 //   {"lightmap": {"uri": "lightmaps/page_000.exr", "page": 0, "texCoord": 1,
 //                 "quantity": "irradiance_lux_rec709_linear"}}
 // and asset.extras.lightmaps describes the convention (texel = irradiance in lux, linear
@@ -23,6 +26,8 @@
 // Left out: skins, morph targets and animations (they reference the replaced accessors),
 // non-triangle primitives, and mesh compression/instancing extensions.
 #include "engine/output/atlas.h"
+#include "engine/output/exr_pages.h"
+#include "engine/output/texel_density.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
 #include "engine/mesh/solution.h"
@@ -43,8 +48,11 @@ struct GlbExportStats {
 // Writes out_path (a .glb). When scene.source is empty (a scene built in code), the node
 // tree is synthesised: one node per SourcePrimitive::node with its world matrix, and one
 // material per Scene material. Throws std::runtime_error naming the file on failure.
+// `pages` are the files writeLightmapPages wrote, `density` the atlas's table by region.
 GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon>& polygons,
                                    const Solution& solution, const Atlas& atlas,
+                                   const std::vector<LightmapPageFiles>& pages,
+                                   const std::vector<RegionDensity>& density,
                                    const std::filesystem::path& out_path);
 
 }  // namespace rad

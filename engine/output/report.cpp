@@ -2,6 +2,7 @@
 
 #include "engine/core/memory.h"
 #include "engine/mesh/basis.h"
+#include "engine/output/texel_density.h"
 
 #include <cmath>
 #include <fstream>
@@ -127,6 +128,23 @@ json memoryPlanJson(const MemoryPlan& m, const SolveStats& stats, size_t mesh_by
           {"direct_coarsening", stats.direct_coarsening}};
 }
 
+std::vector<std::string> lightmapPageUris(const std::vector<LightmapPageFiles>& pages) {
+  std::vector<std::string> uris;
+  for (const LightmapPageFiles& p : pages) uris.push_back(p.hdr);
+  return uris;
+}
+
+// The 8-bit copies: RGBM PNG and its range per page (and the checker, when written).
+json encodedPagesJson(const std::vector<LightmapPageFiles>& pages) {
+  json out = json::array();
+  for (const LightmapPageFiles& p : pages) {
+    json entry = {{"uri", p.encoded}, {"encoding", "RGBM"}, {"range", p.range}};
+    if (!p.checker.empty()) entry["checker"] = p.checker;
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
 json convergenceJson(const std::vector<ConvergencePoint>& series) {
   json out = json::array();
   for (const auto& c : series)
@@ -235,9 +253,11 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
                   {"max_closure_deficit", stats.max_closure_deficit},
                   {"max_raw_form_factor_polygon", solution.surfaces.empty() ? 0 : solution.surfaces[stats.max_form_factor_surface].polygon},
                   {"max_power_created_lm", stats.max_power_created_lm}}},
-      {"lightmaps", {{"pages", run.pages},
+      {"lightmaps", {{"pages", lightmapPageUris(run.pages)},
+                     {"encoded_pages", encodedPagesJson(run.pages)},
                      {"page_size", atlas.pageSize()},
                      {"texel_size_m", atlas.texelSize()},
+                     {"texel_density", densityJson(densityByRegion(atlas, run.polygons, solution, scene.regions, options))},
                      {"texels", atlas.texelCount()},
                      {"glb_primitives", run.glb.primitives},
                      {"glb_back_faces", run.glb.back_faces}}},

@@ -5,6 +5,7 @@
 #include "engine/options.h"
 #include "engine/output/atlas.h"
 #include "engine/output/bake_summary.h"
+#include "engine/output/exr_pages.h"
 #include "engine/output/gltf_export.h"
 #include "engine/plan/plan.h"
 #include "engine/scene/polygon.h"
@@ -37,7 +38,7 @@ struct BakeRun {
   const spectral::ChannelSolveStats* channels;  // when the channel groups were solved
   bool resumed;                                 // the solve continued a checkpoint
   const Atlas& atlas;
-  const std::vector<std::string>& pages;
+  const std::vector<LightmapPageFiles>& pages;
   const GlbExportStats& glb;
   const storage::ElementStore& store;
   const PhaseClock& clock;

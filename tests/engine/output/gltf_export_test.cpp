@@ -123,9 +123,10 @@ TEST(GlbExport, HandBuiltSceneIsValidAndSplitsTheDoubleSidedPanel) {
   options.lightmap_page_size = 64;
   const Atlas atlas = Atlas::build(lit.polygons, lit.solution, options);
   const fs::path dir = test::freshTempDir("glb-hand");
-  writeLightmapPages(lit.polygons, lit.solution, atlas, dir);
+  const auto pages = writeLightmapPages(lit.polygons, lit.solution, atlas, dir);
+  const auto density = densityByRegion(atlas, lit.polygons, lit.solution, lit.scene.regions, options);
   const GlbExportStats stats =
-      writeLightmappedGlb(lit.scene, lit.polygons, lit.solution, atlas, dir / "scene.glb");
+      writeLightmappedGlb(lit.scene, lit.polygons, lit.solution, atlas, pages, density, dir / "scene.glb");
   EXPECT_EQ(stats.triangles, 6u);  // floor 2, panel front 2 and back 2
   EXPECT_EQ(stats.back_faces, 2u);
   expectValid(dir / "scene.glb");
@@ -178,6 +179,8 @@ struct Exported {
   std::vector<Polygon> polygons;
   Solution solution;
   Atlas atlas;
+  std::vector<LightmapPageFiles> pages;
+  std::vector<RegionDensity> density;
   GlbExportStats stats;
   tinygltf::Model model;
   fs::path dir;
@@ -201,8 +204,9 @@ Exported exportImported(const fs::path& source, const std::string& name) {
   e.atlas = Atlas::build(e.polygons, e.solution, options);
   const fs::path dir = test::freshTempDir(name);
   e.dir = dir;
-  writeLightmapPages(e.polygons, e.solution, e.atlas, dir);
-  e.stats = writeLightmappedGlb(e.scene, e.polygons, e.solution, e.atlas, dir / "scene.glb");
+  e.pages = writeLightmapPages(e.polygons, e.solution, e.atlas, dir);
+  e.density = densityByRegion(e.atlas, e.polygons, e.solution, e.scene.regions, options);
+  e.stats = writeLightmappedGlb(e.scene, e.polygons, e.solution, e.atlas, e.pages, e.density, dir / "scene.glb");
   expectValid(dir / "scene.glb");
   e.model = readGlb(dir / "scene.glb");
   return e;
@@ -271,9 +275,11 @@ TEST(GlbExport, SourceImagesAreCopiedByteForByte) {
   std::ofstream(dir / "scene.gltf") << doc.dump();
   const Exported e = exportImported(dir / "scene.gltf", "glb-images");
   const tinygltf::Model& m = e.model;
-  ASSERT_EQ(m.images.size(), 2u);
+  // The source's two images come first; after them, one external RGBM PNG per lightmap page.
+  ASSERT_EQ(m.images.size(), 2u + e.pages.size());
   ASSERT_EQ(m.buffers.size(), 1u);
-  for (const tinygltf::Image& image : m.images) {
+  for (size_t i = 2; i < m.images.size(); ++i) EXPECT_EQ(m.images[i].uri, e.pages[i - 2].encoded);
+  for (const tinygltf::Image& image : std::vector(m.images.begin(), m.images.begin() + 2)) {
     EXPECT_TRUE(image.uri.empty());
     EXPECT_EQ(image.mimeType, "image/png");
     const tinygltf::BufferView& view = m.bufferViews.at(image.bufferView);
@@ -281,7 +287,7 @@ TEST(GlbExport, SourceImagesAreCopiedByteForByte) {
                             m.buffers[0].data.begin() + long(view.byteOffset + view.byteLength));
     EXPECT_EQ(bytes, png);
   }
-  EXPECT_EQ(m.textures.size(), 2u);
+  EXPECT_EQ(m.textures.size(), 2u + e.pages.size());
   EXPECT_EQ(m.materials.at(0).pbrMetallicRoughness.baseColorTexture.index, 0);
   EXPECT_EQ(m.materials.at(1).pbrMetallicRoughness.baseColorTexture.index, 1);
   const ExportCheck check = checkLightmapUvs(m, e.scene, e.polygons, e.solution, e.atlas);

@@ -100,7 +100,9 @@ TEST(Lightmap, ExrPagesRoundTripAsFullFloat) {
   const test::LitScene lit = square({Rgb(123456.5, 0.25, 1e-3), Rgb(7), Rgb(8), Rgb(9)});
   const Atlas atlas = Atlas::build(lit.polygons, lit.solution, smallPages(0.25));
   const auto dir = test::freshTempDir("lightmap-exr");
-  const auto uris = writeLightmapPages(lit.polygons, lit.solution, atlas, dir);
+  const auto pages = writeLightmapPages(lit.polygons, lit.solution, atlas, dir);
+  ASSERT_EQ(pages.size(), 1u);
+  const std::vector<std::string> uris{pages[0].hdr};
   ASSERT_EQ(uris, std::vector<std::string>{"lightmaps/page_000.exr"});
   const LightmapImage expected = renderLightmapPages(lit.polygons, lit.solution, atlas).at(0);
   const LightmapImage back = readExr(dir / uris[0]);

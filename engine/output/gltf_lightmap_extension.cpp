@@ -1,0 +1,96 @@
+#include "engine/output/gltf_lightmap_extension.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace rad {
+namespace {
+
+using nlohmann::json;
+
+int addPageSampler(tinygltf::Model& model) {
+  tinygltf::Sampler sampler;
+  sampler.name = "lightmap (linear, clamped)";
+  // No mipmaps: RGBM texels do not average linearly, and a page is sampled near 1:1.
+  sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+  sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+  model.samplers.push_back(sampler);
+  return static_cast<int>(model.samplers.size() - 1);
+}
+
+// The page's RGBM PNG as an external image and its texture; returns the texture's index.
+int addPageTexture(tinygltf::Model& model, const LightmapPageFiles& page, int sampler) {
+  tinygltf::Image image;
+  image.name = page.encoded;
+  image.uri = page.encoded;
+  image.mimeType = "image/png";  // written by the glb writer beside the uri
+  model.images.push_back(image);
+  tinygltf::Texture texture;
+  texture.name = page.encoded;
+  texture.sampler = sampler;
+  texture.source = static_cast<int>(model.images.size() - 1);
+  model.textures.push_back(texture);
+  return static_cast<int>(model.textures.size() - 1);
+}
+
+json pageEntry(const LightmapPageFiles& page, int texture) {
+  json entry = {{"hdr", page.hdr},
+                {"encoded", {{"texture", texture}, {"encoding", "RGBM"}, {"range", page.range}}},
+                {"width", page.width},
+                {"height", page.height}};
+  if (!page.checker.empty()) entry["checker"] = page.checker;
+  return entry;
+}
+
+void declareUsed(tinygltf::Model& model) {
+  auto& used = model.extensionsUsed;
+  if (std::find(used.begin(), used.end(), kLightmapExtension) == used.end()) used.emplace_back(kLightmapExtension);
+}
+
+}  // namespace
+
+tinygltf::Value toGltfValue(const json& j) {
+  switch (j.type()) {
+    case json::value_t::boolean: return tinygltf::Value(j.get<bool>());
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned: {
+      const double v = j.get<double>();
+      const bool fits = v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max();
+      return fits ? tinygltf::Value(j.get<int>()) : tinygltf::Value(v);
+    }
+    case json::value_t::number_float: return tinygltf::Value(j.get<double>());
+    case json::value_t::string: return tinygltf::Value(j.get<std::string>());
+    case json::value_t::array: {
+      tinygltf::Value::Array items;
+      for (const json& item : j) items.push_back(toGltfValue(item));
+      return tinygltf::Value(std::move(items));
+    }
+    case json::value_t::object: {
+      tinygltf::Value::Object members;
+      for (const auto& [key, item] : j.items()) members[key] = toGltfValue(item);
+      return tinygltf::Value(std::move(members));
+    }
+    default: return tinygltf::Value();
+  }
+}
+
+void addLightmapExtension(tinygltf::Model& model, const std::vector<LightmapPageFiles>& pages,
+                          const std::vector<RegionDensity>& density) {
+  json entries = json::array();
+  const int sampler = pages.empty() ? -1 : addPageSampler(model);
+  for (const LightmapPageFiles& page : pages) entries.push_back(pageEntry(page, addPageTexture(model, page, sampler)));
+  const json root = {{"quantity", kLightmapExtensionQuantity},
+                     {"texCoord", 1},
+                     {"pages", entries},
+                     {"texel_density", densityJson(density)}};
+  model.extensions[kLightmapExtension] = toGltfValue(root);
+  declareUsed(model);
+}
+
+tinygltf::Value primitiveLightmapExtension(int page) {
+  return toGltfValue({{"page", page}, {"texCoord", 1}});
+}
+
+}  // namespace rad

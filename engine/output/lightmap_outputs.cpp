@@ -1,0 +1,21 @@
+#include "engine/output/lightmap_outputs.h"
+
+#include "engine/output/lightmap_checker.h"
+
+namespace rad {
+
+LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polygon>& polygons,
+                                     const Solution& solution, const BakeOptions& options,
+                                     const std::filesystem::path& out_dir) {
+  LightmapOutputs out;
+  const std::vector<double> region_density = regionTexelDensities(scene.regions);
+  out.atlas = Atlas::build(polygons, solution, options, region_density);
+  out.density = densityByRegion(out.atlas, polygons, solution, scene.regions, options);
+  out.warnings = densityWarnings(out.density, options.lightmap_page_size);
+  out.pages = writeLightmapPages(polygons, solution, out.atlas, out_dir);
+  if (options.lightmap_checker) writeCheckerPages(out.atlas, out_dir, out.pages);
+  out.glb = writeLightmappedGlb(scene, polygons, solution, out.atlas, out.pages, out.density, out_dir / "scene.glb");
+  return out;
+}
+
+}  // namespace rad

@@ -85,6 +85,13 @@ add_test(NAME nightly_regression
 set_tests_properties(nightly_regression PROPERTIES LABELS nightly TIMEOUT 600
   ENVIRONMENT "RADIOSITY_BUILD=${CMAKE_BINARY_DIR}")
 
+# tests/tools: the three.js recipe of docs/outputs.md on a real bake (GLTFLoader and EXRLoader in
+# node, from tests/tools/node_modules; skipped, exit 77, without them).
+add_test(NAME three_lightmap
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/three_lightmap_test.sh $<TARGET_FILE:radiosity>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(three_lightmap PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # tests/docs: the documentation against the program: every option of every subcommand's --help in
 # docs/cli.md, every job-spec key the sources accept in docs/job-spec.md, the README's length
 # and every relative link of README.md and docs/.

@@ -161,14 +161,17 @@ TEST(LightmapReferences, DensityTableFollowsTheRegionsAndWarnsOfTheShrunkChart) 
   EXPECT_EQ(table["regions"].size(), 3u);  // one row per region, whatever the chart count
   const json& floor = rowOf(table, "Floor");
   EXPECT_EQ(floor["requested"], 40.0);
-  EXPECT_NEAR(floor["min"].get<double>(), 40.0, 1e-6);  // 2 m at 40 texels per metre: exactly 80
+  // 2 m (and the frame's hair of margin) at 40 texels per metre: 80 texels rounded up to whole ones.
+  EXPECT_GE(floor["min"].get<double>(), 40.0);
+  EXPECT_LE(floor["min"].get<double>(), 40.5 + 1e-6);
   EXPECT_EQ(floor["shrunk_charts"], 0);
   const json& strip = rowOf(table, "Strip");
   EXPECT_EQ(strip["shrunk_charts"], 1);
   EXPECT_NEAR(strip["min"].get<double>(), 25.2, 1e-6);  // 252 usable texels over 10 m
   const json& side = rowOf(table, "");
   EXPECT_EQ(side["requested"], 20.0);
-  EXPECT_NEAR(side["min"].get<double>(), 20.0, 1e-6);
+  EXPECT_GE(side["min"].get<double>(), 20.0);
+  EXPECT_LE(side["min"].get<double>(), 20.5 + 1e-6);
   bool warned = false;
   for (const std::string& w : b.summary.warnings) warned |= w.find("region 'Strip': 1 of 1 lightmap charts") == 0;
   EXPECT_TRUE(warned) << json(b.summary.warnings).dump();

@@ -88,7 +88,7 @@ TEST(TexelDensity, RegionsSizeTheirOwnChartsAndALongOneShrinksAlone) {
   EXPECT_DOUBLE_EQ(rows[0].min_texels_per_m, 10.0);
   EXPECT_EQ(rows[0].shrunk_charts, 0u);
   EXPECT_EQ(rows[1].node, "Panel");
-  EXPECT_FALSE(rows[1].requested.has_value());  // threeRegions() sets no density on the regions
+  EXPECT_DOUBLE_EQ(*rows[1].requested, 10.0);  // threeRegions() sets none on the region: the bake's
   // The table reads the regions' own densities: give them the ones the atlas was built with.
   test::LitScene with = lit;
   with.scene.regions[1].texel_density = 32.0;

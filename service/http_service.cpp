@@ -5,6 +5,8 @@
 #include "jobs/job_spec.h"
 #include "jobs/log.h"
 #include "jobs/upload_check.h"
+#include "service/connection_stream.h"
+#include "service/guarded_server.h"
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -162,13 +164,11 @@ std::string prometheusNumber(double value) {
 }  // namespace
 
 HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Executor& executor)
-    : config_(std::move(config)), queue_(queue), executor_(executor), server_(std::make_unique<httplib::Server>()) {
+    : config_(std::move(config)), queue_(queue), executor_(executor), server_(std::make_unique<GuardedServer>(config_.http)) {
   server_->set_payload_max_length(config_.max_upload_bytes);
   // Small JSON answers written as header and body: without this, Nagle and delayed ACKs hold
   // each keep-alive answer for up to 40 ms.
   server_->set_tcp_nodelay(true);
-  server_->set_read_timeout(30, 0);
-  server_->set_write_timeout(30, 0);
   routes();
 }
 
@@ -222,6 +222,10 @@ void HttpService::installHandlers() {
   });
 
   s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (const std::string& slow = readFailureOnThisThread(); !slow.empty()) {
+      res.set_header("Connection", "close");
+      return sendError(res, 408, slow);
+    }
     if (!res.body.empty()) return;
     const std::string what = res.status == 404 ? "no such resource: " + req.method + " " + req.path
                              : res.status == 413 ? "the request body is larger than the server accepts (--max-upload)"
@@ -263,7 +267,10 @@ void HttpService::routeSubmission() {
                                  [&](const char* data, size_t length) { return upload.write(data, length); });
     upload.close();
     if (const auto error = upload.error()) return sendError(res, error->first, error->second);
-    if (!complete) return sendError(res, 400, "the multipart body is malformed or truncated");
+    if (!complete) {
+      const std::string& slow = readFailureOnThisThread();
+      return sendError(res, slow.empty() ? 400 : 408, slow.empty() ? "the multipart body is malformed or truncated" : slow);
+    }
     if (!upload.scene()) return sendError(res, 400, "missing part 'scene' (a .gltf or .glb file)");
 
     const std::string staging = upload.folder().string() + "/";

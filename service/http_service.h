@@ -11,6 +11,7 @@
 // Every other answer of 400 and above carries {"error": "..."}.
 #include "jobs/job_queue.h"
 #include "jobs/executor.h"
+#include "service/http_limits.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -19,11 +20,12 @@
 #include <string>
 
 namespace httplib {
-class Server;
 struct Response;
 }
 
 namespace rad::service {
+
+class GuardedServer;
 
 struct ServiceConfig {
   std::string host = "127.0.0.1";
@@ -31,6 +33,7 @@ struct ServiceConfig {
   std::filesystem::path data_dir;
   std::optional<std::string> token;      // Bearer token; nothing: no authentication
   uint64_t max_upload_bytes = 1ull << 30;
+  HttpLimits http;
 };
 
 class HttpService {
@@ -57,7 +60,7 @@ class HttpService {
   ServiceConfig config_;
   jobs::JobQueue& queue_;
   jobs::Executor& executor_;
-  std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<GuardedServer> server_;
 };
 
 }  // namespace rad::service

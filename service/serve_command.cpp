@@ -45,13 +45,23 @@ constexpr std::string_view kServeUsage =
     "  --max-upload SIZE      largest accepted upload, e.g. 512MiB (1GiB); larger gets 413\n"
     "  --job-time-limit S     default wall-time limit of a job, seconds (none)\n"
     "  --job-memory-limit SIZE  default peak resident memory of a job, e.g. 4GiB (none)\n"
+  "  --max-header-bytes SIZE  largest request line and headers together (64KiB); more gets 431\n"
+  "  --max-headers N        most header lines in a request (100); more gets 431\n"
+  "  --header-timeout S     time from a request's first byte to the end of its headers (10);\n"
+  "                         then 408 and the connection is closed\n"
+  "  --min-body-rate SIZE   bytes a second a request body must average (16KiB) after a grace\n"
+  "                         of --header-timeout; a slower one gets 408\n"
+  "  --max-connections N    connections open at once (512); more get 503\n"
+  "  --max-connections-per-client N  connections open at once from one address (32); more get 429\n"
     "  -h, --help             this help\n"
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 10> kServeFlags{
+constexpr std::array<std::string_view, 16> kServeFlags{
     "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
-    "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option"};
+    "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option",
+    "--max-header-bytes", "--max-headers",    "--header-timeout",  "--min-body-rate",  "--max-connections",
+    "--max-connections-per-client"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -60,6 +70,35 @@ std::pair<std::string, int> parseListen(const std::string& text) {
   if (port < 0 || port > 65535 || std::floor(port) != port)
     throw UsageError("--listen: port must be a whole number from 0 to 65535, got '" + text.substr(colon + 1) + "'");
   return {text.substr(0, colon), static_cast<int>(port)};
+}
+
+size_t parseCount(std::string_view flag, const std::string& text) {
+  const double n = parseNumber(flag, text);
+  if (n < 1 || n > 1e6 || std::floor(n) != n)
+    throw UsageError(std::string(flag) + ": must be a whole number from 1 to 1000000, got '" + text + "'");
+  return static_cast<size_t>(n);
+}
+
+double parsePositive(std::string_view flag, const std::string& text) {
+  const double x = parseNumber(flag, text);
+  if (!(x > 0) || x > 1e9) throw UsageError(std::string(flag) + ": must be a positive number, got '" + text + "'");
+  return x;
+}
+
+// The HTTP layer's limits (service/http_limits.h) from the command line.
+service::HttpLimits httpLimits(const ParsedArgs& args) {
+  service::HttpLimits limits;
+  if (const auto t = args.value("--max-header-bytes")) limits.max_header_bytes = parseSize("--max-header-bytes", *t);
+  if (limits.max_header_bytes < 1024) throw UsageError("--max-header-bytes: must be at least 1KiB");
+  if (const auto t = args.value("--max-headers")) limits.max_headers = parseCount("--max-headers", *t);
+  if (const auto t = args.value("--header-timeout")) limits.header_timeout_s = parsePositive("--header-timeout", *t);
+  if (const auto t = args.value("--min-body-rate"))
+    limits.min_body_rate = static_cast<double>(parseSize("--min-body-rate", *t));
+  if (!(limits.min_body_rate > 0)) throw UsageError("--min-body-rate: must be positive");
+  if (const auto t = args.value("--max-connections")) limits.max_connections = parseCount("--max-connections", *t);
+  if (const auto t = args.value("--max-connections-per-client"))
+    limits.max_connections_per_client = parseCount("--max-connections-per-client", *t);
+  return limits;
 }
 
 bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
@@ -109,6 +148,7 @@ int runServe(std::span<const std::string> rest) {
   config.port = port;
   config.data_dir = fs::absolute(*data);
   if (const auto text = args.value("--max-upload")) config.max_upload_bytes = parseSize("--max-upload", *text);
+  config.http = httpLimits(args);
   if (const auto token_file = args.value("--token-file")) config.token = readServerToken(*token_file);
   else if (!isLoopback(host))
     throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");

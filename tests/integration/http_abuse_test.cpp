@@ -1,0 +1,255 @@
+// The HTTP layer under abuse, on loopback: slow clients, huge heads, slow bodies, many
+// connections from one address. Each test is bounded in time, and the clients mostly sleep.
+#include "tests/server_process.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// `radiosity serve` with `args`, killed at the end of the test.
+class Server {
+ public:
+  Server(const std::string& name, const std::vector<std::string>& args) {
+    const fs::path dir = test::freshTempDir(name);
+    std::vector<std::string> all{"--data", (dir / "data").string()};
+    all.insert(all.end(), args.begin(), args.end());
+    log_ = dir / "server.log";
+    const test::ServerProcess started = test::startServer(test::cliPath().string(), all, log_);
+    pid_ = started.pid;
+    port_ = std::stoi(started.url.substr(started.url.rfind(':') + 1));
+  }
+  ~Server() {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  std::string log() const { return test::readText(log_); }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  fs::path log_;
+};
+
+// A client socket from `source` (any 127.x.y.z is this machine) to the server; -1 on failure.
+int connectFrom(const Server& server, const char* source) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in from{};
+  from.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &from.sin_addr);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<uint16_t>(server.port()));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0 ||
+      ::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  timeval timeout{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+  return fd;
+}
+
+bool sendAll(int fd, const std::string& bytes) {
+  for (size_t sent = 0; sent < bytes.size();) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return false;
+    sent += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+// Everything the server sends until it closes (or 10 s pass).
+std::string readAll(int fd) {
+  std::string answer;
+  char buffer[4096];
+  for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) answer.append(buffer, static_cast<size_t>(n));
+  return answer;
+}
+
+// One request on its own connection; the whole answer.
+std::string roundTrip(const Server& server, const std::string& request, const char* source = "127.0.0.1") {
+  const int fd = connectFrom(server, source);
+  if (fd < 0) return "";
+  std::string answer = sendAll(fd, request) ? readAll(fd) : "";
+  ::close(fd);
+  return answer;
+}
+
+int statusOf(const std::string& answer) { return answer.size() > 12 ? std::stoi(answer.substr(9, 3)) : 0; }
+
+std::string errorOf(const std::string& answer) {
+  const auto body = answer.find("\r\n\r\n");
+  if (body == std::string::npos) return "";
+  const auto json = nlohmann::json::parse(answer.substr(body + 4), nullptr, false);
+  return json.is_object() ? json.value("error", "") : "";
+}
+
+constexpr const char* kHealthz = "GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+
+uint64_t residentBytes(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.starts_with("VmRSS:")) return std::stoull(line.substr(6)) * 1024;
+  return 0;
+}
+
+bool stillOpen(int fd) {
+  pollfd p{fd, POLLIN, 0};
+  return ::poll(&p, 1, 0) == 0;  // readable would mean an answer or the server's close
+}
+
+TEST(HttpAbuse, FiftySlowClientsDoNotStarveHealthz) {
+  // The slow clients come from 127.0.0.2 and are all let in (64 per address) and kept for the
+  // whole 20 s (header timeout 30 s): /healthz must still answer promptly beside them.
+  Server server("abuse_slow", {"--max-connections-per-client", "64", "--header-timeout", "30"});
+  std::vector<int> slow;
+  for (int i = 0; i < 50; ++i) {
+    const int fd = connectFrom(server, "127.0.0.2");
+    ASSERT_GE(fd, 0);
+    ASSERT_TRUE(sendAll(fd, "GET /healthz HTTP/1.1\r\n"));
+    slow.push_back(fd);
+  }
+  std::vector<double> latencies;
+  const auto end = Clock::now() + 20s;
+  auto next_line = Clock::now();
+  while (Clock::now() < end) {
+    if (Clock::now() >= next_line) {  // one header line every 3 s on each slow connection
+      for (const int fd : slow) sendAll(fd, "X-Slow: 1\r\n");
+      next_line += 3s;
+    }
+    const auto start = Clock::now();
+    const std::string answer = roundTrip(server, kHealthz);
+    latencies.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+    EXPECT_EQ(statusOf(answer), 200) << answer;
+    std::this_thread::sleep_for(50ms);
+  }
+  const size_t open = static_cast<size_t>(std::count_if(slow.begin(), slow.end(), stillOpen));
+  for (const int fd : slow) ::close(fd);
+  std::sort(latencies.begin(), latencies.end());
+  const double p99 = latencies[latencies.size() * 99 / 100];
+  std::cout << "healthz probes: " << latencies.size() << ", p50 " << latencies[latencies.size() / 2] * 1e3
+            << " ms, p99 " << p99 * 1e3 << " ms, max " << latencies.back() * 1e3 << " ms; slow connections still open: "
+            << open << "/50\n";
+  EXPECT_LT(p99, 0.5);
+  EXPECT_EQ(open, 50u) << "the slow clients were cut off, so this did not test concurrency";
+}
+
+TEST(HttpAbuse, ConnectionsPerAddressAreLimited) {
+  Server server("abuse_per_address", {"--max-connections-per-client", "4"});
+  std::vector<int> held;
+  for (int i = 0; i < 4; ++i) {
+    held.push_back(connectFrom(server, "127.0.0.2"));
+    ASSERT_TRUE(sendAll(held.back(), "GET /healthz HTTP/1.1\r\n"));
+  }
+  std::this_thread::sleep_for(200ms);  // the server has taken the four
+  const std::string refused = roundTrip(server, kHealthz, "127.0.0.2");
+  EXPECT_EQ(statusOf(refused), 429) << refused;
+  EXPECT_NE(refused.find("Retry-After: 1"), std::string::npos) << refused;
+  EXPECT_NE(errorOf(refused).find("--max-connections-per-client"), std::string::npos) << refused;
+  EXPECT_EQ(statusOf(roundTrip(server, kHealthz, "127.0.0.3")), 200) << "another address was refused too";
+  for (const int fd : held) ::close(fd);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(statusOf(roundTrip(server, kHealthz, "127.0.0.2")), 200) << "closed connections were not released";
+}
+
+TEST(HttpAbuse, HugeHeadersGet431WithoutGrowingTheServer) {
+  Server server("abuse_headers", {});
+  ASSERT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+  const uint64_t before = residentBytes(server.pid());
+
+  // 25,000 header lines of 8 kB (191 MiB), streamed: the server answers and closes early.
+  const int fd = connectFrom(server, "127.0.0.1");
+  ASSERT_GE(fd, 0);
+  const std::string line = "X-Big: " + std::string(8000, 'a') + "\r\n";
+  size_t sent_lines = 0;
+  bool open = sendAll(fd, "GET /healthz HTTP/1.1\r\nHost: x\r\n");
+  for (; open && sent_lines < 25000; ++sent_lines) open = sendAll(fd, line);
+  const std::string answer = readAll(fd);
+  ::close(fd);
+  const uint64_t after = residentBytes(server.pid());
+  std::cout << "header lines sent before the server closed: " << sent_lines << "; answer: "
+            << answer.substr(0, answer.find('\r')) << "; RSS " << before / 1048576.0 << " -> " << after / 1048576.0
+            << " MiB\n";
+  EXPECT_LT(sent_lines, 25000u) << "the server read the whole 191 MiB";
+  EXPECT_TRUE(answer.empty() || statusOf(answer) == 431) << answer.substr(0, 200);
+  EXPECT_LT(after, before + 20 * 1048576) << before << " -> " << after;
+
+  // Small enough to arrive whole: the 431 and its JSON reason are seen.
+  std::string many = "GET /healthz HTTP/1.1\r\n";
+  for (int i = 0; i < 150; ++i) many += "X-" + std::to_string(i) + ": 1\r\n";
+  const std::string too_many = roundTrip(server, many + "\r\n");
+  EXPECT_EQ(statusOf(too_many), 431) << too_many;
+  EXPECT_NE(errorOf(too_many).find("more than 100 header lines"), std::string::npos) << too_many;
+  std::string big = "GET /healthz HTTP/1.1\r\n";
+  for (int i = 0; i < 10; ++i) big += "X-" + std::to_string(i) + ": " + std::string(7000, 'a') + "\r\n";
+  const std::string too_large = roundTrip(server, big + "\r\n");
+  EXPECT_EQ(statusOf(too_large), 431) << too_large;
+  EXPECT_NE(errorOf(too_large).find("larger than 65536 bytes"), std::string::npos) << too_large;
+  EXPECT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+}
+
+TEST(HttpAbuse, SlowHeadsAndBodiesAreCutOff) {
+  Server server("abuse_deadlines", {"--header-timeout", "2", "--min-body-rate", "1KiB"});
+  // One header line every 0.5 s: the deadline, not the gap between bytes, ends it.
+  const auto start = Clock::now();
+  int fd = connectFrom(server, "127.0.0.1");
+  ASSERT_TRUE(sendAll(fd, "GET /healthz HTTP/1.1\r\n"));
+  std::string answer;
+  for (int i = 0; i < 20 && stillOpen(fd); ++i) {
+    sendAll(fd, "X-Slow: 1\r\n");
+    std::this_thread::sleep_for(500ms);
+  }
+  answer = readAll(fd);
+  ::close(fd);
+  const double head_s = std::chrono::duration<double>(Clock::now() - start).count();
+  EXPECT_EQ(statusOf(answer), 408) << answer;
+  EXPECT_NE(errorOf(answer).find("--header-timeout"), std::string::npos) << answer;
+  EXPECT_LT(head_s, 4.0);
+
+  // A body at 100 bytes/s against 1 KiB/s: cut off after the 2 s grace plus its bytes' share.
+  const auto body_start = Clock::now();
+  fd = connectFrom(server, "127.0.0.1");
+  ASSERT_TRUE(sendAll(fd, "POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; boundary=B\r\n"
+                          "Content-Length: 100000\r\n\r\n--B\r\nContent-Disposition: form-data; name=\"scene\"; "
+                          "filename=\"a.gltf\"\r\n\r\n"));
+  for (int i = 0; i < 100 && stillOpen(fd); ++i) {
+    sendAll(fd, std::string(10, ' '));
+    std::this_thread::sleep_for(100ms);
+  }
+  answer = readAll(fd);
+  ::close(fd);
+  const double body_s = std::chrono::duration<double>(Clock::now() - body_start).count();
+  EXPECT_EQ(statusOf(answer), 408) << answer;
+  EXPECT_NE(errorOf(answer).find("--min-body-rate"), std::string::npos) << answer;
+  EXPECT_LT(body_s, 5.0);
+  EXPECT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+}
+
+}  // namespace
+}  // namespace rad

@@ -1,5 +1,6 @@
 #include "jobs/executor.h"
 
+#include <algorithm>
 #include <fstream>
 #include <stdexcept>
 
@@ -28,9 +29,20 @@ std::vector<std::string> bakeCommand(const ExecutorConfig& config, const JobReco
   return argv;
 }
 
+namespace {
+
+// The smaller of two limits, where 0 is none.
+template <typename T>
+T ceiling(T spec, T server) {
+  if (spec <= 0) return server;
+  return server > 0 ? std::min(spec, server) : spec;
+}
+
+}  // namespace
+
 JobLimits effectiveLimits(const ExecutorConfig& config, const JobRecord& job) {
-  return {job.limits.wall_s > 0 ? job.limits.wall_s : config.default_limits.wall_s,
-          job.limits.memory_bytes > 0 ? job.limits.memory_bytes : config.default_limits.memory_bytes};
+  return {ceiling(job.limits.wall_s, config.limits.wall_s),
+          ceiling(job.limits.memory_bytes, config.limits.memory_bytes)};
 }
 
 std::optional<json> readProgressFile(const fs::path& file) {

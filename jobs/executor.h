@@ -37,14 +37,14 @@ struct ExecutorConfig {
   std::filesystem::path data_dir;
   std::filesystem::path bake_program;  // the radiosity executable
   int workers = 1;                     // local: bakes at once
-  JobLimits default_limits;            // for jobs that set none
+  JobLimits limits;                    // the server's: defaults and ceilings of the jobs' own
   int max_attempts = 3;                // local: interrupted by server stops before a job fails
   std::chrono::milliseconds poll{100};
 };
 
 // The command line that bakes `job` (argv, without a shell: no user text is ever parsed by one).
 std::vector<std::string> bakeCommand(const ExecutorConfig& config, const JobRecord& job);
-// The job's limits, or the configured defaults where it sets none.
+// The job's limits: the smaller of its spec's and the server's, the server's where it sets none.
 JobLimits effectiveLimits(const ExecutorConfig& config, const JobRecord& job);
 // The job's progress file with the executor's own fields, or nothing before the bake wrote one.
 std::optional<nlohmann::json> readProgressFile(const std::filesystem::path& file);

@@ -7,7 +7,9 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstring>
+#include <thread>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -26,14 +28,30 @@ std::string mib(uint64_t bytes) {
   return out.str();
 }
 
+// The kernel's limit on a bake's writable private memory, above its resident limit: Embree and
+// TBB reserve address space they do not touch (a Cornell bake resident at 33 MiB cannot create
+// its Embree device under 128 MiB of RLIMIT_DATA, and runs under 192 MiB), and every thread has
+// an 8 MiB stack. The resident limit itself is the worker's, polled; this is the backstop against
+// an allocation too fast for the poll.
+uint64_t kernelDataLimit(uint64_t resident_limit) {
+  if (resident_limit == 0) return 0;
+  constexpr uint64_t kReserve = 256ull << 20;
+  constexpr uint64_t kPerThread = 16ull << 20;
+  return resident_limit + kReserve + kPerThread * std::max(1u, std::thread::hardware_concurrency());
+}
+
 struct Outcome {
   JobState state;
   std::string message;
 };
 
-Outcome outcomeOfExit(int status, const fs::path& log) {
+Outcome outcomeOfExit(int status, const fs::path& log, const JobLimits& limits) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {JobState::succeeded, ""};
   std::string reason = failureMessageFromLog(log);
+  if (limits.memory_bytes > 0 && reason == "out of memory")
+    return {JobState::failed, "exceeded its memory limit of " + mib(limits.memory_bytes) +
+                                  " (the kernel refused an allocation: " + mib(kernelDataLimit(limits.memory_bytes)) +
+                                  " of data, RLIMIT_DATA)"};
   if (WIFSIGNALED(status)) {
     const std::string signal = "the bake was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
                                strsignal(WTERMSIG(status)) + ")";
@@ -101,7 +119,8 @@ void LocalExecutor::runJob(const JobRecord& job) {
   // Bakes take every core they are given; below the server's priority, the endpoint stays
   // responsive while they run.
   constexpr int kBakeNiceness = 10;
-  ChildProcess child(bakeCommand(config_, job), folder.root, folder.log(), kBakeNiceness);
+  ChildProcess child(bakeCommand(config_, job), folder.root, folder.log(), kBakeNiceness,
+                     kernelDataLimit(limits.memory_bytes));
   const auto started = std::chrono::steady_clock::now();
   logEvent("job_started", {{"job", job.id}, {"executor", "local"}, {"pid", child.pid()}, {"attempt", job.attempts}});
   uint64_t peak_rss = 0;
@@ -110,7 +129,7 @@ void LocalExecutor::runJob(const JobRecord& job) {
 
   while (true) {
     if (const auto status = child.wait()) {
-      Outcome outcome = forced ? *forced : outcomeOfExit(*status, folder.log());
+      Outcome outcome = forced ? *forced : outcomeOfExit(*status, folder.log(), limits);
       json progress = readProgressFile(folder.progress()).value_or(json::object());
       progress["peak_rss_bytes"] = peak_rss;
       progress["attempt"] = job.attempts;

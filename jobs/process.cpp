@@ -28,7 +28,7 @@ std::vector<char*> argvPointers(std::vector<std::string>& storage) {
 // `search_path`: look the program up in PATH (short commands such as sbatch); bakes are started
 // by absolute path.
 [[noreturn]] void execChild(char* const* args, const char* cwd, int out_fd, pid_t parent, int niceness,
-                            bool search_path) {
+                            bool search_path, uint64_t data_limit = 0) {
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(127);
   // The server blocks SIGTERM/SIGINT for its signal thread and ignores SIGPIPE; the child must
@@ -38,6 +38,10 @@ std::vector<char*> argvPointers(std::vector<std::string>& storage) {
   ::sigprocmask(SIG_SETMASK, &none, nullptr);
   ::signal(SIGPIPE, SIG_DFL);
   if (niceness != 0) ::setpriority(PRIO_PROCESS, 0, niceness);
+  if (data_limit > 0) {
+    const rlimit limit{data_limit, data_limit};
+    if (::setrlimit(RLIMIT_DATA, &limit) != 0) ::_exit(125);
+  }
   ::setpgid(0, 0);
   ::dup2(out_fd, STDOUT_FILENO);
   ::dup2(out_fd, STDERR_FILENO);
@@ -52,14 +56,14 @@ std::vector<char*> argvPointers(std::vector<std::string>& storage) {
 }  // namespace
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log,
-                           int niceness) {
+                           int niceness, uint64_t data_limit_bytes) {
   std::vector<std::string> storage = argv;
   const auto args = argvPointers(storage);
   const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (log_fd < 0) throw std::system_error(errno, std::generic_category(), log.string());
   const pid_t parent = ::getpid();
   pid_ = ::fork();
-  if (pid_ == 0) execChild(args.data(), cwd.c_str(), log_fd, parent, niceness, false);
+  if (pid_ == 0) execChild(args.data(), cwd.c_str(), log_fd, parent, niceness, false, data_limit_bytes);
   const int fork_errno = errno;
   ::close(log_fd);
   if (pid_ < 0) throw std::system_error(fork_errno, std::generic_category(), "fork");

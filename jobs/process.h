@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -14,11 +15,12 @@ namespace rad::jobs {
 
 // A child in its own process group, killed with its group and reaped if still running when this
 // goes out of scope. It dies with the thread that started it (PR_SET_PDEATHSIG), runs at
-// `niceness`, with default signal handling, stdin from /dev/null and stdout+stderr to `log`.
+// `niceness`, with default signal handling, stdin from /dev/null and stdout+stderr to `log`;
+// with `data_limit_bytes`, the kernel refuses it more writable private memory (RLIMIT_DATA).
 class ChildProcess {
  public:
   ChildProcess(const std::vector<std::string>& argv, const std::filesystem::path& cwd,
-               const std::filesystem::path& log, int niceness = 0);
+               const std::filesystem::path& log, int niceness = 0, uint64_t data_limit_bytes = 0);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

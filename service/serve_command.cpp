@@ -43,8 +43,10 @@ constexpr std::string_view kServeUsage =
     "  --slurm-partition P    slurm: the partition (the cluster's default)\n"
     "  --slurm-option OPT     slurm: one more sbatch option, e.g. --slurm-option=--qos=bake\n"
     "  --max-upload SIZE      largest accepted upload, e.g. 512MiB (1GiB); larger gets 413\n"
-    "  --job-time-limit S     default wall-time limit of a job, seconds (none)\n"
-    "  --job-memory-limit SIZE  default peak resident memory of a job, e.g. 4GiB (none)\n"
+    "  --job-time-limit S     wall-time limit of a job, seconds (86400): the ceiling of a spec's\n"
+    "                         limits.wall_s, and the limit of a job whose spec sets none\n"
+    "  --job-memory-limit SIZE  peak resident memory of a job, e.g. 4GiB (half this machine's\n"
+    "                         memory): the ceiling of a spec's limits.memory_mib, and its default\n"
   "  --max-header-bytes SIZE  largest request line and headers together (64KiB); more gets 431\n"
   "  --max-headers N        most header lines in a request (100); more gets 431\n"
   "  --header-timeout S     time from a request's first byte to the end of its headers (10);\n"
@@ -70,6 +72,12 @@ std::pair<std::string, int> parseListen(const std::string& text) {
   if (port < 0 || port > 65535 || std::floor(port) != port)
     throw UsageError("--listen: port must be a whole number from 0 to 65535, got '" + text.substr(colon + 1) + "'");
   return {text.substr(0, colon), static_cast<int>(port)};
+}
+
+uint64_t halfThePhysicalMemory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2 : 4ull << 30;
 }
 
 size_t parseCount(std::string_view flag, const std::string& text) {
@@ -98,6 +106,16 @@ service::HttpLimits httpLimits(const ParsedArgs& args) {
   if (const auto t = args.value("--max-connections")) limits.max_connections = parseCount("--max-connections", *t);
   if (const auto t = args.value("--max-connections-per-client"))
     limits.max_connections_per_client = parseCount("--max-connections-per-client", *t);
+  return limits;
+}
+
+// The server's job limits: every job's ceiling, and its limit where its spec sets none.
+jobs::JobLimits jobLimits(const ParsedArgs& args) {
+  constexpr double kDefaultWallSeconds = 24 * 3600;
+  jobs::JobLimits limits{kDefaultWallSeconds, halfThePhysicalMemory()};
+  if (const auto text = args.value("--job-time-limit")) limits.wall_s = parsePositive("--job-time-limit", *text);
+  if (const auto text = args.value("--job-memory-limit")) limits.memory_bytes = parseSize("--job-memory-limit", *text);
+  if (limits.memory_bytes == 0) throw UsageError("--job-memory-limit: must be positive");
   return limits;
 }
 
@@ -157,12 +175,7 @@ int runServe(std::span<const std::string> rest) {
   runner_config.data_dir = config.data_dir;
   runner_config.bake_program = bakeExecutable();
   runner_config.workers = static_cast<int>(workers);
-  if (const auto text = args.value("--job-time-limit")) {
-    runner_config.default_limits.wall_s = parseNumber("--job-time-limit", *text);
-    if (runner_config.default_limits.wall_s <= 0) throw UsageError("--job-time-limit: must be positive");
-  }
-  if (const auto text = args.value("--job-memory-limit"))
-    runner_config.default_limits.memory_bytes = parseSize("--job-memory-limit", *text);
+  runner_config.limits = jobLimits(args);
 
   fs::create_directories(config.data_dir);
   removeStaleUploads(config.data_dir);

@@ -4,6 +4,7 @@
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
+#include <httplib.h>
 #include <nlohmann/json.hpp>
 
 #include <arpa/inet.h>
@@ -249,6 +250,39 @@ TEST(HttpAbuse, SlowHeadsAndBodiesAreCutOff) {
   EXPECT_NE(errorOf(answer).find("--min-body-rate"), std::string::npos) << answer;
   EXPECT_LT(body_s, 5.0);
   EXPECT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+}
+
+// Submits the Cornell box with `spec` and waits (at most 60 s) for the job to end; its status.
+nlohmann::json bakeToTheEnd(const Server& server, const std::string& spec) {
+  httplib::Client client("127.0.0.1", server.port());
+  const httplib::MultipartFormDataItems items{
+      {"scene", test::readText(test::sourceDir() / "examples" / "cornell_box.gltf"), "cornell_box.gltf", "model/gltf+json"},
+      {"spec", spec, "spec.json", "application/json"}};
+  const auto created = client.Post("/v1/jobs", items);
+  if (!created || created->status != 201) return {{"error", created ? created->body : "no answer"}};
+  const std::string id = nlohmann::json::parse(created->body)["id"];
+  nlohmann::json job;
+  for (const auto end = Clock::now() + 60s; Clock::now() < end; std::this_thread::sleep_for(100ms)) {
+    const auto res = client.Get("/v1/jobs/" + id);
+    job = res ? nlohmann::json::parse(res->body, nullptr, false) : nlohmann::json();
+    if (job.is_object() && (job["state"] == "failed" || job["state"] == "succeeded")) return job;
+  }
+  return job;
+}
+
+TEST(HttpAbuse, TheOperatorsLimitsAreCeilingsOfTheSpecs) {
+  // The Cornell bake is resident above 30 MiB for seconds and takes about 25 s.
+  Server memory("abuse_memory_ceiling", {"--job-memory-limit", "24MiB"});
+  const auto capped = bakeToTheEnd(memory, R"({"limits": {"memory_mib": 1e9, "wall_s": 1e9}})");
+  EXPECT_EQ(capped["state"], "failed") << capped.dump();
+  EXPECT_NE(capped.value("message", "").find("memory limit of 24.0 MiB"), std::string::npos) << capped.dump();
+
+  Server time("abuse_time_ceiling", {"--job-time-limit", "2"});
+  const auto start = Clock::now();
+  const auto late = bakeToTheEnd(time, R"({"limits": {"wall_s": 1e9}})");
+  EXPECT_EQ(late["state"], "failed") << late.dump();
+  EXPECT_NE(late.value("message", "").find("time limit of 2 s"), std::string::npos) << late.dump();
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 10.0);
 }
 
 }  // namespace

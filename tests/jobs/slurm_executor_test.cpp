@@ -44,6 +44,28 @@ TEST(SlurmExecutor, LimitsBecomeMemAndTimeAndTheBakeIsPassedAsArguments) {
   EXPECT_EQ(*(wrapper + 2), "bake");
 }
 
+TEST(SlurmExecutor, TheServersLimitsAreCeilingsOfTheSpecs) {
+  ExecutorConfig config;
+  config.data_dir = "/d";
+  config.bake_program = "/r";
+  config.limits = {180.0, 24ull * 1048576};
+  JobRecord job;
+  job.id = newJobId();
+  job.scene = "s.glb";
+  job.limits = {1e9, 1ull << 50};  // a spec asking for more than the operator allows
+  auto argv = sbatchCommand(config, {}, job, "/d/w.sh");
+  const auto has = [&](const std::string& a) { return std::find(argv.begin(), argv.end(), a) != argv.end(); };
+  EXPECT_TRUE(has("--mem=24M"));
+  EXPECT_TRUE(has("--time=3"));
+  job.limits = {60.0, 8ull * 1048576};  // less than the server's: the spec's stand
+  argv = sbatchCommand(config, {}, job, "/d/w.sh");
+  EXPECT_TRUE(has("--mem=8M"));
+  EXPECT_TRUE(has("--time=1"));
+  job.limits = {};  // none: the server's
+  EXPECT_EQ(effectiveLimits(config, job).memory_bytes, 24ull * 1048576);
+  EXPECT_EQ(effectiveLimits(config, job).wall_s, 180.0);
+}
+
 TEST(SlurmExecutor, NoLimitsNoMemOrTime) {
   ExecutorConfig config;
   config.data_dir = "/d";

@@ -1,4 +1,5 @@
 #include "jobs/job_spec.h"
+#include "jobs/json_guard.h"
 
 #include "engine/core/types.h"
 
@@ -34,6 +35,7 @@ std::string withoutExceptionTag(const std::string& what) {
 }
 
 json parseSpecText(std::string_view text, const std::filesystem::path& path) {
+  checkJsonText(text, path.string());
   try {
     return json::parse(text);
   } catch (const json::exception& e) {

@@ -2,6 +2,7 @@
 
 #include "engine/core/types.h"
 #include "jobs/job_spec.h"
+#include "jobs/json_guard.h"
 
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <vector>
 
 namespace rad::jobs {
@@ -38,39 +40,61 @@ uint32_t readU32(const std::string& bytes, size_t at) {
 }
 
 json parseJson(const fs::path& file, std::string_view text) {
+  checkJsonText(text, file.filename().string());
   json root = json::parse(text, nullptr, false);
   if (root.is_discarded()) fail(file, "", "not valid JSON");
   if (!root.is_object()) fail(file, "", "the glTF JSON must be an object");
   return root;
 }
 
-Document readGlb(const fs::path& file, const std::string& bytes) {
-  if (bytes.size() < 20) fail(file, "", "truncated GLB header (" + std::to_string(bytes.size()) + " bytes)");
-  if (readU32(bytes, 0) != kGlbMagic) fail(file, "", "not a GLB file (bad magic)");
-  if (readU32(bytes, 4) != 2) fail(file, "", "GLB version " + std::to_string(readU32(bytes, 4)) + ", expected 2");
-  const uint64_t declared = readU32(bytes, 8);
-  if (declared > bytes.size())
+std::string readBytes(std::ifstream& in, uint64_t at, uint64_t count) {
+  std::string bytes(count, '\0');
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(at));
+  in.read(bytes.data(), static_cast<std::streamsize>(count));
+  bytes.resize(static_cast<size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  return bytes;
+}
+
+void checkJsonSize(const fs::path& file, uint64_t bytes, const UploadLimits& limits) {
+  if (bytes > limits.max_json_bytes)
+    fail(file, "", "its JSON is " + std::to_string(bytes) + " bytes, more than the server's limit of " +
+                       std::to_string(limits.max_json_bytes) + " (--max-scene-json)");
+}
+
+// Of a GLB only the header, the JSON chunk and the BIN chunk's header are read.
+Document readGlb(const fs::path& file, std::ifstream& in, uint64_t file_bytes, const UploadLimits& limits) {
+  const std::string header = readBytes(in, 0, 20);
+  if (header.size() < 20) fail(file, "", "truncated GLB header (" + std::to_string(header.size()) + " bytes)");
+  if (readU32(header, 4) != 2) fail(file, "", "GLB version " + std::to_string(readU32(header, 4)) + ", expected 2");
+  const uint64_t declared = readU32(header, 8);
+  if (declared > file_bytes)
     fail(file, "", "GLB header declares " + std::to_string(declared) + " bytes, the file has " +
-                       std::to_string(bytes.size()));
-  const uint64_t json_bytes = readU32(bytes, 12);
-  if (readU32(bytes, 16) != kChunkJson) fail(file, "chunk 0", "the first chunk must be JSON");
+                       std::to_string(file_bytes));
+  const uint64_t json_bytes = readU32(header, 12);
+  if (readU32(header, 16) != kChunkJson) fail(file, "chunk 0", "the first chunk must be JSON");
   if (20 + json_bytes > declared) fail(file, "chunk 0", "JSON chunk runs past the end of the file");
-  Document doc{parseJson(file, std::string_view(bytes).substr(20, json_bytes)), std::nullopt};
+  checkJsonSize(file, json_bytes, limits);
+  Document doc{parseJson(file, readBytes(in, 20, json_bytes)), std::nullopt};
   const uint64_t bin_at = 20 + ((json_bytes + 3) & ~uint64_t{3});
-  if (bin_at + 8 <= declared && readU32(bytes, bin_at + 4) == kChunkBin) {
-    const uint64_t bin_bytes = readU32(bytes, bin_at);
+  const std::string bin_header = bin_at + 8 <= declared ? readBytes(in, bin_at, 8) : "";
+  if (bin_header.size() == 8 && readU32(bin_header, 4) == kChunkBin) {
+    const uint64_t bin_bytes = readU32(bin_header, 0);
     if (bin_at + 8 + bin_bytes > declared) fail(file, "chunk 1", "BIN chunk runs past the end of the file");
     doc.glb_bin_bytes = bin_bytes;
   }
   return doc;
 }
 
-Document readDocument(const fs::path& file) {
+Document readDocument(const fs::path& file, const UploadLimits& limits = {}) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "", "cannot open");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() >= 4 && readU32(bytes, 0) == kGlbMagic) return readGlb(file, bytes);
-  return {parseJson(file, bytes), std::nullopt};
+  std::error_code ec;
+  const uint64_t file_bytes = fs::file_size(file, ec);
+  if (!in || ec) fail(file, "", "cannot open");
+  const std::string magic = readBytes(in, 0, 4);
+  if (magic.size() == 4 && readU32(magic, 0) == kGlbMagic) return readGlb(file, in, file_bytes, limits);
+  checkJsonSize(file, file_bytes, limits);
+  return {parseJson(file, readBytes(in, 0, file_bytes)), std::nullopt};
 }
 
 std::string percentDecoded(std::string_view uri) {
@@ -196,31 +220,84 @@ uint64_t componentCount(const std::string& type) {
   return 0;
 }
 
-void checkAccessors(const fs::path& file, const json& root, const std::vector<uint64_t>& views) {
+struct AccessorShape {
+  uint64_t count = 0;
+  uint64_t element_bytes = 0;  // components × component size
+  uint64_t component_bytes = 0;
+};
+
+AccessorShape accessorShape(const fs::path& file, const json& a, const std::string& element, const UploadLimits& limits) {
+  AccessorShape shape;
+  shape.count = unsignedField(file, a, element, "count", 0, true);
+  shape.component_bytes = componentBytes(unsignedField(file, a, element, "componentType", 0, true));
+  const uint64_t components = componentCount(a.value("type", std::string()));
+  if (shape.component_bytes == 0) fail(file, element + ".componentType", "not a glTF component type");
+  if (components == 0) fail(file, element + ".type", "not a glTF accessor type");
+  if (shape.count > limits.max_accessor_elements)
+    fail(file, element + ".count", std::to_string(shape.count) + " elements, more than the server's limit of " +
+                                       std::to_string(limits.max_accessor_elements) + " (--max-accessor-elements)");
+  shape.element_bytes = shape.component_bytes * components;
+  return shape;
+}
+
+// `count` items of `item_bytes` (at `stride`) from `offset` must lie inside buffer view `view`.
+void checkInsideView(const fs::path& file, const json& root, const std::vector<uint64_t>& views, const json& holder,
+                     const std::string& element, uint64_t count, uint64_t item_bytes, bool strided) {
+  const uint64_t view = unsignedField(file, holder, element, "bufferView", 0, true);
+  if (view >= views.size()) fail(file, element + ".bufferView", "no buffer view " + std::to_string(view));
+  if (count == 0) return;
+  const uint64_t offset = unsignedField(file, holder, element, "byteOffset", 0);
+  const std::string view_element = "bufferViews[" + std::to_string(view) + "]";
+  const uint64_t stride =
+      strided ? std::max(item_bytes, unsignedField(file, arrayField(root, "bufferViews")[view], view_element, "byteStride", 0))
+              : item_bytes;
+  // glTF allows 252; far above it, count × stride could wrap around.
+  if (stride > (uint64_t{1} << 20)) fail(file, view_element + ".byteStride", "larger than 1 MiB");
+  const uint64_t needed = offset + (count - 1) * stride + item_bytes;
+  if (offset > views[view] || needed > views[view])
+    fail(file, element, std::to_string(count) + " elements need " + std::to_string(needed) + " bytes, buffer view " +
+                            std::to_string(view) + " has " + std::to_string(views[view]));
+}
+
+// A sparse accessor's indices and values, each inside its own buffer view.
+void checkSparse(const fs::path& file, const json& root, const std::vector<uint64_t>& views, const json& sparse,
+                 const std::string& element, const AccessorShape& shape) {
+  if (!sparse.is_object()) fail(file, element, "must be an object");
+  const uint64_t count = unsignedField(file, sparse, element, "count", 0, true);
+  if (count > shape.count)
+    fail(file, element + ".count", std::to_string(count) + " sparse elements in an accessor of " + std::to_string(shape.count));
+  const auto part = [&](const char* key) -> const json& {
+    const auto found = sparse.find(key);
+    if (found == sparse.end() || !found->is_object()) fail(file, element + "." + key, "missing or not an object");
+    return *found;
+  };
+  const json& indices = part("indices");
+  const uint64_t index_type = unsignedField(file, indices, element + ".indices", "componentType", 0, true);
+  const uint64_t index_bytes = componentBytes(index_type);
+  if (index_type != 5121 && index_type != 5123 && index_type != 5125)
+    fail(file, element + ".indices.componentType", "must be an unsigned integer type (5121, 5123, 5125)");
+  checkInsideView(file, root, views, indices, element + ".indices", count, index_bytes, false);
+  checkInsideView(file, root, views, part("values"), element + ".values", count, shape.element_bytes, false);
+}
+
+// `upload_bytes`: all the data the upload holds; an accessor without a buffer view (zeros, or
+// sparse values on zeros) may not stand for more.
+void checkAccessors(const fs::path& file, const json& root, const std::vector<uint64_t>& views, uint64_t upload_bytes,
+                    const UploadLimits& limits) {
   const json& accessors = arrayField(root, "accessors");
-  const json& view_objects = arrayField(root, "bufferViews");
   for (size_t i = 0; i < accessors.size(); ++i) {
     const std::string element = "accessors[" + std::to_string(i) + "]";
     const json& a = accessors[i];
     if (!a.is_object()) fail(file, element, "must be an object");
-    if (!a.contains("bufferView")) continue;  // all zeros (or sparse): nothing to read
-    const uint64_t view = unsignedField(file, a, element, "bufferView", 0, true);
-    if (view >= views.size()) fail(file, element + ".bufferView", "no buffer view " + std::to_string(view));
-    const uint64_t count = unsignedField(file, a, element, "count", 0, true);
-    const uint64_t offset = unsignedField(file, a, element, "byteOffset", 0);
-    const uint64_t bytes = componentBytes(unsignedField(file, a, element, "componentType", 0, true));
-    const uint64_t components = componentCount(a.value("type", std::string()));
-    if (bytes == 0) fail(file, element + ".componentType", "not a glTF component type");
-    if (components == 0) fail(file, element + ".type", "not a glTF accessor type");
-    if (count == 0) continue;
-    const uint64_t stride =
-        std::max(bytes * components, unsignedField(file, view_objects[view], "bufferViews[" + std::to_string(view) + "]",
-                                                   "byteStride", 0));
-    if (count > (uint64_t{1} << 40)) fail(file, element + ".count", std::to_string(count) + " elements is not plausible");
-    const uint64_t needed = offset + (count - 1) * stride + bytes * components;
-    if (needed > views[view])
-      fail(file, element, std::to_string(count) + " elements need " + std::to_string(needed) +
-                              " bytes, buffer view " + std::to_string(view) + " has " + std::to_string(views[view]));
+    const AccessorShape shape = accessorShape(file, a, element, limits);
+    if (const auto sparse = a.find("sparse"); sparse != a.end()) checkSparse(file, root, views, *sparse, element + ".sparse", shape);
+    if (a.contains("bufferView")) {
+      checkInsideView(file, root, views, a, element, shape.count, shape.element_bytes, true);
+    } else if (shape.count * shape.element_bytes > upload_bytes) {
+      fail(file, element, std::to_string(shape.count) + " elements without a buffer view stand for " +
+                              std::to_string(shape.count * shape.element_bytes) + " bytes, more than the " +
+                              std::to_string(upload_bytes) + " the upload holds");
+    }
   }
 }
 
@@ -273,7 +350,9 @@ std::optional<std::string> safeUploadName(std::string_view name) {
 
 std::vector<std::string> externalReferences(const fs::path& scene) {
   std::vector<std::string> names;
-  for (const auto& [element, uri] : urisIn(readDocument(scene).root)) {
+  // The client's own scene: no server's limits apply to it here.
+  constexpr uint64_t kNone = std::numeric_limits<uint64_t>::max();
+  for (const auto& [element, uri] : urisIn(readDocument(scene, {kNone, kNone}).root)) {
     if (uri.starts_with("data:")) continue;
     std::string name = percentDecoded(uri);
     if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(std::move(name));
@@ -281,11 +360,13 @@ std::vector<std::string> externalReferences(const fs::path& scene) {
   return names;
 }
 
-void checkGltfUpload(const fs::path& scene, const fs::path& folder) {
-  const Document doc = readDocument(scene);
+void checkGltfUpload(const fs::path& scene, const fs::path& folder, const UploadLimits& limits) {
+  const Document doc = readDocument(scene, limits);
   const auto buffers = checkBuffers(scene, folder, doc);
   const auto views = checkBufferViews(scene, doc.root, buffers);
-  checkAccessors(scene, doc.root, views);
+  uint64_t upload_bytes = 0;
+  for (const uint64_t b : buffers) upload_bytes += b;
+  checkAccessors(scene, doc.root, views, upload_bytes, limits);
   checkOtherUris(scene, folder, doc.root);
 }
 

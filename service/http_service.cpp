@@ -27,10 +27,12 @@ using nlohmann::json;
 constexpr size_t kDefaultPage = 50;
 constexpr size_t kMaxPage = 500;
 constexpr size_t kMaxParts = 10000;
+constexpr uint64_t kMaxSpecBytes = 1 << 20;
 
 void sendJson(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump() + "\n", "application/json");
+  // Messages quote what clients sent; bytes that are not UTF-8 must not make the answer throw.
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace) + "\n", "application/json");
 }
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
@@ -274,19 +276,23 @@ void HttpService::routeSubmission() {
     if (!upload.scene()) return sendError(res, 400, "missing part 'scene' (a .gltf or .glb file)");
 
     const std::string staging = upload.folder().string() + "/";
-    jobs::JobLimits limits;
     try {
-      const fs::path scene = upload.folder() / *upload.scene();
-      jobs::checkGltfUpload(scene, upload.folder());
-      if (upload.hasSpec()) {
-        const auto spec = jobs::readJobSpecFile(upload.folder() / ".spec.json", {}, jobs::SpecPaths::confined);
-        if (spec.points && !fs::is_regular_file(*spec.points))
-          return sendError(res, 400, "spec: points: '" + withoutPrefix(spec.points->string(), staging) +
-                                         "' is not among the uploaded files");
-        limits = {spec.limits.wall_s, spec.limits.memory_bytes};
-      }
+      jobs::checkGltfUpload(upload.folder() / *upload.scene(), upload.folder(), config_.upload);
     } catch (const InputError& e) {
-      return sendError(res, 400, withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
+      return sendError(res, 400, "part 'scene': " + withoutPrefix(e.what(), staging));
+    }
+    jobs::JobLimits limits;
+    if (upload.hasSpec()) try {
+      const fs::path file = upload.folder() / ".spec.json";
+      if (fs::file_size(file) > kMaxSpecBytes)
+        throw InputError("larger than " + std::to_string(kMaxSpecBytes) + " bytes");
+      const auto spec = jobs::readJobSpecFile(file, {}, jobs::SpecPaths::confined);
+      if (spec.points && !fs::is_regular_file(*spec.points))
+        return sendError(res, 400, "part 'spec': points: '" + withoutPrefix(spec.points->string(), staging) +
+                                       "' is not among the uploaded files");
+      limits = {spec.limits.wall_s, spec.limits.memory_bytes};
+    } catch (const InputError& e) {
+      return sendError(res, 400, "part 'spec': " + withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
     }
 
     const std::string id = jobs::newJobId();

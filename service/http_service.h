@@ -11,6 +11,7 @@
 // Every other answer of 400 and above carries {"error": "..."}.
 #include "jobs/job_queue.h"
 #include "jobs/executor.h"
+#include "jobs/upload_check.h"
 #include "service/http_limits.h"
 
 #include <cstdint>
@@ -34,6 +35,7 @@ struct ServiceConfig {
   std::optional<std::string> token;      // Bearer token; nothing: no authentication
   uint64_t max_upload_bytes = 1ull << 30;
   HttpLimits http;
+  jobs::UploadLimits upload;
 };
 
 class HttpService {

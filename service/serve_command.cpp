@@ -47,6 +47,8 @@ constexpr std::string_view kServeUsage =
     "                         limits.wall_s, and the limit of a job whose spec sets none\n"
     "  --job-memory-limit SIZE  peak resident memory of a job, e.g. 4GiB (half this machine's\n"
     "                         memory): the ceiling of a spec's limits.memory_mib, and its default\n"
+  "  --max-scene-json SIZE  largest glTF JSON (a .gltf, a .glb's JSON chunk) accepted (8MiB)\n"
+  "  --max-accessor-elements N  largest count of a glTF accessor accepted (33554432)\n"
   "  --max-header-bytes SIZE  largest request line and headers together (64KiB); more gets 431\n"
   "  --max-headers N        most header lines in a request (100); more gets 431\n"
   "  --header-timeout S     time from a request's first byte to the end of its headers (10);\n"
@@ -59,11 +61,11 @@ constexpr std::string_view kServeUsage =
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 16> kServeFlags{
+constexpr std::array<std::string_view, 18> kServeFlags{
     "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
     "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option",
     "--max-header-bytes", "--max-headers",    "--header-timeout",  "--min-body-rate",  "--max-connections",
-    "--max-connections-per-client"};
+    "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -80,10 +82,11 @@ uint64_t halfThePhysicalMemory() {
   return pages > 0 && page > 0 ? static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2 : 4ull << 30;
 }
 
-size_t parseCount(std::string_view flag, const std::string& text) {
+size_t parseCount(std::string_view flag, const std::string& text, double most = 1e6) {
   const double n = parseNumber(flag, text);
-  if (n < 1 || n > 1e6 || std::floor(n) != n)
-    throw UsageError(std::string(flag) + ": must be a whole number from 1 to 1000000, got '" + text + "'");
+  if (n < 1 || n > most || std::floor(n) != n)
+    throw UsageError(std::string(flag) + ": must be a whole number from 1 to " + std::to_string(static_cast<long long>(most)) +
+                     ", got '" + text + "'");
   return static_cast<size_t>(n);
 }
 
@@ -167,6 +170,10 @@ int runServe(std::span<const std::string> rest) {
   config.data_dir = fs::absolute(*data);
   if (const auto text = args.value("--max-upload")) config.max_upload_bytes = parseSize("--max-upload", *text);
   config.http = httpLimits(args);
+  if (const auto t = args.value("--max-scene-json")) config.upload.max_json_bytes = parseSize("--max-scene-json", *t);
+  if (const auto t = args.value("--max-accessor-elements"))
+    config.upload.max_accessor_elements = parseCount("--max-accessor-elements", *t, 1e9);
+  if (config.upload.max_json_bytes < 1024) throw UsageError("--max-scene-json: must be at least 1KiB");
   if (const auto token_file = args.value("--token-file")) config.token = readServerToken(*token_file);
   else if (!isLoopback(host))
     throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");

@@ -10,6 +10,7 @@ file(GLOB GLTF_IMPORT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/sce
 add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
+  ${PROJECT_SOURCE_DIR}/jobs/json_guard.cpp
   ${PROJECT_SOURCE_DIR}/engine/components.cpp
   ${PROJECT_SOURCE_DIR}/engine/core/safe_path.cpp
   ${GLTF_IMPORT_SOURCES}

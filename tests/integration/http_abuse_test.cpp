@@ -285,5 +285,55 @@ TEST(HttpAbuse, TheOperatorsLimitsAreCeilingsOfTheSpecs) {
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 10.0);
 }
 
+// POST /v1/jobs with a scene (and a spec); the answer's status and error.
+std::pair<int, std::string> upload(const Server& server, const std::string& scene_name, const std::string& scene,
+                                   const std::string& spec = "") {
+  httplib::Client client("127.0.0.1", server.port());
+  httplib::MultipartFormDataItems items{{"scene", scene, scene_name, "model/gltf+json"}};
+  if (!spec.empty()) items.push_back({"spec", spec, "spec.json", "application/json"});
+  const auto res = client.Post("/v1/jobs", items);
+  if (!res) return {0, "no answer"};
+  const auto body = nlohmann::json::parse(res->body, nullptr, false);
+  return {res->status, body.is_object() ? body.value("error", res->body) : res->body};
+}
+
+TEST(HttpAbuse, HostileScenesAndSpecsGet400) {
+  Server server("abuse_scenes", {"--max-scene-json", "1MiB"});
+  const std::string cornell = test::readText(test::sourceDir() / "examples" / "cornell_box.gltf");
+  const auto expect400 = [&](const std::pair<int, std::string>& answer, const std::string& mentions) {
+    EXPECT_EQ(answer.first, 400) << answer.second;
+    EXPECT_NE(answer.second.find(mentions), std::string::npos) << answer.second;
+  };
+  // An accessor of 1e8 elements and no buffer view: 6 kB that a bake would make 566 MiB of.
+  nlohmann::json bomb = nlohmann::json::parse(cornell);
+  bomb["accessors"].push_back({{"componentType", 5126}, {"count", 100000000}, {"type", "VEC3"}});
+  expect400(upload(server, "bomb.gltf", bomb.dump()), "--max-accessor-elements");
+  bomb["accessors"].back()["count"] = 10000000;
+  expect400(upload(server, "bomb.gltf", bomb.dump()), "elements without a buffer view");
+
+  // 100,000 levels of nesting in extras (the bake's glTF library died of it).
+  const std::string deep =
+      cornell.substr(0, cornell.rfind('}')) + ",\"extras\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  expect400(upload(server, "deep.gltf", deep), "nested deeper than 64 levels");
+  expect400(upload(server, "cornell_box.gltf", cornell, "{\"extras\": " + std::string(1000, '[') + "}"),
+            "part 'spec': nested deeper");
+
+  // Invalid UTF-8 in the spec, in the scene and in a file name: 400 naming the part, not 500.
+  expect400(upload(server, "cornell_box.gltf", cornell, "{\"residual\": \"\xff\"}"), "part 'spec': not valid UTF-8");
+  expect400(upload(server, "utf8.gltf", cornell.substr(0, cornell.rfind('}')) + ",\"extras\":\"\xC3(\"}"),
+            "part 'scene': utf8.gltf: not valid UTF-8");
+  expect400(upload(server, "\xff.gltf", cornell), "is not a plain relative name");
+
+  // 4 MiB of numbers: over the scene JSON cap, refused before it is parsed.
+  const uint64_t before = residentBytes(server.pid());
+  std::string numbers = R"({"asset": {"version": "2.0"}, "extras": [0)";
+  while (numbers.size() < (4u << 20)) numbers += ",1";
+  expect400(upload(server, "numbers.gltf", numbers + "]}"), "--max-scene-json");
+  const uint64_t after = residentBytes(server.pid());
+  std::cout << "server RSS around the 4 MiB scene: " << before / 1048576.0 << " -> " << after / 1048576.0 << " MiB\n";
+  EXPECT_LT(after, before + 20 * 1048576);
+  EXPECT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+}
+
 }  // namespace
 }  // namespace rad

@@ -34,9 +34,9 @@ fs::path writeUpload(const std::string& name, const json& gltf) {
   return dir;
 }
 
-std::string failure(const fs::path& dir) {
+std::string failure(const fs::path& dir, const UploadLimits& limits = {}) {
   try {
-    checkGltfUpload(dir / "scene.gltf", dir);
+    checkGltfUpload(dir / "scene.gltf", dir, limits);
   } catch (const InputError& e) {
     return e.what();
   }
@@ -50,6 +50,57 @@ TEST(UploadCheck, AcceptsAConsistentUploadAndTheBundledScenes) {
   EXPECT_NO_THROW(checkGltfUpload(cornell, cornell.parent_path()));
   const fs::path classroom = test::testData() / "scenes" / "classroom.glb";
   EXPECT_NO_THROW(checkGltfUpload(classroom, classroom.parent_path()));
+}
+
+TEST(UploadCheck, BoundsAccessorsWithoutABufferViewAndSparseOnes) {
+  json gltf = triangleGltf();
+  gltf["accessors"].push_back({{"componentType", 5126}, {"count", 100000000}, {"type", "VEC3"}});
+  std::string what = failure(writeUpload("upload_zeros_limit", gltf));
+  EXPECT_NE(what.find("accessors[1].count: 100000000 elements, more than the server's limit"), std::string::npos) << what;
+  gltf["accessors"][1]["count"] = 10000000;  // under the element limit, but 120 MB of zeros from 36 bytes
+  what = failure(writeUpload("upload_zeros", gltf));
+  EXPECT_NE(what.find("accessors[1]: 10000000 elements without a buffer view stand for 120000000 bytes"),
+            std::string::npos) << what;
+
+  gltf = triangleGltf();
+  gltf["accessors"][0]["count"] = 1000;
+  what = failure(writeUpload("upload_element_limit", gltf), {8ull << 20, 100});
+  EXPECT_NE(what.find("accessors[0].count: 1000 elements, more than the server's limit of 100"), std::string::npos)
+      << what;
+
+  // Sparse: 3 indices (unsigned bytes) and 3 values: 3 + 36 bytes, in a 36-byte view.
+  gltf = triangleGltf();
+  gltf["accessors"].push_back({{"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                               {"sparse", {{"count", 3}, {"indices", {{"bufferView", 0}, {"componentType", 5121}}},
+                                           {"values", {{"bufferView", 0}, {"byteOffset", 4}}}}}});
+  what = failure(writeUpload("upload_sparse", gltf));
+  EXPECT_NE(what.find("accessors[1].sparse.values: 3 elements need 40 bytes"), std::string::npos) << what;
+  gltf["accessors"][1]["sparse"]["values"]["byteOffset"] = 0;
+  EXPECT_EQ(failure(writeUpload("upload_sparse_ok", gltf)), "");
+  gltf["accessors"][1]["sparse"]["count"] = 4;
+  what = failure(writeUpload("upload_sparse_count", gltf));
+  EXPECT_NE(what.find("accessors[1].sparse.count: 4 sparse elements in an accessor of 3"), std::string::npos) << what;
+}
+
+TEST(UploadCheck, RefusesDeepNestingBadUtf8AndOversizedJsonBeforeParsing) {
+  const fs::path dir = test::freshTempDir("upload_json_text");
+  std::ofstream(dir / "tri.bin", std::ios::binary) << std::string(36, '\0');
+  const std::string text = triangleGltf().dump();
+  // 100,000 levels in extras: what crashed the bake's glTF library.
+  std::ofstream(dir / "scene.gltf") << text.substr(0, text.size() - 1) << R"(,"extras":)" << std::string(100000, '[')
+                                    << std::string(100000, ']') << "}";
+  std::string what = failure(dir);
+  EXPECT_NE(what.find("scene.gltf: nested deeper than 64 levels"), std::string::npos) << what;
+
+  std::ofstream(dir / "scene.gltf") << text.substr(0, text.size() - 1) << ",\"extras\":\"caf\xC3(\"}";  // a lead byte without its continuation
+  what = failure(dir);
+  EXPECT_NE(what.find("scene.gltf: not valid UTF-8 (byte"), std::string::npos) << what;
+
+  std::ofstream(dir / "scene.gltf") << text;
+  EXPECT_EQ(failure(dir), "");
+  what = failure(dir, {100, 1ull << 25});
+  EXPECT_NE(what.find("its JSON is " + std::to_string(text.size()) + " bytes, more than the server's limit of 100"),
+            std::string::npos) << what;
 }
 
 TEST(UploadCheck, RefusesAFourTerabyteBuffer) {
@@ -96,6 +147,8 @@ TEST(UploadCheck, RefusesViewsAndAccessorsBeyondTheirData) {
 TEST(UploadCheck, RefusesGarbageAndTruncatedGlb) {
   const fs::path dir = test::freshTempDir("upload_garbage");
   std::ofstream(dir / "scene.gltf") << "\x89garbage\x01\x02";
+  EXPECT_NE(failure(dir).find("not valid UTF-8 (byte 0)"), std::string::npos);
+  std::ofstream(dir / "scene.gltf") << "{garbage";
   EXPECT_NE(failure(dir).find("not valid JSON"), std::string::npos);
   std::ofstream(dir / "x.glb", std::ios::binary) << std::string("glTF\x02\0\0\0\xff\xff\xff\x7f", 12) << "short";
   EXPECT_THROW(checkGltfUpload(dir / "x.glb", dir), InputError);

@@ -53,8 +53,25 @@ std::optional<json> readProgressFile(const fs::path& file) {
   return j;
 }
 
-std::string failureMessageFromLog(const fs::path& log) {
-  std::ifstream in(log);
+namespace {
+
+void eraseAll(std::string& text, const std::string& part, const std::string& by) {
+  for (size_t at = 0; !part.empty() && (at = text.find(part, at)) != std::string::npos; at += by.size())
+    text.replace(at, part.size(), by);
+}
+
+}  // namespace
+
+std::string withoutServerPaths(std::string message, const JobFolder& folder) {
+  eraseAll(message, folder.input().string() + "/", "");
+  eraseAll(message, folder.out().string() + "/", "");
+  eraseAll(message, folder.root.string() + "/", "");
+  eraseAll(message, folder.root.parent_path().parent_path().string() + "/", "DATA/");
+  return message;
+}
+
+std::string failureMessageFromLog(const JobFolder& folder) {
+  std::ifstream in(folder.log());
   std::string line, last;
   while (std::getline(in, line)) {
     // Progress lines ("radiosity: bake 1.0 s ...", "radiosity: phase solve") are not reasons.
@@ -64,7 +81,7 @@ std::string failureMessageFromLog(const fs::path& log) {
     if (line.starts_with("radiosity: ")) last = line.substr(11);
     else if (line.starts_with("radiosity bake: ")) last = line.substr(16);
   }
-  return last;
+  return withoutServerPaths(last, folder);
 }
 
 }  // namespace rad::jobs

@@ -49,8 +49,13 @@ JobLimits effectiveLimits(const ExecutorConfig& config, const JobRecord& job);
 // The job's progress file with the executor's own fields, or nothing before the bake wrote one.
 std::optional<nlohmann::json> readProgressFile(const std::filesystem::path& file);
 
-// The one-line reason a finished bake gives in its log: the last "radiosity: ..." line.
-std::string failureMessageFromLog(const std::filesystem::path& log);
+// The one-line reason a finished bake gives in its log: the last "radiosity: ..." line, without
+// the server's paths (withoutServerPaths).
+std::string failureMessageFromLog(const JobFolder& folder);
+// `message` with the job folder's paths made relative to its input (where the client's own
+// names are) and any other path of the server's data folder shortened to "DATA/": clients see
+// messages, and the server's layout is not theirs to know.
+std::string withoutServerPaths(std::string message, const JobFolder& folder);
 
 struct ExecutorStatus {
   std::string name;    // "local", "slurm"

@@ -236,6 +236,23 @@ void JobQueue::setProgress(std::string_view id, const json& progress) {
   s.bind(1, progress.dump()).bind(2, id).run();
 }
 
+bool JobQueue::remove(std::string_view id) {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), "DELETE FROM jobs WHERE id = ? AND state IN ('succeeded', 'failed', 'cancelled')");
+  s.bind(1, id).run();
+  return sqlite3_changes(db_.get()) > 0;
+}
+
+std::vector<std::string> JobQueue::endedBefore(int64_t ms) const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(),
+              "SELECT id FROM jobs WHERE state IN ('succeeded', 'failed', 'cancelled') AND finished_ms < ? ORDER BY seq");
+  s.bind(1, ms);
+  std::vector<std::string> ids;
+  while (s.step()) ids.push_back(s.text(0));
+  return ids;
+}
+
 void JobQueue::finish(std::string_view id, JobState state, std::string_view message) {
   const std::scoped_lock lock(mutex_);
   Statement s(db_.get(),

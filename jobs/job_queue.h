@@ -92,6 +92,10 @@ class JobQueue {
   // Jobs handed to an external scheduler that have not ended.
   std::vector<JobRecord> withExecutorRef() const;
   void setProgress(std::string_view id, const nlohmann::json& progress);
+  // Forgets a job that has ended; false when it has not ended (or there is none).
+  bool remove(std::string_view id);
+  // Jobs that ended before `ms` (Unix milliseconds).
+  std::vector<std::string> endedBefore(int64_t ms) const;
   // Ends a running job. A job already final stays as it is (a cancel won the race).
   void finish(std::string_view id, JobState state, std::string_view message);
   // Cancels a queued job at once; a running one (or one waiting in an external scheduler) gets

@@ -45,9 +45,9 @@ struct Outcome {
   std::string message;
 };
 
-Outcome outcomeOfExit(int status, const fs::path& log, const JobLimits& limits) {
+Outcome outcomeOfExit(int status, const JobFolder& folder, const JobLimits& limits) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {JobState::succeeded, ""};
-  std::string reason = failureMessageFromLog(log);
+  std::string reason = failureMessageFromLog(folder);
   if (limits.memory_bytes > 0 && reason == "out of memory")
     return {JobState::failed, "exceeded its memory limit of " + mib(limits.memory_bytes) +
                                   " (the kernel refused an allocation: " + mib(kernelDataLimit(limits.memory_bytes)) +
@@ -101,7 +101,9 @@ void LocalExecutor::work() {
     try {
       runJob(*job);
     } catch (const std::exception& e) {
-      queue_.finish(job->id, JobState::failed, std::string("the runner could not run the job: ") + e.what());
+      queue_.finish(job->id, JobState::failed,
+                    "the runner could not run the job: " +
+                        withoutServerPaths(e.what(), jobFolder(config_.data_dir, job->id)));
       logEvent("job_finished", {{"job", job->id}, {"state", "failed"}, {"message", e.what()}}, LogLevel::error);
     }
     --busy_;
@@ -129,7 +131,7 @@ void LocalExecutor::runJob(const JobRecord& job) {
 
   while (true) {
     if (const auto status = child.wait()) {
-      Outcome outcome = forced ? *forced : outcomeOfExit(*status, folder.log(), limits);
+      Outcome outcome = forced ? *forced : outcomeOfExit(*status, folder, limits);
       json progress = readProgressFile(folder.progress()).value_or(json::object());
       progress["peak_rss_bytes"] = peak_rss;
       progress["attempt"] = job.attempts;

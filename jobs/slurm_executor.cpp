@@ -178,7 +178,7 @@ std::string SlurmExecutor::failureMessage(const JobRecord& job, const SlurmState
     message += ": killed by Slurm for exceeding its memory limit (--mem)";
   else if (state.name == "TIMEOUT")
     message += ": killed by Slurm at its time limit (--time)";
-  const std::string bake_error = failureMessageFromLog(folder.log());
+  const std::string bake_error = failureMessageFromLog(folder);
   if (!bake_error.empty()) message += ": " + bake_error;
   return message;
 }

@@ -7,6 +7,7 @@
 #include "jobs/upload_check.h"
 #include "service/connection_stream.h"
 #include "service/guarded_server.h"
+#include "service/retention.h"
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -128,6 +129,18 @@ class UploadReceiver {
   bool kept_ = false;
   std::optional<std::pair<int, std::string>> error_;
 };
+
+// `name` without empty and "." segments ("a/./b//c" is "a/b/c"); ".." segments stay (and are refused).
+std::string normalisedArtifactName(const std::string& name) {
+  std::string out;
+  for (size_t start = 0; start <= name.size();) {
+    const size_t end = std::min(name.find('/', start), name.size());
+    const std::string segment = name.substr(start, end - start);
+    if (!segment.empty() && segment != ".") out += (out.empty() ? "" : "/") + segment;
+    start = end + 1;
+  }
+  return out;
+}
 
 std::string contentTypeOf(const fs::path& file) {
   const std::string ext = file.extension().string();
@@ -348,6 +361,12 @@ void HttpService::routeJobs() {
   s.Delete(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req.matches[1], res);
     if (!job) return;
+    if (req.get_param_value("purge") == "true") {
+      if (!purgeJob(queue_, config_.data_dir, job->id))
+        return sendError(res, 409, "job " + job->id + " has not ended (" + std::string(jobs::stateName(job->state)) +
+                                       "): cancel it, then purge it");
+      return sendJson(res, 200, {{"id", job->id}, {"purged", true}});
+    }
     if (jobs::isFinal(job->state))
       return sendError(res, 409, "job " + job->id + " has already ended (" + std::string(jobs::stateName(job->state)) + ")");
     const auto after = queue_.cancel(job->id);
@@ -365,7 +384,8 @@ void HttpService::routeJobs() {
   s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req.matches[1], res);
     if (!job) return;
-    const std::string name = req.matches[2];
+    // The name as the file system would read it, so "./resume.json" is resume.json.
+    const std::string name = normalisedArtifactName(req.matches[2]);
     const fs::path out = jobs::jobFolder(config_.data_dir, job->id).out();
     const auto file = jobs::resolveInside(out, name);
     std::error_code ec;
@@ -415,6 +435,8 @@ void HttpService::routeMetrics() {
     out << "radiosity_bake_duration_seconds_bucket{le=\"+Inf\"} " << durations.size() << "\n"
         << "radiosity_bake_duration_seconds_sum " << prometheusNumber(sum) << "\n"
         << "radiosity_bake_duration_seconds_count " << durations.size() << "\n";
+    out << "# HELP radiosity_disk_bytes Bytes the job folders take.\n# TYPE radiosity_disk_bytes gauge\n"
+        << "radiosity_disk_bytes " << jobsDiskBytes(config_.data_dir) << "\n";
     res.set_content(out.str(), "text/plain; version=0.0.4");
   });
 }

@@ -5,7 +5,7 @@
 //   GET    /v1/jobs/{id}                  state and progress
 //   GET    /v1/jobs/{id}/artifacts        {"artifacts": [{"name", "bytes"}]}
 //   GET    /v1/jobs/{id}/artifacts/{name} the file
-//   DELETE /v1/jobs/{id}                  cancel
+//   DELETE /v1/jobs/{id}                  cancel; ?purge=true: remove an ended job's data
 //   GET    /healthz                       {"status": "ok"} (no token needed)
 //   GET    /metrics                       Prometheus text
 // Every other answer of 400 and above carries {"error": "..."}.

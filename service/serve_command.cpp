@@ -6,12 +6,14 @@
 #include "jobs/slurm_executor.h"
 #include "service/commands.h"
 #include "service/http_service.h"
+#include "service/retention.h"
 
 #include <signal.h>
 #include <unistd.h>
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -47,6 +49,7 @@ constexpr std::string_view kServeUsage =
     "                         limits.wall_s, and the limit of a job whose spec sets none\n"
     "  --job-memory-limit SIZE  peak resident memory of a job, e.g. 4GiB (half this machine's\n"
     "                         memory): the ceiling of a spec's limits.memory_mib, and its default\n"
+  "  --retention S          remove an ended job's data this many seconds after it ended (never)\n"
   "  --max-scene-json SIZE  largest glTF JSON (a .gltf, a .glb's JSON chunk) accepted (8MiB)\n"
   "  --max-accessor-elements N  largest count of a glTF accessor accepted (33554432)\n"
   "  --max-header-bytes SIZE  largest request line and headers together (64KiB); more gets 431\n"
@@ -61,11 +64,11 @@ constexpr std::string_view kServeUsage =
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 18> kServeFlags{
+constexpr std::array<std::string_view, 19> kServeFlags{
     "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
     "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option",
     "--max-header-bytes", "--max-headers",    "--header-timeout",  "--min-body-rate",  "--max-connections",
-    "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements"};
+    "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements", "--retention"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -170,6 +173,8 @@ int runServe(std::span<const std::string> rest) {
   config.data_dir = fs::absolute(*data);
   if (const auto text = args.value("--max-upload")) config.max_upload_bytes = parseSize("--max-upload", *text);
   config.http = httpLimits(args);
+  std::optional<double> retention_s;
+  if (const auto text = args.value("--retention")) retention_s = parsePositive("--retention", *text);
   if (const auto t = args.value("--max-scene-json")) config.upload.max_json_bytes = parseSize("--max-scene-json", *t);
   if (const auto t = args.value("--max-accessor-elements"))
     config.upload.max_accessor_elements = parseCount("--max-accessor-elements", *t, 1e9);
@@ -213,6 +218,8 @@ int runServe(std::span<const std::string> rest) {
   service::HttpService http(config, queue, runner);
   const int bound = http.bind();
   runner.start();
+  std::optional<service::RetentionSweeper> retention;
+  if (retention_s) retention.emplace(queue, config.data_dir, *retention_s);
   std::cout << "listening on http://" << host << ":" << bound << std::endl;
   jobs::logEvent("server_started", {{"listen", host + ":" + std::to_string(bound)}, {"data", config.data_dir.string()},
                                     {"executor", runner.status().name}, {"authentication", config.token.has_value()}});

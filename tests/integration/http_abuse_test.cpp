@@ -34,7 +34,8 @@ class Server {
  public:
   Server(const std::string& name, const std::vector<std::string>& args) {
     const fs::path dir = test::freshTempDir(name);
-    std::vector<std::string> all{"--data", (dir / "data").string()};
+    data_ = dir / "data";
+    std::vector<std::string> all{"--data", data_.string()};
     all.insert(all.end(), args.begin(), args.end());
     log_ = dir / "server.log";
     const test::ServerProcess started = test::startServer(test::cliPath().string(), all, log_);
@@ -48,8 +49,10 @@ class Server {
   int port() const { return port_; }
   pid_t pid() const { return pid_; }
   std::string log() const { return test::readText(log_); }
+  const fs::path& data() const { return data_; }
 
  private:
+  fs::path data_;
   pid_t pid_ = -1;
   int port_ = 0;
   fs::path log_;
@@ -333,6 +336,86 @@ TEST(HttpAbuse, HostileScenesAndSpecsGet400) {
   std::cout << "server RSS around the 4 MiB scene: " << before / 1048576.0 << " -> " << after / 1048576.0 << " MiB\n";
   EXPECT_LT(after, before + 20 * 1048576);
   EXPECT_EQ(statusOf(roundTrip(server, kHealthz)), 200);
+}
+
+// The Cornell box with points from a CSV that is not one: the bake fails at once, quoting the file.
+nlohmann::json failingJob(const Server& server) {
+  httplib::Client client("127.0.0.1", server.port());
+  const httplib::MultipartFormDataItems items{
+      {"scene", test::readText(test::sourceDir() / "examples" / "cornell_box.gltf"), "cornell_box.gltf", "model/gltf+json"},
+      {"file", "not,a,points\nfile\n", "grid.csv", "text/csv"},
+      {"spec", R"({"points": "grid.csv"})", "spec.json", "application/json"}};
+  const auto created = client.Post("/v1/jobs", items);
+  if (!created || created->status != 201) return {{"error", created ? created->body : "no answer"}};
+  const std::string id = nlohmann::json::parse(created->body)["id"];
+  for (const auto end = Clock::now() + 30s; Clock::now() < end; std::this_thread::sleep_for(100ms)) {
+    const auto res = client.Get("/v1/jobs/" + id);
+    const auto job = res ? nlohmann::json::parse(res->body, nullptr, false) : nlohmann::json();
+    if (job.is_object() && job.value("state", "") == "failed") return job;
+  }
+  return {{"id", id}, {"error", "did not fail in time"}};
+}
+
+TEST(HttpAbuse, PrivateStateAndPathsStayPrivateAndEndedJobsArePurged) {
+  Server server("abuse_private", {});
+  httplib::Client client("127.0.0.1", server.port());
+  const auto job = failingJob(server);
+  ASSERT_EQ(job.value("state", ""), "failed") << job.dump();
+  const std::string id = job["id"];
+  const std::string message = job.value("message", "");
+  std::cout << "the failed job's message: " << message << "\n";
+  EXPECT_NE(message.find("grid.csv"), std::string::npos) << message;
+  EXPECT_EQ(message.find(server.data().string()), std::string::npos) << message;
+  EXPECT_EQ(message.find("/jobs/"), std::string::npos) << message;
+
+  // The bake's own state, however its name is spelled, is not served.
+  const fs::path out = server.data() / "jobs" / id / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "resume.json") << R"({"scene": "/srv/secret/path"})";
+  std::ofstream(out / "checkpoint.sqlite") << "state";
+  std::ofstream(out / "report.json") << "{}";
+  for (const char* name : {"resume.json", "./resume.json", ".//resume.json", "./checkpoint.sqlite", "a/../resume.json"}) {
+    const auto res = client.Get("/v1/jobs/" + id + "/artifacts/" + name);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 404) << name << ": " << res->body;
+  }
+  EXPECT_EQ(client.Get("/v1/jobs/" + id + "/artifacts/./report.json")->status, 200);
+
+  const auto metrics = client.Get("/metrics");
+  ASSERT_TRUE(metrics);
+  const auto disk = metrics->body.find("\nradiosity_disk_bytes ");
+  ASSERT_NE(disk, std::string::npos) << metrics->body;
+  EXPECT_GT(std::stoull(metrics->body.substr(disk + 22)), 0u);
+
+  // Purged: the record and the folder are gone; a job that has not ended cannot be.
+  const auto purged = client.Delete("/v1/jobs/" + id + "?purge=true");
+  ASSERT_TRUE(purged);
+  EXPECT_EQ(purged->status, 200) << purged->body;
+  EXPECT_EQ(client.Get("/v1/jobs/" + id)->status, 404);
+  EXPECT_FALSE(fs::exists(server.data() / "jobs" / id));
+  const httplib::MultipartFormDataItems slow{
+      {"scene", test::readText(test::sourceDir() / "examples" / "cornell_box.gltf"), "cornell_box.gltf", "model/gltf+json"},
+      {"spec", R"({"oracle_tolerance": 1e-5, "residual": 0.001})", "spec.json", "application/json"}};
+  const auto created = client.Post("/v1/jobs", slow);
+  ASSERT_TRUE(created && created->status == 201);
+  const std::string running = nlohmann::json::parse(created->body)["id"];
+  const auto refused = client.Delete("/v1/jobs/" + running + "?purge=true");
+  EXPECT_EQ(refused->status, 409) << refused->body;
+  EXPECT_TRUE(fs::exists(server.data() / "jobs" / running));
+  client.Delete("/v1/jobs/" + running);
+}
+
+TEST(HttpAbuse, TheRetentionTimeRemovesEndedJobs) {
+  Server server("abuse_retention", {"--retention", "1"});
+  const auto job = failingJob(server);
+  ASSERT_EQ(job.value("state", ""), "failed") << job.dump();
+  const std::string id = job["id"];
+  httplib::Client client("127.0.0.1", server.port());
+  bool gone = false;
+  for (const auto end = Clock::now() + 5s; !gone && Clock::now() < end; std::this_thread::sleep_for(100ms))
+    gone = client.Get("/v1/jobs/" + id)->status == 404;
+  EXPECT_TRUE(gone) << "the job outlived its retention time by 4 s";
+  EXPECT_FALSE(fs::exists(server.data() / "jobs" / id));
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ namespace {
 using nlohmann::json;
 
 // Bumped whenever the table layout changes; a database of another version is refused.
-constexpr int kSchemaVersion = 1;
+// Version 2 added the client column (a version 1 database is migrated).
+constexpr int kSchemaVersion = 2;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS jobs (
@@ -33,14 +34,15 @@ CREATE TABLE IF NOT EXISTS jobs (
   memory_limit_bytes INTEGER NOT NULL DEFAULT 0,
   idempotency_key TEXT UNIQUE,
   progress TEXT NOT NULL DEFAULT '{}',
-  executor_ref TEXT NOT NULL DEFAULT ''
+  executor_ref TEXT NOT NULL DEFAULT '',
+  client TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
 )sql";
 
 constexpr const char* kColumns =
     "id, state, scene, attempts, cancel_requested, message, created_ms, started_ms, finished_ms, "
-    "wall_limit_s, memory_limit_bytes, progress, executor_ref";
+    "wall_limit_s, memory_limit_bytes, progress, executor_ref, client";
 
 int64_t nowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -76,6 +78,7 @@ JobRecord readRecord(const Statement& s) {
   job.progress = json::parse(s.text(11), nullptr, false);
   if (job.progress.is_discarded()) job.progress = json::object();
   job.executor_ref = s.text(12);
+  job.client = s.text(13);
   return job;
 }
 
@@ -114,7 +117,10 @@ JobQueue::JobQueue(const std::filesystem::path& database)
     Statement tables(db, "SELECT count(*) FROM sqlite_master");
     tables.step();
     const bool empty = tables.integer(0) == 0;
-    if (!empty && found != kSchemaVersion)
+    if (!empty && found == 1) {
+      execute("ALTER TABLE jobs ADD COLUMN client TEXT NOT NULL DEFAULT ''");
+      execute(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+    } else if (!empty && found != kSchemaVersion)
       throw std::runtime_error("job database version " + std::to_string(found) + ", this program reads version " +
                                std::to_string(kSchemaVersion));
     execute(kSchema);
@@ -131,22 +137,25 @@ void JobQueue::execute(const char* sql) const { storage::sqliteExec(db_.get(), k
 CreatedJob JobQueue::create(const NewJob& request) {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
+  // A key is the client's own: the same key from another client is another job.
+  const std::string key = request.client + '\x1f' + request.idempotency_key;
   if (!request.idempotency_key.empty()) {
     Statement existing(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?");
-    existing.bind(1, request.idempotency_key);
+    existing.bind(1, key);
     if (existing.step()) return {readRecord(existing), false};
   }
   const std::string& id = request.id;
   if (!isJobId(id)) throw std::invalid_argument("not a job id: " + id);
   Statement insert(db_.get(),
                    "INSERT INTO jobs (id, state, scene, created_ms, wall_limit_s, memory_limit_bytes, "
-                   "idempotency_key) VALUES (?, 'queued', ?, ?, ?, ?, ?)");
+                   "idempotency_key, client) VALUES (?, 'queued', ?, ?, ?, ?, ?, ?)");
   insert.bind(1, id).bind(2, request.scene).bind(3, nowMs()).bind(4, request.limits.wall_s);
   insert.bind(5, static_cast<int64_t>(request.limits.memory_bytes));
   if (request.idempotency_key.empty())
     insert.bindNull(6);
   else
-    insert.bind(6, request.idempotency_key);
+    insert.bind(6, key);
+  insert.bind(7, request.client);
   insert.run();
   transaction.commit();
   return {*getLocked(id), true};
@@ -164,12 +173,16 @@ std::optional<JobRecord> JobQueue::get(std::string_view id) const {
   return getLocked(id);
 }
 
-std::vector<JobRecord> JobQueue::list(size_t limit, std::string_view after) const {
+std::vector<JobRecord> JobQueue::list(size_t limit, std::string_view after,
+                                      const std::optional<std::string>& client) const {
   const std::scoped_lock lock(mutex_);
   Statement s(db_.get(), std::string("SELECT ") + kColumns +
                              " FROM jobs WHERE seq > coalesce((SELECT seq FROM jobs WHERE id = ?), 0) "
-                             "ORDER BY seq LIMIT ?");
-  s.bind(1, after).bind(2, static_cast<int64_t>(std::min<size_t>(limit, 1u << 30)));
+                             "AND (? IS NULL OR client = ?) ORDER BY seq LIMIT ?");
+  s.bind(1, after);
+  if (client) s.bind(2, *client).bind(3, *client);
+  else s.bindNull(2).bindNull(3);
+  s.bind(4, static_cast<int64_t>(std::min<size_t>(limit, 1u << 30)));
   std::vector<JobRecord> jobs;
   while (s.step()) jobs.push_back(readRecord(s));
   return jobs;
@@ -182,6 +195,32 @@ std::map<JobState, size_t> JobQueue::countByState() const {
   Statement s(db_.get(), "SELECT state, count(*) FROM jobs GROUP BY state");
   while (s.step())
     if (const auto state = stateFromName(s.text(0))) counts[*state] = static_cast<size_t>(s.integer(1));
+  return counts;
+}
+
+size_t JobQueue::activeJobsOf(std::string_view client) const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), "SELECT count(*) FROM jobs WHERE client = ? AND state IN ('queued', 'running')");
+  s.bind(1, client);
+  s.step();
+  return static_cast<size_t>(s.integer(0));
+}
+
+std::vector<std::string> JobQueue::jobsOf(std::string_view client) const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), "SELECT id FROM jobs WHERE client = ? ORDER BY seq");
+  s.bind(1, client);
+  std::vector<std::string> ids;
+  while (s.step()) ids.push_back(s.text(0));
+  return ids;
+}
+
+std::map<std::pair<std::string, JobState>, size_t> JobQueue::countByClientAndState() const {
+  const std::scoped_lock lock(mutex_);
+  std::map<std::pair<std::string, JobState>, size_t> counts;
+  Statement s(db_.get(), "SELECT client, state, count(*) FROM jobs GROUP BY client, state");
+  while (s.step())
+    if (const auto state = stateFromName(s.text(1))) counts[{s.text(0), *state}] = static_cast<size_t>(s.integer(2));
   return counts;
 }
 
@@ -326,6 +365,7 @@ json toJson(const JobRecord& job) {
   if (job.limits.wall_s > 0) j["limits"]["wall_s"] = job.limits.wall_s;
   if (job.limits.memory_bytes > 0) j["limits"]["memory_bytes"] = job.limits.memory_bytes;
   if (!job.executor_ref.empty()) j["executor_ref"] = job.executor_ref;
+  if (!job.client.empty()) j["client"] = job.client;
   return j;
 }
 

@@ -36,8 +36,9 @@ struct JobLimits {
 struct NewJob {
   std::string id;               // from newJobId(); its folder already holds the upload
   std::string scene;            // file name of the scene inside the job's input folder
-  std::string idempotency_key;  // empty: none
+  std::string idempotency_key;  // empty: none; else unique among the client's jobs
   JobLimits limits;
+  std::string client;           // who submitted it (clients file); empty without one
 };
 
 struct JobRecord {
@@ -55,6 +56,7 @@ struct JobRecord {
   // The job's id in an external scheduler (a Slurm job id) once it was handed over; empty for
   // the local executor. A job with one stays alive across server restarts.
   std::string executor_ref;
+  std::string client;
 };
 
 struct CreatedJob {
@@ -76,7 +78,13 @@ class JobQueue {
   CreatedJob create(const NewJob& job);
   std::optional<JobRecord> get(std::string_view id) const;
   // Jobs in creation order, `limit` of them, starting after the job `after` (empty: the first).
-  std::vector<JobRecord> list(size_t limit, std::string_view after = {}) const;
+  // With `client`, only that client's.
+  std::vector<JobRecord> list(size_t limit, std::string_view after = {},
+                              const std::optional<std::string>& client = std::nullopt) const;
+  // The client's jobs that are queued or running, and all its jobs' ids.
+  size_t activeJobsOf(std::string_view client) const;
+  std::vector<std::string> jobsOf(std::string_view client) const;
+  std::map<std::pair<std::string, JobState>, size_t> countByClientAndState() const;
   std::map<JobState, size_t> countByState() const;
   // Durations (seconds) of the bakes that ended in success, for the metrics.
   std::vector<double> finishedDurations() const;

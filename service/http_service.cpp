@@ -226,9 +226,9 @@ void HttpService::installHandlers() {
         return httplib::Server::HandlerResponse::Handled;
       }
     }
-    if (!config_.token || req.path == "/healthz") return httplib::Server::HandlerResponse::Unhandled;
-    const std::string header = req.get_header_value("Authorization");
-    if (!header.starts_with("Bearer ") || !tokensEqual(header.substr(7), *config_.token)) {
+    if (req.path == "/healthz") return httplib::Server::HandlerResponse::Unhandled;
+    const auto client = clientOf(req);
+    if (!client) {
       res.set_header("WWW-Authenticate", "Bearer");
       sendError(res, 401, "missing or wrong bearer token (Authorization: Bearer <token>)");
       return httplib::Server::HandlerResponse::Handled;
@@ -277,6 +277,9 @@ void HttpService::routeSubmission() {
   s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
     if (!req.is_multipart_form_data())
       return sendError(res, 415, "expected Content-Type multipart/form-data with a part 'scene' (.gltf or .glb)");
+    const auto client = clientOf(req);
+    if (!client) return sendError(res, 401, "the client is no longer in the clients file");
+    if (overQuota(*client, res)) return;
     UploadReceiver upload(config_.data_dir / "uploads" / jobs::newJobId(), config_.max_upload_bytes);
     const bool complete = reader([&](const httplib::MultipartFormData& part) { return upload.beginPart(part); },
                                  [&](const char* data, size_t length) { return upload.write(data, length); });
@@ -313,7 +316,8 @@ void HttpService::routeSubmission() {
     fs::create_directories(folder.root);
     fs::rename(upload.folder(), folder.input());
     upload.keep();
-    const auto created = queue_.create({id, *upload.scene(), req.get_header_value("Idempotency-Key"), limits});
+    const auto created =
+        queue_.create({id, *upload.scene(), req.get_header_value("Idempotency-Key"), limits, client->name});
     if (!created.created) {
       std::error_code ec;
       fs::remove_all(folder.root, ec);
@@ -326,10 +330,41 @@ void HttpService::routeSubmission() {
   });
 }
 
-std::optional<jobs::JobRecord> HttpService::findJob(const std::string& id, httplib::Response& res) const {
+std::optional<Client> HttpService::clientOf(const httplib::Request& req) const {
+  const std::string header = req.get_header_value("Authorization");
+  const std::optional<std::string> token =
+      header.starts_with("Bearer ") ? std::optional(header.substr(7)) : std::nullopt;
+  if (config_.clients) return token ? config_.clients->find(*token) : std::nullopt;
+  if (config_.token && !(token && tokensEqual(*token, *config_.token))) return std::nullopt;
+  return Client{"", Role::admin};
+}
+
+std::optional<jobs::JobRecord> HttpService::findJob(const httplib::Request& req, const std::string& id,
+                                                    httplib::Response& res) const {
   auto job = jobs::isJobId(id) ? queue_.get(id) : std::nullopt;
+  const auto client = clientOf(req);
+  // Another client's job is not there for this one: the same answer as an unknown id.
+  if (job && !(client && (client->role == Role::admin || client->name == job->client))) job.reset();
   if (!job) sendError(res, 404, "no job '" + id + "'");
   return job;
+}
+
+bool HttpService::overQuota(const Client& client, httplib::Response& res) const {
+  const auto refuse = [&](const std::string& what) {
+    res.set_header("Retry-After", "30");
+    sendError(res, 429, "client '" + client.name + "' " + what);
+    return true;
+  };
+  if (config_.quota_jobs > 0 && queue_.activeJobsOf(client.name) >= config_.quota_jobs)
+    return refuse("has " + std::to_string(config_.quota_jobs) + " jobs queued or running (--quota-jobs)");
+  if (config_.quota_disk_bytes > 0) {
+    uint64_t bytes = 0;
+    for (const auto& id : queue_.jobsOf(client.name)) bytes += jobsDiskBytes(config_.data_dir, id);
+    if (bytes >= config_.quota_disk_bytes)
+      return refuse("has jobs taking " + std::to_string(bytes) + " bytes, its quota is " +
+                    std::to_string(config_.quota_disk_bytes) + " (--quota-disk; purge some)");
+  }
+  return false;
 }
 
 // The job list, one job, its cancellation and its artifacts.
@@ -347,7 +382,9 @@ void HttpService::routeJobs() {
     }
     const std::string after = req.get_param_value("after");
     if (!after.empty() && !queue_.get(after)) return sendError(res, 400, "after: no job '" + after + "'");
-    const auto page = queue_.list(limit + 1, after);
+    const auto client = clientOf(req);
+    if (!client) return sendError(res, 401, "the client is no longer in the clients file");
+    const auto page = queue_.list(limit + 1, after, client->role == Role::admin ? std::nullopt : std::optional(client->name));
     json jobs = json::array();
     for (size_t i = 0; i < std::min(limit, page.size()); ++i) jobs.push_back(jobs::toJson(page[i]));
     const json next = page.size() > limit ? json(page[limit - 1].id) : json(nullptr);
@@ -355,11 +392,11 @@ void HttpService::routeJobs() {
   });
 
   s.Get(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
-    if (const auto job = findJob(req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
+    if (const auto job = findJob(req, req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
   });
 
   s.Delete(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     if (req.get_param_value("purge") == "true") {
       if (!purgeJob(queue_, config_.data_dir, job->id))
@@ -375,14 +412,14 @@ void HttpService::routeJobs() {
   });
 
   s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     sendJson(res, 200, {{"id", job->id}, {"state", jobs::stateName(job->state)},
                         {"artifacts", artifactList(jobs::jobFolder(config_.data_dir, job->id).out())}});
   });
 
   s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     // The name as the file system would read it, so "./resume.json" is resume.json.
     const std::string name = normalisedArtifactName(req.matches[2]);
@@ -410,9 +447,15 @@ void HttpService::routeJobs() {
 // GET /metrics.
 void HttpService::routeMetrics() {
   httplib::Server& s = *server_;
-  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get("/metrics", [this](const httplib::Request& req, httplib::Response& res) {
+    if (const auto client = clientOf(req); !client || client->role != Role::admin)
+      return sendError(res, 403, "/metrics is for admin clients");
     const auto counts = queue_.countByState();
     std::ostringstream out;
+    out << "# HELP radiosity_client_jobs Jobs in the database, by client and state.\n# TYPE radiosity_client_jobs gauge\n";
+    for (const auto& [key, n] : queue_.countByClientAndState())
+      out << "radiosity_client_jobs{client=\"" << key.first << "\",state=\"" << jobs::stateName(key.second) << "\"} " << n
+          << "\n";
     out << "# HELP radiosity_jobs Jobs in the database, by state.\n# TYPE radiosity_jobs gauge\n";
     for (const auto& [state, n] : counts) out << "radiosity_jobs{state=\"" << jobs::stateName(state) << "\"} " << n << "\n";
     out << "# HELP radiosity_queue_depth Jobs waiting for a worker.\n# TYPE radiosity_queue_depth gauge\n"

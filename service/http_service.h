@@ -12,6 +12,7 @@
 #include "jobs/job_queue.h"
 #include "jobs/executor.h"
 #include "jobs/upload_check.h"
+#include "service/clients.h"
 #include "service/http_limits.h"
 
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include <string>
 
 namespace httplib {
+struct Request;
 struct Response;
 }
 
@@ -36,6 +38,10 @@ struct ServiceConfig {
   uint64_t max_upload_bytes = 1ull << 30;
   HttpLimits http;
   jobs::UploadLimits upload;
+  // Named clients (clients.h); instead of `token` when set.
+  std::shared_ptr<ClientRegistry> clients;
+  size_t quota_jobs = 0;        // a client's queued and running jobs at most; 0: no quota
+  uint64_t quota_disk_bytes = 0;  // the disk a client's jobs take at most; 0: no quota
 };
 
 class HttpService {
@@ -57,8 +63,13 @@ class HttpService {
   void routeSubmission();
   void routeJobs();
   void routeMetrics();
-  // The job `id` names, or a 404 sent and nullopt.
-  std::optional<jobs::JobRecord> findJob(const std::string& id, httplib::Response& res) const;
+  // Who sent `req`: a client of the clients file, else (one token, or none) an admin without a name.
+  std::optional<Client> clientOf(const httplib::Request& req) const;
+  // The job `id` names if the request's client may see it, or a 404 sent and nullopt.
+  std::optional<jobs::JobRecord> findJob(const httplib::Request& req, const std::string& id,
+                                         httplib::Response& res) const;
+  // A 429 sent, when the client is at one of its quotas.
+  bool overQuota(const Client& client, httplib::Response& res) const;
   ServiceConfig config_;
   jobs::JobQueue& queue_;
   jobs::Executor& executor_;

@@ -19,10 +19,11 @@ bool purgeJob(jobs::JobQueue& queue, const fs::path& data_dir, std::string_view 
   return true;
 }
 
-uint64_t jobsDiskBytes(const fs::path& data_dir) {
+uint64_t jobsDiskBytes(const fs::path& data_dir, std::string_view id) {
   uint64_t bytes = 0;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(data_dir / "jobs", ec); !ec && it != fs::recursive_directory_iterator();
+  const fs::path root = id.empty() ? data_dir / "jobs" : jobs::jobFolder(data_dir, id).root;
+  for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     std::error_code size_ec;
     if (it->is_regular_file(size_ec) && !it->is_symlink(size_ec)) bytes += it->file_size(size_ec);

@@ -14,8 +14,8 @@ namespace rad::service {
 // Forgets an ended job and removes its folder; false when the job has not ended (or is unknown).
 bool purgeJob(jobs::JobQueue& queue, const std::filesystem::path& data_dir, std::string_view id);
 
-// Bytes the job folders take (DATA/jobs), for /metrics.
-uint64_t jobsDiskBytes(const std::filesystem::path& data_dir);
+// Bytes the job folders take (DATA/jobs), or one job's folder, for /metrics and the disk quota.
+uint64_t jobsDiskBytes(const std::filesystem::path& data_dir, std::string_view id = {});
 
 // A thread that purges the jobs that ended more than `retention_s` ago, now and then.
 class RetentionSweeper {

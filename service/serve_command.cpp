@@ -39,7 +39,11 @@ constexpr std::string_view kServeUsage =
     "  --listen ADDR:PORT     where to listen (127.0.0.1:8080); port 0 picks a free one\n"
     "  --token-file F         require 'Authorization: Bearer <token>', the token being F's text;\n"
     "                         without it the server only listens on a loopback address\n"
-    "  --executor NAME        local (a pool of worker processes, default) or slurm (each job\n"
+    "  --clients-file F       named clients instead of one token: lines 'NAME ROLE SHA256' (role\n"
+  "                         submit or admin, the SHA-256 of the client's token); SIGHUP re-reads it\n"
+  "  --quota-jobs N         a client's jobs queued or running at most (none); more get 429\n"
+  "  --quota-disk SIZE      the disk a client's jobs may take (none); past it, submissions get 429\n"
+  "  --executor NAME        local (a pool of worker processes, default) or slurm (each job\n"
     "                         an sbatch job; DIR must be on a filesystem the nodes share)\n"
     "  --workers N            local: bakes run at once (1)\n"
     "  --slurm-partition P    slurm: the partition (the cluster's default)\n"
@@ -64,11 +68,12 @@ constexpr std::string_view kServeUsage =
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 19> kServeFlags{
+constexpr std::array<std::string_view, 22> kServeFlags{
     "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
     "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option",
     "--max-header-bytes", "--max-headers",    "--header-timeout",  "--min-body-rate",  "--max-connections",
-    "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements", "--retention"};
+    "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements", "--retention",
+    "--clients-file", "--quota-jobs", "--quota-disk"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -125,6 +130,16 @@ jobs::JobLimits jobLimits(const ParsedArgs& args) {
   return limits;
 }
 
+void reloadClients(const service::ServiceConfig& config) {
+  if (!config.clients) return;
+  try {
+    config.clients->reload();
+    jobs::logEvent("clients_reloaded", {{"clients", config.clients->size()}});
+  } catch (const std::exception& e) {
+    jobs::logEvent("clients_not_reloaded", {{"message", e.what()}}, jobs::LogLevel::error);
+  }
+}
+
 bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
 
 std::string readServerToken(const fs::path& file) {
@@ -179,9 +194,16 @@ int runServe(std::span<const std::string> rest) {
   if (const auto t = args.value("--max-accessor-elements"))
     config.upload.max_accessor_elements = parseCount("--max-accessor-elements", *t, 1e9);
   if (config.upload.max_json_bytes < 1024) throw UsageError("--max-scene-json: must be at least 1KiB");
+  if (args.value("--token-file") && args.value("--clients-file"))
+    throw UsageError("--token-file and --clients-file: give one of them");
   if (const auto token_file = args.value("--token-file")) config.token = readServerToken(*token_file);
+  else if (const auto clients = args.value("--clients-file"))
+    config.clients = std::make_shared<service::ClientRegistry>(fs::absolute(*clients));
   else if (!isLoopback(host))
-    throw UsageError("--token-file is required to listen on " + host + " (only loopback may go without)");
+    throw UsageError("--token-file or --clients-file is required to listen on " + host +
+                     " (only loopback may go without)");
+  if (const auto t = args.value("--quota-jobs")) config.quota_jobs = parseCount("--quota-jobs", *t);
+  if (const auto t = args.value("--quota-disk")) config.quota_disk_bytes = parseSize("--quota-disk", *t);
 
   jobs::ExecutorConfig runner_config;
   runner_config.data_dir = config.data_dir;
@@ -198,6 +220,7 @@ int runServe(std::span<const std::string> rest) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGHUP);  // re-reads the clients file
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
@@ -222,11 +245,11 @@ int runServe(std::span<const std::string> rest) {
   if (retention_s) retention.emplace(queue, config.data_dir, *retention_s);
   std::cout << "listening on http://" << host << ":" << bound << std::endl;
   jobs::logEvent("server_started", {{"listen", host + ":" + std::to_string(bound)}, {"data", config.data_dir.string()},
-                                    {"executor", runner.status().name}, {"authentication", config.token.has_value()}});
+                                    {"executor", runner.status().name}, {"authentication", config.token || config.clients}});
 
   std::thread signal_thread([&] {
     int received = 0;
-    sigwait(&stop_signals, &received);
+    while (sigwait(&stop_signals, &received) == 0 && received == SIGHUP) reloadClients(config);
     http.stop();
   });
   http.serve();

@@ -418,5 +418,75 @@ TEST(HttpAbuse, TheRetentionTimeRemovesEndedJobs) {
   EXPECT_FALSE(fs::exists(server.data() / "jobs" / id));
 }
 
+// Tokens and their SHA-256 (printf %s TOKEN | sha256sum), as the clients file holds them.
+constexpr const char* kAlice = "alice-token-0123456789";
+constexpr const char* kBob = "bob-token-0123456789ab";
+constexpr const char* kRoot = "root-token-0123456789a";
+constexpr const char* kCarol = "carol-token-0123456789";
+constexpr const char* kClients =
+    "# name role sha256(token)\n"
+    "alice submit 965b04f03a8200d4bff70f6df635c1d4d3e9c9a1d164d415efc95b9304bfbaf2\n"
+    "bob submit 9325ca38e6e02cdf7833de47c7f56eb91c36bb6447dfb8987c05cd0b700e48a7\n"
+    "root admin cfa8440d3847202b9373370307a3e18aa53e2f3ce975eb7d885d06ab9a9f0e8d\n";
+
+TEST(HttpAbuse, ClientsSeeOnlyTheirJobsAndHaveQuotas) {
+  const fs::path clients = test::freshTempDir("abuse_clients_file") / "clients";
+  std::ofstream(clients) << kClients;
+  Server server("abuse_clients", {"--clients-file", clients.string(), "--quota-jobs", "1"});
+  const auto as = [&](const char* token) {
+    httplib::Client c("127.0.0.1", server.port());
+    c.set_bearer_token_auth(token);
+    return c;
+  };
+  auto alice = as(kAlice), bob = as(kBob), root = as(kRoot);
+  const httplib::MultipartFormDataItems slow{
+      {"scene", test::readText(test::sourceDir() / "examples" / "cornell_box.gltf"), "cornell_box.gltf", "model/gltf+json"},
+      {"spec", R"({"oracle_tolerance": 1e-5, "residual": 0.001})", "spec.json", "application/json"}};
+  const httplib::Headers key{{"Idempotency-Key", "bake-1"}};
+  const auto a = alice.Post("/v1/jobs", key, slow);
+  const auto b = bob.Post("/v1/jobs", key, slow);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->status, 201) << a->body;
+  ASSERT_EQ(b->status, 201) << "the same key from another client must be another job: " << b->body;
+  const std::string alices = nlohmann::json::parse(a->body)["id"], bobs = nlohmann::json::parse(b->body)["id"];
+  EXPECT_NE(alices, bobs);
+
+  // Bob cannot see, fetch or cancel Alice's job; his list holds his own.
+  for (const std::string& path : {"/v1/jobs/" + alices, "/v1/jobs/" + alices + "/artifacts",
+                                 "/v1/jobs/" + alices + "/artifacts/report.json"})
+    EXPECT_EQ(bob.Get(path)->status, 404) << path;
+  EXPECT_EQ(bob.Delete("/v1/jobs/" + alices)->status, 404);
+  EXPECT_EQ(bob.Delete("/v1/jobs/" + alices + "?purge=true")->status, 404);
+  const auto listed = nlohmann::json::parse(bob.Get("/v1/jobs")->body)["jobs"];
+  ASSERT_EQ(listed.size(), 1u) << listed.dump();
+  EXPECT_EQ(listed[0]["id"], bobs);
+  EXPECT_EQ(nlohmann::json::parse(root.Get("/v1/jobs")->body)["jobs"].size(), 2u) << "an admin sees every job";
+
+  // The quota: one job queued or running each.
+  const auto over = alice.Post("/v1/jobs", slow);
+  ASSERT_TRUE(over);
+  EXPECT_EQ(over->status, 429) << over->body;
+  EXPECT_EQ(over->get_header_value("Retry-After"), "30");
+  EXPECT_NE(over->body.find("--quota-jobs"), std::string::npos) << over->body;
+
+  EXPECT_EQ(alice.Get("/metrics")->status, 403);
+  const auto metrics = root.Get("/metrics");
+  EXPECT_NE(metrics->body.find("radiosity_client_jobs{client=\"alice\""), std::string::npos) << metrics->body;
+
+  // SIGHUP re-reads the file: Bob is gone, Carol is in.
+  std::ofstream(clients) << std::string(kClients).substr(0, std::string(kClients).find("bob ")) +
+                                "root admin cfa8440d3847202b9373370307a3e18aa53e2f3ce975eb7d885d06ab9a9f0e8d\n"
+                                "carol submit 864a0c29174325896ebec2efe8e2821285da767edbd01847d8ad7efae9bd2439\n";
+  ::kill(server.pid(), SIGHUP);
+  auto carol = as(kCarol);
+  bool reloaded = false;
+  for (const auto end = Clock::now() + 5s; !reloaded && Clock::now() < end; std::this_thread::sleep_for(50ms))
+    reloaded = carol.Get("/v1/jobs")->status == 200;
+  EXPECT_TRUE(reloaded);
+  EXPECT_EQ(bob.Get("/v1/jobs")->status, 401);
+  EXPECT_EQ(alice.Delete("/v1/jobs/" + alices)->status, 200);
+  EXPECT_EQ(root.Delete("/v1/jobs/" + bobs)->status, 200);
+}
+
 }  // namespace
 }  // namespace rad

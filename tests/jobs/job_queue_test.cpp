@@ -13,7 +13,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-NewJob newJob(std::string key = {}) { return {newJobId(), "scene.gltf", std::move(key), {}}; }
+NewJob newJob(std::string key = {}, std::string client = {}) {
+  return {newJobId(), "scene.gltf", std::move(key), {}, std::move(client)};
+}
 
 TEST(JobQueue, JobsRunInSubmissionOrderAndCountAttempts) {
   const fs::path dir = test::freshTempDir("job_queue_order");
@@ -51,6 +53,47 @@ TEST(JobQueue, SameIdempotencyKeyGivesTheSameJob) {
   EXPECT_EQ(again.job.id, first.job.id);
   EXPECT_NE(other.job.id, first.job.id);
   EXPECT_EQ(queue.list(100).size(), 2u);
+}
+
+TEST(JobQueue, JobsAndKeysBelongToTheirClient) {
+  const fs::path dir = test::freshTempDir("job_queue_clients");
+  JobQueue queue(dir / "jobs.sqlite");
+  const auto alice = queue.create(newJob("key-1", "alice"));
+  const auto bob = queue.create(newJob("key-1", "bob"));
+  EXPECT_TRUE(bob.created) << "the same key from another client is another job";
+  EXPECT_NE(alice.job.id, bob.job.id);
+  EXPECT_EQ(queue.create(newJob("key-1", "bob")).job.id, bob.job.id);
+  EXPECT_EQ(queue.get(bob.job.id)->client, "bob");
+  ASSERT_EQ(queue.list(10, {}, std::string("alice")).size(), 1u);
+  EXPECT_EQ(queue.list(10, {}, std::string("alice"))[0].id, alice.job.id);
+  EXPECT_EQ(queue.list(10).size(), 2u);
+  EXPECT_EQ(queue.activeJobsOf("alice"), 1u);
+  queue.cancel(alice.job.id);
+  EXPECT_EQ(queue.activeJobsOf("alice"), 0u);
+  EXPECT_EQ(queue.jobsOf("bob"), std::vector<std::string>{bob.job.id});
+  EXPECT_TRUE(queue.remove(alice.job.id)) << "an ended job can be removed";
+  EXPECT_FALSE(queue.remove(bob.job.id)) << "a queued one cannot";
+  EXPECT_FALSE(queue.get(alice.job.id));
+}
+
+TEST(JobQueue, AVersion1DatabaseGainsTheClientColumn) {
+  const fs::path dir = test::freshTempDir("job_queue_migration");
+  const fs::path file = dir / "jobs.sqlite";
+  std::string id;
+  {
+    JobQueue queue(file);
+    id = queue.create(newJob()).job.id;
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  // What version 1 was: the same table without the client column.
+  ASSERT_EQ(sqlite3_exec(db, "ALTER TABLE jobs DROP COLUMN client; PRAGMA user_version=1", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  JobQueue queue(file);
+  ASSERT_TRUE(queue.get(id));
+  EXPECT_EQ(queue.get(id)->client, "");
+  EXPECT_TRUE(queue.create(newJob("k", "alice")).created);
 }
 
 TEST(JobQueue, CancelEndsAQueuedJobAndFlagsARunningOne) {

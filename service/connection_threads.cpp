@@ -1,17 +1,27 @@
 #include "service/connection_threads.h"
 
+#include <system_error>
+
 namespace rad::service {
 
 void ConnectionThreads::enqueue(std::function<void()> fn) {
-  std::lock_guard lock(mutex_);
+  std::unique_lock lock(mutex_);
   joinFinished();
   auto done = std::make_shared<std::atomic<bool>>(false);
-  workers_.push_back({std::thread([fn = std::move(fn), done]() mutable {
-                        fn();
-                        fn = nullptr;
-                        *done = true;
-                      }),
-                      done});
+  auto task = std::make_shared<std::function<void()>>(std::move(fn));
+  try {
+    workers_.push_back({std::thread([task, done] {
+                          (*task)();
+                          *task = nullptr;
+                          *done = true;
+                        }),
+                        done});
+  } catch (const std::system_error&) {
+    // No thread to be had (the system's limit): the connection is served here, on the accept
+    // thread, rather than leaked; it only owns its socket through the task.
+    lock.unlock();
+    (*task)();
+  }
 }
 
 void ConnectionThreads::shutdown() {

@@ -59,6 +59,10 @@ GuardedServer::GuardedServer(HttpLimits limits)
   new_task_queue = [] { return new ConnectionThreads(); };
 }
 
+void GuardedServer::widenBacklog() {
+  if (svr_sock_ != INVALID_SOCKET) ::listen(svr_sock_, SOMAXCONN);
+}
+
 bool GuardedServer::process_and_close_socket(socket_t sock) {
   std::string remote;
   int port = 0;
@@ -75,17 +79,14 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
                        " connections open (--max-connections-per-client)",
                    remote, false);
   else
-    served = serveConnection(sock);
+    served = serveConnection(sock, remote);
   ::shutdown(sock, SHUT_RDWR);
   ::close(sock);
   return served;
 }
 
-bool GuardedServer::serveConnection(socket_t sock) {
+bool GuardedServer::serveConnection(socket_t sock, const std::string& remote) {
   ConnectionStream stream(sock, limits_, svr_sock_);
-  std::string remote;
-  int port = 0;
-  socketAddress(sock, true, remote, port);
   bool served = false;
   for (size_t left = keep_alive_max_count_; left > 0 && svr_sock_ != INVALID_SOCKET; --left) {
     switch (stream.readHead()) {

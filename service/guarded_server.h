@@ -19,10 +19,14 @@ class GuardedServer : public httplib::Server {
  public:
   explicit GuardedServer(HttpLimits limits);
   size_t openConnections() const { return limiter_.open(); }
+  // After binding: the library listens with a backlog of 5 (fixed in the shared library), so a
+  // burst of connections has its SYNs dropped and retried a second later; Linux lets a listening
+  // socket's backlog be raised by listening again.
+  void widenBacklog();
 
  private:
   bool process_and_close_socket(socket_t sock) override;
-  bool serveConnection(socket_t sock);
+  bool serveConnection(socket_t sock, const std::string& remote);
   HttpLimits limits_;
   ConnectionLimiter limiter_;
 };

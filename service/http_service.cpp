@@ -194,6 +194,7 @@ int HttpService::bind() {
                                      : (server_->bind_to_port(config_.host, config_.port) ? config_.port : -1);
   if (port <= 0)
     throw std::runtime_error("cannot listen on " + config_.host + ":" + std::to_string(config_.port));
+  server_->widenBacklog();
   return port;
 }
 

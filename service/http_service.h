@@ -8,7 +8,8 @@
 //   DELETE /v1/jobs/{id}                  cancel; ?purge=true: remove an ended job's data
 //   GET    /healthz                       {"status": "ok"} (no token needed)
 //   GET    /metrics                       Prometheus text
-// Every other answer of 400 and above carries {"error": "..."}.
+// Every other answer of 400 and above carries {"error": "..."}. Who may do what: one token, or
+// named clients with their own (clients.h); the HTTP layer's limits: guarded_server.h.
 #include "jobs/job_queue.h"
 #include "jobs/executor.h"
 #include "jobs/upload_check.h"

@@ -133,12 +133,16 @@ TEST(HttpAbuse, FiftySlowClientsDoNotStarveHealthz) {
   // whole 20 s (header timeout 30 s): /healthz must still answer promptly beside them.
   Server server("abuse_slow", {"--max-connections-per-client", "64", "--header-timeout", "30"});
   std::vector<int> slow;
+  const auto connecting = Clock::now();
   for (int i = 0; i < 50; ++i) {
     const int fd = connectFrom(server, "127.0.0.2");
     ASSERT_GE(fd, 0);
     ASSERT_TRUE(sendAll(fd, "GET /healthz HTTP/1.1\r\n"));
     slow.push_back(fd);
   }
+  // A listen backlog of 5 (the library's) drops a burst's SYNs: a second's retry each.
+  const double connect_s = std::chrono::duration<double>(Clock::now() - connecting).count();
+  EXPECT_LT(connect_s, 1.0);
   std::vector<double> latencies;
   const auto end = Clock::now() + 20s;
   auto next_line = Clock::now();
@@ -159,7 +163,7 @@ TEST(HttpAbuse, FiftySlowClientsDoNotStarveHealthz) {
   const double p99 = latencies[latencies.size() * 99 / 100];
   std::cout << "healthz probes: " << latencies.size() << ", p50 " << latencies[latencies.size() / 2] * 1e3
             << " ms, p99 " << p99 * 1e3 << " ms, max " << latencies.back() * 1e3 << " ms; slow connections still open: "
-            << open << "/50\n";
+            << open << "/50; the 50 connected in " << connect_s << " s\n";
   EXPECT_LT(p99, 0.5);
   EXPECT_EQ(open, 50u) << "the slow clients were cut off, so this did not test concurrency";
 }

@@ -41,7 +41,29 @@ uint32_t readU32(const std::string& bytes, size_t at) {
 
 json parseJson(const fs::path& file, std::string_view text) {
   checkJsonText(text, file.filename().string());
-  json root = json::parse(text, nullptr, false);
+  // The check reads objects' members (buffers, views, accessors, uris), never an array's numbers
+  // or strings (matrices, min/max, extras): those, and arrays in arrays, are dropped as they are
+  // parsed, so that a scene of numbers costs the server little memory.
+  std::vector<bool> in_array;  // for each open container: is it an array
+  const json::parser_callback_t keep = [&in_array](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        in_array.push_back(false);
+        return true;
+      case json::parse_event_t::array_start:
+        in_array.push_back(true);
+        return true;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!in_array.empty()) in_array.pop_back();
+        return !(parsed.is_array() && !in_array.empty() && in_array.back());
+      case json::parse_event_t::value:
+        return !(parsed.is_primitive() && !in_array.empty() && in_array.back());
+      default:
+        return true;
+    }
+  };
+  json root = json::parse(text, keep, false);
   if (root.is_discarded()) fail(file, "", "not valid JSON");
   if (!root.is_object()) fail(file, "", "the glTF JSON must be an object");
   return root;

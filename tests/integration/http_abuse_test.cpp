@@ -116,10 +116,12 @@ std::string errorOf(const std::string& answer) {
 
 constexpr const char* kHealthz = "GET /healthz HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
 
-uint64_t residentBytes(pid_t pid) {
+// VmRSS, or with `peak` VmHWM, of a process.
+uint64_t residentBytes(pid_t pid, bool peak = false) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  const std::string key = peak ? "VmHWM:" : "VmRSS:";
   for (std::string line; std::getline(in, line);)
-    if (line.starts_with("VmRSS:")) return std::stoull(line.substr(6)) * 1024;
+    if (line.starts_with(key)) return std::stoull(line.substr(6)) * 1024;
   return 0;
 }
 
@@ -420,6 +422,23 @@ TEST(HttpAbuse, TheRetentionTimeRemovesEndedJobs) {
     gone = client.Get("/v1/jobs/" + id)->status == 404;
   EXPECT_TRUE(gone) << "the job outlived its retention time by 4 s";
   EXPECT_FALSE(fs::exists(server.data() / "jobs" / id));
+}
+
+TEST(HttpAbuse, ASceneOfNumbersCostsTheServerLittle) {
+  // Just under the default --max-scene-json (8 MiB), parsed whole: its last element is what is
+  // wrong with it, so it is refused only after the parse (and no bake runs).
+  Server server("abuse_numbers", {});
+  std::string numbers = R"({"asset": {"version": "2.0"}, "extras": [0)";
+  while (numbers.size() < (8u << 20) - 100) numbers += ",1";
+  numbers += R"(], "buffers": [{"uri": "data:,", "byteLength": 100}]})";
+  const uint64_t before = residentBytes(server.pid(), true);
+  const auto [status, error] = upload(server, "numbers.gltf", numbers);
+  const uint64_t after = residentBytes(server.pid(), true);
+  std::cout << "server peak RSS around 8 MiB of numbers: " << before / 1048576.0 << " -> " << after / 1048576.0
+            << " MiB\n";
+  EXPECT_EQ(status, 400) << error;
+  EXPECT_NE(error.find("buffers[0].byteLength"), std::string::npos) << error;
+  EXPECT_LT(after, before + 40 * 1048576) << "parsing the scene took the server's memory";
 }
 
 // Tokens and their SHA-256 (printf %s TOKEN | sha256sum), as the clients file holds them.

@@ -39,6 +39,7 @@ struct ExecutorConfig {
   int workers = 1;                     // local: bakes at once
   JobLimits limits;                    // the server's: defaults and ceilings of the jobs' own
   int max_attempts = 3;                // local: interrupted by server stops before a job fails
+  size_t max_running_per_client = 0;   // a client's jobs running at once; 0: any number
   std::chrono::milliseconds poll{100};
 };
 

@@ -233,10 +233,15 @@ std::vector<double> JobQueue::finishedDurations() const {
   return seconds;
 }
 
-std::optional<JobRecord> JobQueue::claimNext(JobState as) {
+std::optional<JobRecord> JobQueue::claimNext(JobState as, size_t max_running_per_client) {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
-  Statement next(db_.get(), "SELECT id FROM jobs WHERE state = 'queued' AND executor_ref = '' ORDER BY seq LIMIT 1");
+  // Running: a worker's, or handed to a scheduler (still queued there).
+  Statement next(db_.get(),
+                 "SELECT id FROM jobs AS j WHERE state = 'queued' AND executor_ref = '' AND (? = 0 OR "
+                 "(SELECT count(*) FROM jobs AS r WHERE r.client = j.client AND (r.state = 'running' OR "
+                 "(r.state = 'queued' AND r.executor_ref != ''))) < ?) ORDER BY seq LIMIT 1");
+  next.bind(1, static_cast<int64_t>(max_running_per_client)).bind(2, static_cast<int64_t>(max_running_per_client));
   if (!next.step()) return std::nullopt;
   const std::string id = next.text(0);
   Statement claim(db_.get(),

@@ -92,7 +92,8 @@ class JobQueue {
   // The oldest queued job not yet handed to a scheduler, with one more attempt, now in state
   // `as`: running for the local executor; queued for an external scheduler, which says when the
   // job runs (the caller must be the only one claiming for it). Nothing when the queue is empty.
-  std::optional<JobRecord> claimNext(JobState as = JobState::running);
+  // With `max_running_per_client`, a job whose client has that many running waits its turn.
+  std::optional<JobRecord> claimNext(JobState as = JobState::running, size_t max_running_per_client = 0);
   // For an external scheduler: records its id for the job, and whether the job waits there
   // (state queued) or runs (running).
   void setExecutorRef(std::string_view id, std::string_view ref);

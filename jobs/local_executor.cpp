@@ -88,7 +88,7 @@ void LocalExecutor::work() {
   while (!stopping_) {
     std::optional<JobRecord> job;
     try {
-      job = queue_.claimNext();
+      job = queue_.claimNext(JobState::running, config_.max_running_per_client);
     } catch (const std::exception&) {
       job.reset();  // a busy database: try again after the wait
     }

@@ -129,7 +129,7 @@ void SlurmExecutor::loop() {
 
 void SlurmExecutor::submitQueued() {
   // Claimed as queued: the job shows as running only once Slurm runs it.
-  while (auto job = queue_.claimNext(JobState::queued)) {
+  while (auto job = queue_.claimNext(JobState::queued, config_.max_running_per_client)) {
     const JobFolder folder = jobFolder(config_.data_dir, job->id);
     std::error_code ec;
     fs::remove_all(folder.out(), ec);

@@ -42,6 +42,7 @@ constexpr std::string_view kServeUsage =
     "  --clients-file F       named clients instead of one token: lines 'NAME ROLE SHA256' (role\n"
   "                         submit or admin, the SHA-256 of the client's token); SIGHUP re-reads it\n"
   "  --quota-jobs N         a client's jobs queued or running at most (none); more get 429\n"
+  "  --quota-running N      a client's jobs running at once (none); the rest wait in the queue\n"
   "  --quota-disk SIZE      the disk a client's jobs may take (none); past it, submissions get 429\n"
   "  --executor NAME        local (a pool of worker processes, default) or slurm (each job\n"
     "                         an sbatch job; DIR must be on a filesystem the nodes share)\n"
@@ -68,12 +69,12 @@ constexpr std::string_view kServeUsage =
     "\n"
     "The first line on stdout is 'listening on http://ADDR:PORT'. SIGTERM or SIGINT stops it.\n";
 
-constexpr std::array<std::string_view, 22> kServeFlags{
+constexpr std::array<std::string_view, 23> kServeFlags{
     "--data",           "--listen",           "--token-file",      "--workers",        "--max-upload",
     "--job-time-limit", "--job-memory-limit", "--executor",        "--slurm-partition", "--slurm-option",
     "--max-header-bytes", "--max-headers",    "--header-timeout",  "--min-body-rate",  "--max-connections",
     "--max-connections-per-client", "--max-scene-json", "--max-accessor-elements", "--retention",
-    "--clients-file", "--quota-jobs", "--quota-disk"};
+    "--clients-file", "--quota-jobs", "--quota-disk", "--quota-running"};
 
 std::pair<std::string, int> parseListen(const std::string& text) {
   const auto colon = text.rfind(':');
@@ -210,6 +211,7 @@ int runServe(std::span<const std::string> rest) {
   runner_config.bake_program = bakeExecutable();
   runner_config.workers = static_cast<int>(workers);
   runner_config.limits = jobLimits(args);
+  if (const auto t = args.value("--quota-running")) runner_config.max_running_per_client = parseCount("--quota-running", *t);
 
   fs::create_directories(config.data_dir);
   removeStaleUploads(config.data_dir);

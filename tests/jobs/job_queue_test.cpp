@@ -76,6 +76,19 @@ TEST(JobQueue, JobsAndKeysBelongToTheirClient) {
   EXPECT_FALSE(queue.get(alice.job.id));
 }
 
+TEST(JobQueue, AClientAtItsRunningQuotaWaitsItsTurn) {
+  const fs::path dir = test::freshTempDir("job_queue_running_quota");
+  JobQueue queue(dir / "jobs.sqlite");
+  const auto alice1 = queue.create(newJob({}, "alice")).job.id;
+  const auto alice2 = queue.create(newJob({}, "alice")).job.id;
+  const auto bob = queue.create(newJob({}, "bob")).job.id;
+  EXPECT_EQ(queue.claimNext(JobState::running, 1)->id, alice1);
+  EXPECT_EQ(queue.claimNext(JobState::running, 1)->id, bob) << "alice's second job must wait for her first";
+  EXPECT_FALSE(queue.claimNext(JobState::running, 1));
+  queue.finish(alice1, JobState::succeeded, "");
+  EXPECT_EQ(queue.claimNext(JobState::running, 1)->id, alice2);
+}
+
 TEST(JobQueue, AVersion1DatabaseGainsTheClientColumn) {
   const fs::path dir = test::freshTempDir("job_queue_migration");
   const fs::path file = dir / "jobs.sqlite";

@@ -44,6 +44,11 @@ constexpr const char* kColumns =
     "id, state, scene, attempts, cancel_requested, message, created_ms, started_ms, finished_ms, "
     "wall_limit_s, memory_limit_bytes, progress, executor_ref, client";
 
+// A key is the client's own: the same key from another client is another job.
+std::string clientKey(std::string_view client, std::string_view key) {
+  return std::string(client) + '\x1f' + std::string(key);
+}
+
 int64_t nowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -137,8 +142,7 @@ void JobQueue::execute(const char* sql) const { storage::sqliteExec(db_.get(), k
 CreatedJob JobQueue::create(const NewJob& request) {
   const std::scoped_lock lock(mutex_);
   Transaction transaction(db_.get());
-  // A key is the client's own: the same key from another client is another job.
-  const std::string key = request.client + '\x1f' + request.idempotency_key;
+  const std::string key = clientKey(request.client, request.idempotency_key);
   if (!request.idempotency_key.empty()) {
     Statement existing(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?");
     existing.bind(1, key);
@@ -164,6 +168,14 @@ CreatedJob JobQueue::create(const NewJob& request) {
 std::optional<JobRecord> JobQueue::getLocked(std::string_view id) const {
   Statement s(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?");
   s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return readRecord(s);
+}
+
+std::optional<JobRecord> JobQueue::byIdempotencyKey(std::string_view client, std::string_view key) const {
+  const std::scoped_lock lock(mutex_);
+  Statement s(db_.get(), std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?");
+  s.bind(1, clientKey(client, key));
   if (!s.step()) return std::nullopt;
   return readRecord(s);
 }

@@ -77,6 +77,8 @@ class JobQueue {
   // key (and registers nothing).
   CreatedJob create(const NewJob& job);
   std::optional<JobRecord> get(std::string_view id) const;
+  // The client's job created with this idempotency key.
+  std::optional<JobRecord> byIdempotencyKey(std::string_view client, std::string_view key) const;
   // Jobs in creation order, `limit` of them, starting after the job `after` (empty: the first).
   // With `client`, only that client's.
   std::vector<JobRecord> list(size_t limit, std::string_view after = {},

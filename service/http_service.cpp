@@ -142,6 +142,16 @@ std::string normalisedArtifactName(const std::string& name) {
   return out;
 }
 
+// The limits of the upload's spec; throws InputError saying what is wrong with it.
+jobs::JobLimits uploadedSpecLimits(const fs::path& folder) {
+  const fs::path file = folder / ".spec.json";
+  if (fs::file_size(file) > kMaxSpecBytes) throw InputError("larger than " + std::to_string(kMaxSpecBytes) + " bytes");
+  const auto spec = jobs::readJobSpecFile(file, {}, jobs::SpecPaths::confined);
+  if (spec.points && !fs::is_regular_file(*spec.points))
+    throw InputError("points: '" + spec.points->string() + "' is not among the uploaded files");
+  return {spec.limits.wall_s, spec.limits.memory_bytes};
+}
+
 std::string contentTypeOf(const fs::path& file) {
   const std::string ext = file.extension().string();
   if (ext == ".json") return "application/json";
@@ -280,6 +290,10 @@ void HttpService::routeSubmission() {
       return sendError(res, 415, "expected Content-Type multipart/form-data with a part 'scene' (.gltf or .glb)");
     const auto client = clientOf(req);
     if (!client) return sendError(res, 401, "the client is no longer in the clients file");
+    // A retried submission (its key known) is answered with its job, quota or not.
+    const std::string key = req.get_header_value("Idempotency-Key");
+    if (const auto known = key.empty() ? std::nullopt : queue_.byIdempotencyKey(client->name, key))
+      return sendJson(res, 200, {{"id", known->id}, {"state", jobs::stateName(known->state)}});
     if (overQuota(*client, res)) return;
     UploadReceiver upload(config_.data_dir / "uploads" / jobs::newJobId(), config_.max_upload_bytes);
     const bool complete = reader([&](const httplib::MultipartFormData& part) { return upload.beginPart(part); },
@@ -299,15 +313,8 @@ void HttpService::routeSubmission() {
       return sendError(res, 400, "part 'scene': " + withoutPrefix(e.what(), staging));
     }
     jobs::JobLimits limits;
-    if (upload.hasSpec()) try {
-      const fs::path file = upload.folder() / ".spec.json";
-      if (fs::file_size(file) > kMaxSpecBytes)
-        throw InputError("larger than " + std::to_string(kMaxSpecBytes) + " bytes");
-      const auto spec = jobs::readJobSpecFile(file, {}, jobs::SpecPaths::confined);
-      if (spec.points && !fs::is_regular_file(*spec.points))
-        return sendError(res, 400, "part 'spec': points: '" + withoutPrefix(spec.points->string(), staging) +
-                                       "' is not among the uploaded files");
-      limits = {spec.limits.wall_s, spec.limits.memory_bytes};
+    try {
+      if (upload.hasSpec()) limits = uploadedSpecLimits(upload.folder());
     } catch (const InputError& e) {
       return sendError(res, 400, "part 'spec': " + withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
     }
@@ -318,7 +325,7 @@ void HttpService::routeSubmission() {
     fs::rename(upload.folder(), folder.input());
     upload.keep();
     const auto created =
-        queue_.create({id, *upload.scene(), req.get_header_value("Idempotency-Key"), limits, client->name});
+        queue_.create({id, *upload.scene(), key, limits, client->name});
     if (!created.created) {
       std::error_code ec;
       fs::remove_all(folder.root, ec);

@@ -491,6 +491,9 @@ TEST(HttpAbuse, ClientsSeeOnlyTheirJobsAndHaveQuotas) {
   EXPECT_EQ(over->status, 429) << over->body;
   EXPECT_EQ(over->get_header_value("Retry-After"), "30");
   EXPECT_NE(over->body.find("--quota-jobs"), std::string::npos) << over->body;
+  const auto retried = alice.Post("/v1/jobs", key, slow);  // a retry is no new job: its answer is the job
+  EXPECT_EQ(retried->status, 200) << retried->body;
+  EXPECT_EQ(nlohmann::json::parse(retried->body)["id"], alices);
 
   EXPECT_EQ(alice.Get("/metrics")->status, 403);
   const auto metrics = root.Get("/metrics");

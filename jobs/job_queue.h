@@ -36,8 +36,9 @@ struct JobLimits {
 struct NewJob {
   std::string id;               // from newJobId(); its folder already holds the upload
   std::string scene;            // file name of the scene inside the job's input folder
-  std::string idempotency_key;  // empty: none
+  std::string idempotency_key;  // empty: none; else unique among the client's jobs
   JobLimits limits;
+  std::string client;           // who submitted it (clients file); empty without one
 };
 
 struct JobRecord {
@@ -55,6 +56,7 @@ struct JobRecord {
   // The job's id in an external scheduler (a Slurm job id) once it was handed over; empty for
   // the local executor. A job with one stays alive across server restarts.
   std::string executor_ref;
+  std::string client;
 };
 
 struct CreatedJob {
@@ -75,8 +77,16 @@ class JobQueue {
   // key (and registers nothing).
   CreatedJob create(const NewJob& job);
   std::optional<JobRecord> get(std::string_view id) const;
+  // The client's job created with this idempotency key.
+  std::optional<JobRecord> byIdempotencyKey(std::string_view client, std::string_view key) const;
   // Jobs in creation order, `limit` of them, starting after the job `after` (empty: the first).
-  std::vector<JobRecord> list(size_t limit, std::string_view after = {}) const;
+  // With `client`, only that client's.
+  std::vector<JobRecord> list(size_t limit, std::string_view after = {},
+                              const std::optional<std::string>& client = std::nullopt) const;
+  // The client's jobs that are queued or running, and all its jobs' ids.
+  size_t activeJobsOf(std::string_view client) const;
+  std::vector<std::string> jobsOf(std::string_view client) const;
+  std::map<std::pair<std::string, JobState>, size_t> countByClientAndState() const;
   std::map<JobState, size_t> countByState() const;
   // Durations (seconds) of the bakes that ended in success, for the metrics.
   std::vector<double> finishedDurations() const;
@@ -84,7 +94,8 @@ class JobQueue {
   // The oldest queued job not yet handed to a scheduler, with one more attempt, now in state
   // `as`: running for the local executor; queued for an external scheduler, which says when the
   // job runs (the caller must be the only one claiming for it). Nothing when the queue is empty.
-  std::optional<JobRecord> claimNext(JobState as = JobState::running);
+  // With `max_running_per_client`, a job whose client has that many running waits its turn.
+  std::optional<JobRecord> claimNext(JobState as = JobState::running, size_t max_running_per_client = 0);
   // For an external scheduler: records its id for the job, and whether the job waits there
   // (state queued) or runs (running).
   void setExecutorRef(std::string_view id, std::string_view ref);
@@ -92,6 +103,10 @@ class JobQueue {
   // Jobs handed to an external scheduler that have not ended.
   std::vector<JobRecord> withExecutorRef() const;
   void setProgress(std::string_view id, const nlohmann::json& progress);
+  // Forgets a job that has ended; false when it has not ended (or there is none).
+  bool remove(std::string_view id);
+  // Jobs that ended before `ms` (Unix milliseconds).
+  std::vector<std::string> endedBefore(int64_t ms) const;
   // Ends a running job. A job already final stays as it is (a cancel won the race).
   void finish(std::string_view id, JobState state, std::string_view message);
   // Cancels a queued job at once; a running one (or one waiting in an external scheduler) gets

@@ -5,7 +5,10 @@
 #include "jobs/job_spec.h"
 #include "jobs/log.h"
 #include "jobs/upload_check.h"
+#include "service/connection_stream.h"
+#include "service/guarded_server.h"
 #include "service/http_viewer.h"
+#include "service/retention.h"
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -26,10 +29,12 @@ using nlohmann::json;
 constexpr size_t kDefaultPage = 50;
 constexpr size_t kMaxPage = 500;
 constexpr size_t kMaxParts = 10000;
+constexpr uint64_t kMaxSpecBytes = 1 << 20;
 
 void sendJson(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump() + "\n", "application/json");
+  // Messages quote what clients sent; bytes that are not UTF-8 must not make the answer throw.
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace) + "\n", "application/json");
 }
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
@@ -126,6 +131,28 @@ class UploadReceiver {
   std::optional<std::pair<int, std::string>> error_;
 };
 
+// `name` without empty and "." segments ("a/./b//c" is "a/b/c"); ".." segments stay (and are refused).
+std::string normalisedArtifactName(const std::string& name) {
+  std::string out;
+  for (size_t start = 0; start <= name.size();) {
+    const size_t end = std::min(name.find('/', start), name.size());
+    const std::string segment = name.substr(start, end - start);
+    if (!segment.empty() && segment != ".") out += (out.empty() ? "" : "/") + segment;
+    start = end + 1;
+  }
+  return out;
+}
+
+// The limits of the upload's spec; throws InputError saying what is wrong with it.
+jobs::JobLimits uploadedSpecLimits(const fs::path& folder) {
+  const fs::path file = folder / ".spec.json";
+  if (fs::file_size(file) > kMaxSpecBytes) throw InputError("larger than " + std::to_string(kMaxSpecBytes) + " bytes");
+  const auto spec = jobs::readJobSpecFile(file, {}, jobs::SpecPaths::confined);
+  if (spec.points && !fs::is_regular_file(*spec.points))
+    throw InputError("points: '" + spec.points->string() + "' is not among the uploaded files");
+  return {spec.limits.wall_s, spec.limits.memory_bytes};
+}
+
 std::string contentTypeOf(const fs::path& file) {
   const std::string ext = file.extension().string();
   if (ext == ".json") return "application/json";
@@ -163,13 +190,11 @@ std::string prometheusNumber(double value) {
 }  // namespace
 
 HttpService::HttpService(ServiceConfig config, jobs::JobQueue& queue, jobs::Executor& executor)
-    : config_(std::move(config)), queue_(queue), executor_(executor), server_(std::make_unique<httplib::Server>()) {
+    : config_(std::move(config)), queue_(queue), executor_(executor), server_(std::make_unique<GuardedServer>(config_.http)) {
   server_->set_payload_max_length(config_.max_upload_bytes);
   // Small JSON answers written as header and body: without this, Nagle and delayed ACKs hold
   // each keep-alive answer for up to 40 ms.
   server_->set_tcp_nodelay(true);
-  server_->set_read_timeout(30, 0);
-  server_->set_write_timeout(30, 0);
   routes();
 }
 
@@ -180,6 +205,7 @@ int HttpService::bind() {
                                      : (server_->bind_to_port(config_.host, config_.port) ? config_.port : -1);
   if (port <= 0)
     throw std::runtime_error("cannot listen on " + config_.host + ":" + std::to_string(config_.port));
+  server_->widenBacklog();
   return port;
 }
 
@@ -213,10 +239,9 @@ void HttpService::installHandlers() {
         return httplib::Server::HandlerResponse::Handled;
       }
     }
-    if (!config_.token || req.path == "/healthz" || isViewerPath(req.path))
-      return httplib::Server::HandlerResponse::Unhandled;
-    const std::string header = req.get_header_value("Authorization");
-    if (!header.starts_with("Bearer ") || !tokensEqual(header.substr(7), *config_.token)) {
+    if (req.path == "/healthz" || isViewerPath(req.path)) return httplib::Server::HandlerResponse::Unhandled;
+    const auto client = clientOf(req);
+    if (!client) {
       res.set_header("WWW-Authenticate", "Bearer");
       sendError(res, 401, "missing or wrong bearer token (Authorization: Bearer <token>)");
       return httplib::Server::HandlerResponse::Handled;
@@ -225,6 +250,10 @@ void HttpService::installHandlers() {
   });
 
   s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (const std::string& slow = readFailureOnThisThread(); !slow.empty()) {
+      res.set_header("Connection", "close");
+      return sendError(res, 408, slow);
+    }
     if (!res.body.empty()) return;
     const std::string what = res.status == 404 ? "no such resource: " + req.method + " " + req.path
                              : res.status == 413 ? "the request body is larger than the server accepts (--max-upload)"
@@ -261,28 +290,35 @@ void HttpService::routeSubmission() {
   s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
     if (!req.is_multipart_form_data())
       return sendError(res, 415, "expected Content-Type multipart/form-data with a part 'scene' (.gltf or .glb)");
+    const auto client = clientOf(req);
+    if (!client) return sendError(res, 401, "the client is no longer in the clients file");
+    // A retried submission (its key known) is answered with its job, quota or not.
+    const std::string key = req.get_header_value("Idempotency-Key");
+    if (const auto known = key.empty() ? std::nullopt : queue_.byIdempotencyKey(client->name, key))
+      return sendJson(res, 200, {{"id", known->id}, {"state", jobs::stateName(known->state)}});
+    if (overQuota(*client, res)) return;
     UploadReceiver upload(config_.data_dir / "uploads" / jobs::newJobId(), config_.max_upload_bytes);
     const bool complete = reader([&](const httplib::MultipartFormData& part) { return upload.beginPart(part); },
                                  [&](const char* data, size_t length) { return upload.write(data, length); });
     upload.close();
     if (const auto error = upload.error()) return sendError(res, error->first, error->second);
-    if (!complete) return sendError(res, 400, "the multipart body is malformed or truncated");
+    if (!complete) {
+      const std::string& slow = readFailureOnThisThread();
+      return sendError(res, slow.empty() ? 400 : 408, slow.empty() ? "the multipart body is malformed or truncated" : slow);
+    }
     if (!upload.scene()) return sendError(res, 400, "missing part 'scene' (a .gltf or .glb file)");
 
     const std::string staging = upload.folder().string() + "/";
+    try {
+      jobs::checkGltfUpload(upload.folder() / *upload.scene(), upload.folder(), config_.upload);
+    } catch (const InputError& e) {
+      return sendError(res, 400, "part 'scene': " + withoutPrefix(e.what(), staging));
+    }
     jobs::JobLimits limits;
     try {
-      const fs::path scene = upload.folder() / *upload.scene();
-      jobs::checkGltfUpload(scene, upload.folder());
-      if (upload.hasSpec()) {
-        const auto spec = jobs::readJobSpecFile(upload.folder() / ".spec.json", {}, jobs::SpecPaths::confined);
-        if (spec.points && !fs::is_regular_file(*spec.points))
-          return sendError(res, 400, "spec: points: '" + withoutPrefix(spec.points->string(), staging) +
-                                         "' is not among the uploaded files");
-        limits = {spec.limits.wall_s, spec.limits.memory_bytes};
-      }
+      if (upload.hasSpec()) limits = uploadedSpecLimits(upload.folder());
     } catch (const InputError& e) {
-      return sendError(res, 400, withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
+      return sendError(res, 400, "part 'spec': " + withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
     }
 
     const std::string id = jobs::newJobId();
@@ -290,7 +326,8 @@ void HttpService::routeSubmission() {
     fs::create_directories(folder.root);
     fs::rename(upload.folder(), folder.input());
     upload.keep();
-    const auto created = queue_.create({id, *upload.scene(), req.get_header_value("Idempotency-Key"), limits});
+    const auto created =
+        queue_.create({id, *upload.scene(), key, limits, client->name});
     if (!created.created) {
       std::error_code ec;
       fs::remove_all(folder.root, ec);
@@ -303,10 +340,41 @@ void HttpService::routeSubmission() {
   });
 }
 
-std::optional<jobs::JobRecord> HttpService::findJob(const std::string& id, httplib::Response& res) const {
+std::optional<Client> HttpService::clientOf(const httplib::Request& req) const {
+  const std::string header = req.get_header_value("Authorization");
+  const std::optional<std::string> token =
+      header.starts_with("Bearer ") ? std::optional(header.substr(7)) : std::nullopt;
+  if (config_.clients) return token ? config_.clients->find(*token) : std::nullopt;
+  if (config_.token && !(token && tokensEqual(*token, *config_.token))) return std::nullopt;
+  return Client{"", Role::admin};
+}
+
+std::optional<jobs::JobRecord> HttpService::findJob(const httplib::Request& req, const std::string& id,
+                                                    httplib::Response& res) const {
   auto job = jobs::isJobId(id) ? queue_.get(id) : std::nullopt;
+  const auto client = clientOf(req);
+  // Another client's job is not there for this one: the same answer as an unknown id.
+  if (job && !(client && (client->role == Role::admin || client->name == job->client))) job.reset();
   if (!job) sendError(res, 404, "no job '" + id + "'");
   return job;
+}
+
+bool HttpService::overQuota(const Client& client, httplib::Response& res) const {
+  const auto refuse = [&](const std::string& what) {
+    res.set_header("Retry-After", "30");
+    sendError(res, 429, "client '" + client.name + "' " + what);
+    return true;
+  };
+  if (config_.quota_jobs > 0 && queue_.activeJobsOf(client.name) >= config_.quota_jobs)
+    return refuse("has " + std::to_string(config_.quota_jobs) + " jobs queued or running (--quota-jobs)");
+  if (config_.quota_disk_bytes > 0) {
+    uint64_t bytes = 0;
+    for (const auto& id : queue_.jobsOf(client.name)) bytes += jobsDiskBytes(config_.data_dir, id);
+    if (bytes >= config_.quota_disk_bytes)
+      return refuse("has jobs taking " + std::to_string(bytes) + " bytes, its quota is " +
+                    std::to_string(config_.quota_disk_bytes) + " (--quota-disk; purge some)");
+  }
+  return false;
 }
 
 // The job list, one job, its cancellation and its artifacts.
@@ -324,7 +392,9 @@ void HttpService::routeJobs() {
     }
     const std::string after = req.get_param_value("after");
     if (!after.empty() && !queue_.get(after)) return sendError(res, 400, "after: no job '" + after + "'");
-    const auto page = queue_.list(limit + 1, after);
+    const auto client = clientOf(req);
+    if (!client) return sendError(res, 401, "the client is no longer in the clients file");
+    const auto page = queue_.list(limit + 1, after, client->role == Role::admin ? std::nullopt : std::optional(client->name));
     json jobs = json::array();
     for (size_t i = 0; i < std::min(limit, page.size()); ++i) jobs.push_back(jobs::toJson(page[i]));
     const json next = page.size() > limit ? json(page[limit - 1].id) : json(nullptr);
@@ -332,12 +402,18 @@ void HttpService::routeJobs() {
   });
 
   s.Get(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
-    if (const auto job = findJob(req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
+    if (const auto job = findJob(req, req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
   });
 
   s.Delete(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
+    if (req.get_param_value("purge") == "true") {
+      if (!purgeJob(queue_, config_.data_dir, job->id))
+        return sendError(res, 409, "job " + job->id + " has not ended (" + std::string(jobs::stateName(job->state)) +
+                                       "): cancel it, then purge it");
+      return sendJson(res, 200, {{"id", job->id}, {"purged", true}});
+    }
     if (jobs::isFinal(job->state))
       return sendError(res, 409, "job " + job->id + " has already ended (" + std::string(jobs::stateName(job->state)) + ")");
     const auto after = queue_.cancel(job->id);
@@ -346,16 +422,17 @@ void HttpService::routeJobs() {
   });
 
   s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     sendJson(res, 200, {{"id", job->id}, {"state", jobs::stateName(job->state)},
                         {"artifacts", artifactList(jobs::jobFolder(config_.data_dir, job->id).out())}});
   });
 
   s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
-    const auto job = findJob(req.matches[1], res);
+    const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
-    const std::string name = req.matches[2];
+    // The name as the file system would read it, so "./resume.json" is resume.json.
+    const std::string name = normalisedArtifactName(req.matches[2]);
     const fs::path out = jobs::jobFolder(config_.data_dir, job->id).out();
     const auto file = jobs::resolveInside(out, name);
     std::error_code ec;
@@ -380,9 +457,15 @@ void HttpService::routeJobs() {
 // GET /metrics.
 void HttpService::routeMetrics() {
   httplib::Server& s = *server_;
-  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+  s.Get("/metrics", [this](const httplib::Request& req, httplib::Response& res) {
+    if (const auto client = clientOf(req); !client || client->role != Role::admin)
+      return sendError(res, 403, "/metrics is for admin clients");
     const auto counts = queue_.countByState();
     std::ostringstream out;
+    out << "# HELP radiosity_client_jobs Jobs in the database, by client and state.\n# TYPE radiosity_client_jobs gauge\n";
+    for (const auto& [key, n] : queue_.countByClientAndState())
+      out << "radiosity_client_jobs{client=\"" << key.first << "\",state=\"" << jobs::stateName(key.second) << "\"} " << n
+          << "\n";
     out << "# HELP radiosity_jobs Jobs in the database, by state.\n# TYPE radiosity_jobs gauge\n";
     for (const auto& [state, n] : counts) out << "radiosity_jobs{state=\"" << jobs::stateName(state) << "\"} " << n << "\n";
     out << "# HELP radiosity_queue_depth Jobs waiting for a worker.\n# TYPE radiosity_queue_depth gauge\n"
@@ -405,6 +488,8 @@ void HttpService::routeMetrics() {
     out << "radiosity_bake_duration_seconds_bucket{le=\"+Inf\"} " << durations.size() << "\n"
         << "radiosity_bake_duration_seconds_sum " << prometheusNumber(sum) << "\n"
         << "radiosity_bake_duration_seconds_count " << durations.size() << "\n";
+    out << "# HELP radiosity_disk_bytes Bytes the job folders take.\n# TYPE radiosity_disk_bytes gauge\n"
+        << "radiosity_disk_bytes " << jobsDiskBytes(config_.data_dir) << "\n";
     res.set_content(out.str(), "text/plain; version=0.0.4");
   });
 }

@@ -5,12 +5,16 @@
 //   GET    /v1/jobs/{id}                  state and progress
 //   GET    /v1/jobs/{id}/artifacts        {"artifacts": [{"name", "bytes"}]}
 //   GET    /v1/jobs/{id}/artifacts/{name} the file
-//   DELETE /v1/jobs/{id}                  cancel
+//   DELETE /v1/jobs/{id}                  cancel; ?purge=true: remove an ended job's data
 //   GET    /healthz                       {"status": "ok"} (no token needed)
 //   GET    /metrics                       Prometheus text
-// Every other answer of 400 and above carries {"error": "..."}.
+// Every other answer of 400 and above carries {"error": "..."}. Who may do what: one token, or
+// named clients with their own (clients.h); the HTTP layer's limits: guarded_server.h.
 #include "jobs/job_queue.h"
 #include "jobs/executor.h"
+#include "jobs/upload_check.h"
+#include "service/clients.h"
+#include "service/http_limits.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -19,11 +23,13 @@
 #include <string>
 
 namespace httplib {
-class Server;
+struct Request;
 struct Response;
 }
 
 namespace rad::service {
+
+class GuardedServer;
 
 struct ServiceConfig {
   std::string host = "127.0.0.1";
@@ -31,6 +37,12 @@ struct ServiceConfig {
   std::filesystem::path data_dir;
   std::optional<std::string> token;      // Bearer token; nothing: no authentication
   uint64_t max_upload_bytes = 1ull << 30;
+  HttpLimits http;
+  jobs::UploadLimits upload;
+  // Named clients (clients.h); instead of `token` when set.
+  std::shared_ptr<ClientRegistry> clients;
+  size_t quota_jobs = 0;        // a client's queued and running jobs at most; 0: no quota
+  uint64_t quota_disk_bytes = 0;  // the disk a client's jobs take at most; 0: no quota
 };
 
 class HttpService {
@@ -52,12 +64,17 @@ class HttpService {
   void routeSubmission();
   void routeJobs();
   void routeMetrics();
-  // The job `id` names, or a 404 sent and nullopt.
-  std::optional<jobs::JobRecord> findJob(const std::string& id, httplib::Response& res) const;
+  // Who sent `req`: a client of the clients file, else (one token, or none) an admin without a name.
+  std::optional<Client> clientOf(const httplib::Request& req) const;
+  // The job `id` names if the request's client may see it, or a 404 sent and nullopt.
+  std::optional<jobs::JobRecord> findJob(const httplib::Request& req, const std::string& id,
+                                         httplib::Response& res) const;
+  // A 429 sent, when the client is at one of its quotas.
+  bool overQuota(const Client& client, httplib::Response& res) const;
   ServiceConfig config_;
   jobs::JobQueue& queue_;
   jobs::Executor& executor_;
-  std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<GuardedServer> server_;
 };
 
 }  // namespace rad::service

@@ -34,11 +34,6 @@ constexpr double kFitConditioning = 1e-3;
 // The cosine rays per axis of the closure test.
 constexpr int kClosureRaysPerAxis = 4;
 
-std::vector<FrameRect> quarters(const FrameRect& r) {
-  const double sm = 0.5 * (r.s0 + r.s1), tm = 0.5 * (r.t0 + r.t1);
-  return {{r.s0, r.t0, sm, tm}, {sm, r.t0, r.s1, tm}, {r.s0, tm, sm, r.t1}, {sm, tm, r.s1, r.t1}};
-}
-
 double formFactorOf(const Frame& frame, const Vec3& emitter_normal, const Pieces& pieces, const Vec3& x,
                     const Vec3& n) {
   double f = 0.0;
@@ -68,7 +63,7 @@ std::vector<Rgb> ElementTexels::evaluate(uint32_t surface, std::span<const Texel
 
 DirectLight::DirectLight(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
                          const Visibility& vis)
-    : scene_(scene), vis_(vis) {
+    : scene_(scene), vis_(vis), culling_(scene, polygons, solution, vis) {
   for (const Surface& s : solution.surfaces)
     if (s.exitance != Rgb(0.0)) {
       const Polygon& p = polygons.at(s.polygon);
@@ -93,7 +88,7 @@ double DirectLight::emitterVisibleFormFactor(const Emitter& e, const Vec3& x, co
   }
   if (level + 1 < kMaxEmitterLevels) {
     double sum = 0.0;
-    for (const FrameRect& q : quarters(r)) {
+    for (const FrameRect& q : childRects(r, e.frame, 0.0)) {  // quarters
       const Pieces p = clipPieces(pieces, q.s0, q.t0, q.s1, q.t1);
       if (!p.empty()) sum += emitterVisibleFormFactor(e, x, n, q, p, level + 1);
     }
@@ -104,9 +99,9 @@ double DirectLight::emitterVisibleFormFactor(const Emitter& e, const Vec3& x, co
                  e.normal);
 }
 
-Rgb DirectLight::at(const Vec3& x, const Vec3& n) const {
+Rgb DirectLight::at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights) const {
   Rgb e(0.0);
-  for (const PunctualLight& light : scene_.lights) e += punctualIrradiance(light, vis_, x, n);
+  for (const ReachingLight& reach : lights) e += punctualIrradiance(scene_.lights[reach.light], vis_, x, n);
   if (scene_.sky) e += skyIrradiance(*scene_.sky, vis_, x, n).irradiance;
   for (const Emitter& emitter : emitters_)
     e += emitter.exitance * emitterVisibleFormFactor(emitter, x, n, FrameRect{0.0, 0.0, 1.0, 1.0}, emitter.pieces, 0);
@@ -147,6 +142,7 @@ GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
   LeafLight out{std::vector<glm::vec3>(h->elements.size(), glm::vec3(0.0f)),
                 std::vector<float>(h->elements.size(), 0.0f), std::vector<Vec2>(h->elements.size(), Vec2(0.0))};
   const double eps = vis_.epsilon();
+  const std::vector<ReachingLight> lights = direct_.lightsReaching(surface);
   // The mean direct light over the open points, the open share, and the spread of the direct
   // light's luminance over them (a share of the largest).
   struct Means {
@@ -160,7 +156,7 @@ GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
     int open = 0;
     for (const Vec3& x : points) {
       if (closedAt(x, s.normal)) continue;
-      const Rgb d = direct_.at(x, s.normal);
+      const Rgb d = direct_.at(x, s.normal, lights);
       m.direct += d;
       m.centre += polygon.frame.local(x);
       ++open;
@@ -267,6 +263,7 @@ std::vector<Rgb> GatheredTexels::evaluate(uint32_t surface, std::span<const Texe
   std::vector<Rgb> out;
   out.reserve(sites.size());
   const Vec3 lift = vis_.epsilon() * s.normal;
+  const std::vector<ReachingLight> lights = direct_.lightsReaching(surface);
   for (const TexelSite& site : sites) {
     const Vec3 x = surfacePoint(polygon.frame, site.st);
     const int32_t own = h->leafIndexAt(site.st.x, site.st.y);
@@ -275,7 +272,7 @@ std::vector<Rgb> GatheredTexels::evaluate(uint32_t surface, std::span<const Texe
       out.push_back(Rgb(0.0));
       continue;
     }
-    out.push_back(direct_.at(x, s.normal) + reflectedAt(*h, leaves, polygon.frame, lift, site.st));
+    out.push_back(direct_.at(x, s.normal, lights) + reflectedAt(*h, leaves, polygon.frame, lift, site.st));
   }
   return out;
 }

@@ -21,6 +21,7 @@
 #include "engine/options.h"
 #include "engine/scene/polygon.h"
 #include "engine/scene/scene.h"
+#include "engine/solver/light_culling.h"
 #include "engine/visibility/visibility.h"
 
 #include <glm/vec3.hpp>
@@ -57,14 +58,16 @@ class ElementTexels final : public TexelIrradiance {
   const Solution& solution_;
 };
 
-// The direct light at a point: punctual lights, the sky, emissive surfaces (exitance × their
-// visible form factor), each with its own shadow rays; the reflected part of an emitter's
-// radiosity is indirect light.
+// The direct light at a point of a surface: the punctual lights that may reach the surface (the
+// direct pass's culling), the sky, emissive surfaces (exitance × their visible form factor),
+// each with its own shadow rays; the reflected part of an emitter's radiosity is indirect light.
 class DirectLight {
  public:
   DirectLight(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
               const Visibility& vis);
-  Rgb at(const Vec3& x, const Vec3& n) const;
+  // The punctual lights `at` looks at for points of `surface`.
+  std::vector<ReachingLight> lightsReaching(uint32_t surface) const { return culling_.reaching(surface); }
+  Rgb at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights) const;
 
  private:
   struct Emitter {
@@ -78,6 +81,7 @@ class DirectLight {
 
   const Scene& scene_;
   const Visibility& vis_;
+  LightCulling culling_;
   std::vector<Emitter> emitters_;
 };
 

@@ -1,10 +1,8 @@
 #include "engine/solver/direct_pass.h"
 
-#include "engine/core/sampling.h"
 #include "engine/kernel/light_irradiance.h"
-#include "engine/mesh/surfaces_at.h"
-#include "engine/scene/luminaire.h"
 #include "engine/solver/element_quadrature.h"
+#include "engine/solver/light_culling.h"
 #include "engine/solver/sky_light.h"
 
 #include <tbb/blocked_range.h>
@@ -20,10 +18,6 @@ namespace rad {
 namespace {
 
 constexpr double kDirectTolerance = 0.1;
-// Rays each punctual light casts over the sphere to find the surfaces it can see, and how many
-// of their solid angles a surface must fill for one that none of them met to count as hidden.
-constexpr int kLightRays = 16384;
-constexpr double kHiddenSolidAngleRays = 16.0;
 // Surfaces the direct pass lights between two looks at the memory budget.
 constexpr size_t kDirectBlock = 256;
 // ... when paged (DirectPass::run, SolverMesh::resetToEmission).
@@ -87,48 +81,7 @@ double lightFlux(const PunctualLight& light, double scene_area) {
   return 0.0;
 }
 
-// Where a surface is, for the direct pass's culling: its area-weighted centre and the radius
-// about it that holds every vertex.
-struct SurfaceBounds {
-  Vec3 centre{0.0};
-  double radius = 0.0;
-};
-
-SurfaceBounds boundsOf(const Polygon& p, const Scene& scene) {
-  SurfaceBounds b;
-  double area = 0.0;
-  for (uint32_t ti : p.triangles) {
-    const Triangle& t = scene.triangles[ti];
-    b.centre += t.area() * (t.p[0] + t.p[1] + t.p[2]) / 3.0;
-    area += t.area();
-  }
-  if (area > 0.0) b.centre /= area;
-  for (uint32_t ti : p.triangles)
-    for (const Vec3& v : scene.triangles[ti].p) b.radius = std::max(b.radius, glm::length(v - b.centre));
-  return b;
-}
-
-// Farther from the light than twice its radius: the surface lies in a cone of 30° about its
-// centre's direction, and area × cos / d² stands for its solid angle.
-bool farFromLight(const PunctualLight& light, const SurfaceBounds& b) {
-  return glm::length(b.centre - light.position) > 2.0 * b.radius;
-}
-
-// A far surface filling at least kHiddenSolidAngleRays of the light's rays' solid angles: one
-// so large that none of them met it is hidden from the light.
-bool fillsManyLightRays(const PunctualLight& light, const SurfaceBounds& b, double area, const Vec3& normal) {
-  const Vec3 to = b.centre - light.position;
-  const double d = glm::length(to);
-  const double solid_angle = area * std::abs(glm::dot(normal, to)) / (d * d * d);
-  return solid_angle > kHiddenSolidAngleRays * 4.0 * std::numbers::pi / kLightRays;
-}
-
 }  // namespace
-
-bool DirectPass::lightCanReach(const PunctualLight& light, uint32_t surface) const {
-  const Surface& s = mesh_.solution.surfaces[surface];
-  return lightCanReachSide(light, mesh_.polygons[s.polygon].frame, s.normal);
-}
 
 void DirectPass::refine(uint32_t surface, int32_t element, const Pieces& pieces,
                                   const DirectSource& source, double eps, int depth) {
@@ -195,21 +148,6 @@ void DirectPass::refine(uint32_t surface, int32_t element, const Pieces& pieces,
     h.addCoeffs(element, Field::gathered, projectSamples(h.basis, order, irradiance));
 }
 
-std::vector<uint32_t> DirectPass::surfacesLightRaysHit(const PunctualLight& light) const {
-  std::vector<uint32_t> hit;
-  for (int k = 0; k < kLightRays; ++k) {
-    const uint64_t i = static_cast<uint64_t>(k) + 1;
-    const double z = 1.0 - 2.0 * radicalInverse(i, 2), phi = 2.0 * std::numbers::pi * radicalInverse(i, 3);
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    const Vec3 dir(r * std::cos(phi), r * std::sin(phi), z);
-    if (const auto h = mesh_.vis.intersect(light.position, dir, mesh_.vis.epsilon(), std::numeric_limits<double>::infinity()))
-      appendSurfacesAt(mesh_.solution, mesh_.polygons, *h, hit);
-  }
-  std::sort(hit.begin(), hit.end());
-  hit.erase(std::unique(hit.begin(), hit.end()), hit.end());
-  return hit;
-}
-
 size_t DirectPass::run() {
   double scene_area = 0.0;
   for (const auto& p : mesh_.polygons) scene_area += p.area;
@@ -218,39 +156,20 @@ size_t DirectPass::run() {
   // shadow rays and the probes after them (73 rays a pair) were most of a large building's
   // direct pass (lights × surfaces: the million-triangle building's 4,172 lights over its
   // surfaces ran 23 minutes without finishing).
-  std::vector<std::vector<uint32_t>> hit_by(mesh_.scene.lights.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh_.scene.lights.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t li = range.begin(); li != range.end(); ++li)
-      if (mesh_.scene.lights[li].type != LightType::directional) hit_by[li] = surfacesLightRaysHit(mesh_.scene.lights[li]);
-  });
-  std::vector<SurfaceBounds> bounds(n);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t si = range.begin(); si != range.end(); ++si)
-      bounds[si] = boundsOf(mesh_.polygons[mesh_.solution.surfaces[si].polygon], mesh_.scene);
-  });
+  const LightCulling culling(mesh_.scene, mesh_.polygons, mesh_.solution, mesh_.vis);
   std::atomic<size_t> pairs{0};
   const auto lightSurface = [&](size_t si) {
     // A coarser direct pass (the memory budget): twice the element size, four times the error.
     const double coarsening2 = mesh_.direct_coarsening * mesh_.direct_coarsening;
     const Surface& s = mesh_.solution.surfaces[si];
     bool touched = false;
-    for (size_t li = 0; li < mesh_.scene.lights.size(); ++li) {
-      const PunctualLight& light = mesh_.scene.lights[li];
-      if (!lightCanReach(light, static_cast<uint32_t>(si))) continue;
-      const bool hit = light.type == LightType::directional ||
-                       std::binary_search(hit_by[li].begin(), hit_by[li].end(), static_cast<uint32_t>(si));
-      // Far and missed by the light's rays: hidden when large enough for them to have met it,
-      // or when small and the shadow ray to its centre is blocked too. A near surface they
-      // missed still has its Gauss points looked at, without the probes.
-      if (!hit && farFromLight(light, bounds[si]) &&
-          (fillsManyLightRays(light, bounds[si], mesh_.polygons[s.polygon].area, s.normal) ||
-           mesh_.vis.occluded(light.position, bounds[si].centre + mesh_.vis.epsilon() * s.normal)))
-        continue;
+    for (const ReachingLight reach : culling.reaching(static_cast<uint32_t>(si))) {
+      const PunctualLight& light = mesh_.scene.lights[reach.light];
       pairs.fetch_add(1, std::memory_order_relaxed);
       // Direct light is most of what a lightmap shows and needs no links: it gets a
       // tenth of the shooting tolerance.
       const double eps = kDirectTolerance * coarsening2 * s.tolerance * lightFlux(light, scene_area);
-      refine(static_cast<uint32_t>(si), 0, mesh_.root_pieces[s.polygon], {&light, nullptr, hit}, eps, 0);
+      refine(static_cast<uint32_t>(si), 0, mesh_.root_pieces[s.polygon], {&light, nullptr, reach.hit}, eps, 0);
       touched = true;
     }
     // The sky reaches every surface that does not face straight down (through openings).

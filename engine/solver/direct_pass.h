@@ -16,7 +16,7 @@ namespace rad {
 struct DirectSource {
   const PunctualLight* light = nullptr;
   const OvercastSky* sky = nullptr;
-  // The light's own rays met the surface (DirectPass::surfacesLightRaysHit): where they did
+  // The light's own rays met the surface (LightCulling): where they did
   // not and every Gauss point is in shadow, no grid of probes looks for a lit patch.
   bool hit_by_light_rays = true;
 };
@@ -32,10 +32,6 @@ class DirectPass {
  private:
   void refine(uint32_t surface, int32_t element, const Pieces& pieces, const DirectSource& source, double eps,
               int depth);
-  bool lightCanReach(const PunctualLight& light, uint32_t surface) const;
-  // The surfaces a punctual light's own rays (kLightRays of them, over the sphere) first hit,
-  // ascending: what the direct pass needs to look at beyond the small and the near.
-  std::vector<uint32_t> surfacesLightRaysHit(const PunctualLight& light) const;
 
   SolverMesh& mesh_;
 };

@@ -267,7 +267,7 @@ TEST(ShootingSolver, SameAnswerWithOneThreadOrTwo) {
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "element " << i;
 }
 
-// The direct pass's culling (DirectPass::surfacesLightRaysHit): a point light in room A,
+// The direct pass's culling (LightCulling): a point light in room A,
 // which opens through a door into room B; room C beyond is sealed. Every surface is black, so
 // what a surface holds is the light's direct flux. Room B receives I Ω_door exactly (the solid
 // angle of the door from the light, by the corner formula), on its walls and floor and on small

@@ -13,6 +13,7 @@
 #include "engine/output/points_series.h"
 #include "engine/output/preview.h"
 #include "engine/output/report.h"
+#include "engine/output/report_pictures.h"
 #include "engine/plan/plan.h"
 #include "engine/query/residual.h"
 #include "engine/scene/gltf_import.h"
@@ -249,7 +250,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                     solved.channels ? &*solved.channels : nullptr, resumed, lightmaps.atlas, lightmaps.pages,
                     lightmaps.glb, store, clock, preview};
   summarize(run, t0, summary);
-  writeJson(out_dir / "report.json", reportJson(run, summary));
+  const nlohmann::json report = reportJson(run, summary);
+  writeJson(out_dir / "report.json", report);
+  writeReportPicturesAndHtml(run, *texels, report, out_dir);
   return summary;
 }
 

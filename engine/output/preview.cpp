@@ -80,7 +80,8 @@ constexpr size_t kBandPixels = 8192;
 // Shades a band's hits grouped by surface, so that a paged-out hierarchy is read once per band
 // and one is held at a time (a floor is megabytes).
 void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
-                    const TexelIrradiance& texels, std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance) {
+                    const TexelIrradiance& texels, std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance,
+                    PreviewQuantity quantity) {
   std::sort(hits.begin(), hits.end(), [](const PixelHit& a, const PixelHit& b) {
     return a.surface != b.surface ? a.surface < b.surface : a.pixel < b.pixel;
   });
@@ -96,6 +97,10 @@ void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, co
     }
     for (size_t k = begin; k < end; ++k) {
       const PixelHit& hit = hits[k];
+      if (quantity == PreviewQuantity::irradiance) {
+        if (surface >= 0) radiance[hit.pixel] = glm::vec3(irradiance[k - begin]);
+        continue;
+      }
       Rgb c = emittedAt(scene, polygons, hit);
       if (surface >= 0) c = solution.surfaces[surface].reflectance * irradiance[k - begin] / kPi + c;
       radiance[hit.pixel] = glm::vec3(c);
@@ -149,11 +154,13 @@ Camera choosePreviewCamera(const Scene& scene, const Visibility& vis) {
 
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
                             const Solution& solution, const Visibility& vis,
-                            const Camera& camera, int width, int height, const TexelIrradiance* texels) {
+                            const Camera& camera, int width, int height, const TexelIrradiance* texels,
+                            PreviewQuantity quantity) {
   const ElementTexels element_texels(solution);
   const TexelIrradiance& source = texels ? *texels : element_texels;
   if (width <= 0 || height <= 0) throw std::invalid_argument("preview size must be positive");
-  PreviewImage image{width, height, std::vector<glm::vec3>(size_t(width) * height, glm::vec3(0.0f))};
+  const float background = quantity == PreviewQuantity::irradiance ? std::numeric_limits<float>::quiet_NaN() : 0.0f;
+  PreviewImage image{width, height, std::vector<glm::vec3>(size_t(width) * height, glm::vec3(background))};
   const Vec3 forward = glm::normalize(camera.forward);
   Vec3 right = glm::cross(forward, camera.up);
   if (glm::length(right) < 1e-9) right = glm::cross(forward, Vec3(1, 0, 0));
@@ -180,7 +187,7 @@ PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& poly
     hits.clear();
     for (const auto& t : traced)
       if (t) hits.push_back(*t);
-    shadeBySurface(scene, polygons, solution, source, hits, image.radiance);
+    shadeBySurface(scene, polygons, solution, source, hits, image.radiance, quantity);
   }
   return image;
 }

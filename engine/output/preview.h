@@ -29,12 +29,17 @@ struct PreviewImage {
   std::vector<glm::vec3> radiance;
 };
 
+// What a pixel holds: the radiance seen, or the irradiance (lux in its luminance) received where
+// the ray lands, NaN where it lands on nothing that receives light (preview_falsecolour.png).
+enum class PreviewQuantity { radiance, irradiance };
+
 // Linear radiance per pixel (black where the ray hits nothing), the irradiance at each hit from
 // `texels` (the lightmaps' own method), else the element functions.
 PreviewImage renderRadiance(const Scene& scene, const std::vector<Polygon>& polygons,
                             const Solution& solution, const Visibility& vis,
                             const Camera& camera, int width, int height,
-                            const TexelIrradiance* texels = nullptr);
+                            const TexelIrradiance* texels = nullptr,
+                            PreviewQuantity quantity = PreviewQuantity::radiance);
 
 // What preview.png shows and how it was exposed (report.json's "preview"), so that a viewer can
 // reproduce it: pixel = sRGB(clamp(exposure × linear radiance)), channel by channel.

@@ -6,7 +6,9 @@
 #include "jobs/log.h"
 #include "jobs/upload_check.h"
 #include "service/connection_stream.h"
+#include "service/content_types.h"
 #include "service/guarded_server.h"
+#include "service/http_report.h"
 #include "service/http_viewer.h"
 #include "service/retention.h"
 
@@ -151,17 +153,6 @@ jobs::JobLimits uploadedSpecLimits(const fs::path& folder) {
   if (spec.points && !fs::is_regular_file(*spec.points))
     throw InputError("points: '" + spec.points->string() + "' is not among the uploaded files");
   return {spec.limits.wall_s, spec.limits.memory_bytes};
-}
-
-std::string contentTypeOf(const fs::path& file) {
-  const std::string ext = file.extension().string();
-  if (ext == ".json") return "application/json";
-  if (ext == ".glb") return "model/gltf-binary";
-  if (ext == ".png") return "image/png";
-  if (ext == ".svg") return "image/svg+xml";
-  if (ext == ".csv") return "text/csv";
-  if (ext == ".exr") return "image/x-exr";
-  return "application/octet-stream";
 }
 
 json artifactList(const fs::path& out) {
@@ -377,7 +368,7 @@ bool HttpService::overQuota(const Client& client, httplib::Response& res) const 
   return false;
 }
 
-// The job list, one job, its cancellation and its artifacts.
+// The job list, one job, its cancellation, its artifacts and its report.
 void HttpService::routeJobs() {
   httplib::Server& s = *server_;
   s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
@@ -421,6 +412,17 @@ void HttpService::routeJobs() {
     sendJson(res, 200, jobs::toJson(*after));
   });
 
+  // The report as a page: the artifacts' checks, its pictures inside (service/http_report.h).
+  s.Get(R"(/v1/jobs/([^/]+)/report)", [this](const httplib::Request& req, httplib::Response& res) {
+    const auto job = findJob(req, req.matches[1], res);
+    if (!job) return;
+    auto page = reportPage(jobs::jobFolder(config_.data_dir, job->id).out());
+    if (!page)
+      return sendError(res, 404, "job " + job->id + " has no report (report.html is written when its bake ends; it is " +
+                                     std::string(jobs::stateName(job->state)) + ")");
+    sendReportPage(res, std::move(*page));
+  });
+
   s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
@@ -440,8 +442,9 @@ void HttpService::routeJobs() {
       return sendError(res, 404, "job " + job->id + " has no artifact '" + name + "'");
     const uintmax_t size = fs::file_size(*file, ec);
     auto in = std::make_shared<std::ifstream>(*file, std::ios::binary);
+    setArtifactHeaders(res);
     res.set_content_provider(
-        static_cast<size_t>(size), contentTypeOf(*file),
+        static_cast<size_t>(size), artifactContentType(*file),
         [in](size_t offset, size_t length, httplib::DataSink& sink) {
           std::vector<char> chunk(std::min<size_t>(length, 1 << 16));
           in->seekg(static_cast<std::streamoff>(offset));

@@ -22,7 +22,7 @@ void sendError(httplib::Response& res, int status, const std::string& message) {
 
 void sendViewerFile(const std::string& name, httplib::Response& res) {
   try {
-    if (!sendFileInside(viewerFolder(), name, res)) sendError(res, 404, "the viewer has no file '" + name + "'");
+    if (!sendFileInside(viewerFolder(), name, res, ServedAs::viewer_file)) sendError(res, 404, "the viewer has no file '" + name + "'");
   } catch (const std::runtime_error& e) {
     sendError(res, 500, e.what());
   }

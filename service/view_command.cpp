@@ -1,6 +1,7 @@
 // `radiosity view DIR`: the viewer (viewer/) and DIR's files on a loopback address, read-only.
 #include "engine/core/types.h"
 #include "service/commands.h"
+#include "service/http_report.h"
 #include "service/viewer_files.h"
 
 #include <httplib.h>
@@ -46,11 +47,12 @@ int parsePort(const std::string& text) {
   return static_cast<int>(port);
 }
 
-// The routes: "/" is the page; its scripts are under /viewer/ and the bake's files under
+// The routes: "/" is the page; its scripts are under /viewer/, the report at /report and the bake's files under
 // /artifacts/, where the page's relative URLs lead from "/" as from /v1/jobs/{id}/view.
 void routeView(httplib::Server& server, const fs::path& viewer, const fs::path& bake) {
-  const auto send = [](const fs::path& root, const std::string& name, httplib::Response& res) {
-    if (service::sendFileInside(root, name, res)) return;
+  const auto send = [](const fs::path& root, const std::string& name, httplib::Response& res,
+                       service::ServedAs as = service::ServedAs::viewer_file) {
+    if (service::sendFileInside(root, name, res, as)) return;
     res.status = 404;
     res.set_content("no file '" + name + "'\n", "text/plain");
   };
@@ -58,8 +60,13 @@ void routeView(httplib::Server& server, const fs::path& viewer, const fs::path& 
   server.Get(R"(/viewer/(.+))", [=](const httplib::Request& req, httplib::Response& res) {
     send(viewer, req.matches[1], res);
   });
+  server.Get("/report", [=](const httplib::Request&, httplib::Response& res) {
+    if (auto page = service::reportPage(bake)) return service::sendReportPage(res, std::move(*page));
+    res.status = 404;
+    res.set_content("no report.html in " + bake.string() + "\n", "text/plain");
+  });
   server.Get(R"(/artifacts/(.+))", [=](const httplib::Request& req, httplib::Response& res) {
-    send(bake, req.matches[1], res);
+    send(bake, req.matches[1], res, service::ServedAs::artifact);
   });
 }
 

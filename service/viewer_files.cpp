@@ -2,6 +2,7 @@
 
 #include "engine/bake.h"
 #include "engine/core/safe_path.h"
+#include "service/content_types.h"
 
 #include <httplib.h>
 
@@ -26,21 +27,7 @@ fs::path viewerFolder() {
   return folder;
 }
 
-std::string contentTypeOf(const fs::path& file) {
-  const std::string ext = file.extension().string();
-  if (ext == ".html") return "text/html; charset=utf-8";
-  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
-  if (ext == ".css") return "text/css; charset=utf-8";
-  if (ext == ".json") return "application/json";
-  if (ext == ".glb") return "model/gltf-binary";
-  if (ext == ".png") return "image/png";
-  if (ext == ".svg") return "image/svg+xml";
-  if (ext == ".csv") return "text/csv";
-  if (ext == ".exr") return "image/x-exr";
-  return "application/octet-stream";
-}
-
-bool sendFileInside(const fs::path& root, const std::string& relative, httplib::Response& res) {
+bool sendFileInside(const fs::path& root, const std::string& relative, httplib::Response& res, ServedAs as) {
   std::error_code ec;
   const fs::path base = fs::canonical(root, ec);
   if (ec || relative.empty() || referenceEscape(relative) || isBakeStateFile(relative)) return false;
@@ -49,8 +36,9 @@ bool sendFileInside(const fs::path& root, const std::string& relative, httplib::
   const uintmax_t size = fs::file_size(file, ec);
   auto in = std::make_shared<std::ifstream>(file, std::ios::binary);
   if (ec || !*in) return false;
+  if (as == ServedAs::artifact) setArtifactHeaders(res);
   res.set_content_provider(
-      static_cast<size_t>(size), contentTypeOf(file),
+      static_cast<size_t>(size), as == ServedAs::artifact ? artifactContentType(file) : viewerContentType(file),
       [in](size_t offset, size_t length, httplib::DataSink& sink) {
         std::vector<char> chunk(std::min<size_t>(length, 1 << 16));
         in->seekg(static_cast<std::streamoff>(offset));

@@ -16,14 +16,13 @@ namespace rad::service {
 // Throws std::runtime_error naming the folder when its index.html is missing.
 std::filesystem::path viewerFolder();
 
-// The Content-Type of a file, by its extension: scripts must be text/javascript, or a browser
-// refuses them as modules.
-std::string contentTypeOf(const std::filesystem::path& file);
-
 // Streams the file `relative` (a URL path, already decoded) names inside `root` and returns
 // true; returns false, sending nothing, when it names nothing there: not a regular file, an
 // absolute path, a `..` component, a symbolic link leading out (engine/core/safe_path.h), or
-// one of a bake's own state files (engine/bake.h).
-bool sendFileInside(const std::filesystem::path& root, const std::string& relative, httplib::Response& res);
+// one of a bake's own state files (engine/bake.h). A viewer file goes with viewerContentType, a
+// bake's file with artifactContentType and setArtifactHeaders (service/content_types.h).
+enum class ServedAs { viewer_file, artifact };
+bool sendFileInside(const std::filesystem::path& root, const std::string& relative, httplib::Response& res,
+                    ServedAs as);
 
 }  // namespace rad::service

@@ -128,6 +128,14 @@ endif()
 # tests/browser: the viewer (viewer/) in Debian's headless chromium, driven by puppeteer-core
 # (tests/tools), against the Cornell box's and the classroom's bakes and a job server's page.
 find_program(NODE_PROGRAM node REQUIRED)
+# report.html in the same chromium: a bake's, and one with a constructed `lighting` rendered by
+# tools/render_report.cpp (tests/data/report/lighting.json, hostile names included).
+add_executable(render_report tools/render_report.cpp)
+target_link_libraries(render_report PRIVATE radiosity_engine nlohmann_json::nlohmann_json)
+add_test(NAME browser_report
+  COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/report_test.mjs $<TARGET_FILE:radiosity>
+          $<TARGET_FILE:render_report> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_report)
+set_tests_properties(browser_report PROPERTIES LABELS browser TIMEOUT 600)
 add_test(NAME browser_viewer
   COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs $<TARGET_FILE:radiosity>
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_viewer)

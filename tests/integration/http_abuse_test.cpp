@@ -514,5 +514,62 @@ TEST(HttpAbuse, ClientsSeeOnlyTheirJobsAndHaveQuotas) {
   EXPECT_EQ(root.Delete("/v1/jobs/" + bobs)->status, 200);
 }
 
+// GET /v1/jobs/{id}/report: the owner's page (text/html, pictures inside, a policy that runs
+// nothing), nobody else's; report.html as an artifact is a download, never a page.
+TEST(HttpAbuse, TheReportIsItsOwnersAndRunsNothing) {
+  const fs::path clients = test::freshTempDir("abuse_report_clients") / "clients";
+  std::ofstream(clients) << kClients;
+  Server server("abuse_report", {"--clients-file", clients.string()});
+  const auto as = [&](const char* token) {
+    httplib::Client c("127.0.0.1", server.port());
+    c.set_bearer_token_auth(token);
+    return c;
+  };
+  auto alice = as(kAlice), bob = as(kBob);
+  const httplib::MultipartFormDataItems items{
+      {"scene", test::readText(test::sourceDir() / "examples" / "cornell_box.gltf"), "cornell_box.gltf", "model/gltf+json"},
+      {"spec", R"({"residual": 0.05})", "spec.json", "application/json"}};
+  const auto created = alice.Post("/v1/jobs", items);
+  ASSERT_TRUE(created && created->status == 201) << (created ? created->body : "no answer");
+  const std::string id = nlohmann::json::parse(created->body)["id"];
+  std::string state;
+  for (const auto end = Clock::now() + 120s; Clock::now() < end && state != "succeeded" && state != "failed";
+       std::this_thread::sleep_for(100ms))
+    state = nlohmann::json::parse(alice.Get("/v1/jobs/" + id)->body).value("state", "");
+  ASSERT_EQ(state, "succeeded");
+
+  const auto page = alice.Get("/v1/jobs/" + id + "/report");
+  ASSERT_TRUE(page);
+  ASSERT_EQ(page->status, 200) << page->body;
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  const std::string policy = page->get_header_value("Content-Security-Policy");
+  EXPECT_NE(policy.find("default-src 'none'"), std::string::npos) << policy;
+  EXPECT_NE(policy.find("sandbox"), std::string::npos) << policy;
+  EXPECT_EQ(policy.find("script"), std::string::npos) << "no script source may be allowed: " << policy;
+  EXPECT_EQ(page->get_header_value("X-Content-Type-Options"), "nosniff");
+  EXPECT_NE(page->body.find("<h1>Lighting report: cornell_box.gltf</h1>"), std::string::npos);
+  // The pictures travel inside: a script-free page cannot send the token their URLs need.
+  EXPECT_NE(page->body.find("src=\"data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(page->body.find("src=\"data:image/svg+xml;base64,"), std::string::npos);
+  EXPECT_EQ(page->body.find("src=\"preview.png\""), std::string::npos);
+  EXPECT_EQ(page->body.find("<script"), std::string::npos);
+
+  EXPECT_EQ(bob.Get("/v1/jobs/" + id + "/report")->status, 404) << "another client's report is not there for him";
+  httplib::Client anonymous("127.0.0.1", server.port());
+  EXPECT_EQ(anonymous.Get("/v1/jobs/" + id + "/report")->status, 401);
+  EXPECT_EQ(alice.Get("/v1/jobs/0123456789abcdef0123456789abcdef/report")->status, 404);
+
+  const auto artifact = alice.Get("/v1/jobs/" + id + "/artifacts/report.html");
+  ASSERT_TRUE(artifact);
+  EXPECT_EQ(artifact->status, 200);
+  EXPECT_EQ(artifact->get_header_value("Content-Type"), "application/octet-stream");
+  EXPECT_EQ(artifact->get_header_value("X-Content-Type-Options"), "nosniff");
+  EXPECT_NE(artifact->get_header_value("Content-Security-Policy").find("sandbox"), std::string::npos);
+  const auto svg = alice.Get("/v1/jobs/" + id + "/artifacts/convergence.svg");
+  EXPECT_EQ(svg->get_header_value("Content-Type"), "image/svg+xml");
+  EXPECT_NE(svg->get_header_value("Content-Security-Policy").find("sandbox"), std::string::npos);
+  EXPECT_EQ(alice.Get("/v1/jobs/" + id + "/artifacts/preview_falsecolour.png")->status, 200);
+}
+
 }  // namespace
 }  // namespace rad

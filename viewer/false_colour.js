@@ -4,6 +4,8 @@ import * as THREE from 'three';
 
 // Google's Turbo ramp, polynomial fit (Mikhailov 2019): a colour for t in [0, 1], sRGB-encoded
 // components in [0, 1]. Distinct colours along its length, so a colour reads back to one value.
+// The bake's pictures (preview_falsecolour.png, grids/*.png) use the same coefficients, scales
+// and ticks (engine/output/false_colour.cpp; unit test FalseColour.MatchesTheViewersRamp).
 const RED = [0.13572138, 4.61539260, -42.66032258, 132.13108234, -152.94239396, 59.28637943];
 const GREEN = [0.09140261, 2.19418839, 4.84296658, -14.18503333, 4.27729857, 2.82956604];
 const BLUE = [0.10667330, 12.64194608, -60.58204836, 110.36276771, -89.90310912, 27.34824973];

@@ -278,9 +278,11 @@ void lightingSection(Html& h, const json& r) {
   h.raw("</section>");
 }
 
+// The scale in words; its range where known (a picture's legend always shows it).
 std::string scaleWords(const LuxScale& s) {
-  return std::string(s.log ? "logarithmic" : "linear") + " lux scale from " + formatLux(s.min) + " to " +
-         formatLux(s.max) + " lx";
+  const std::string kind = std::string(s.log ? "logarithmic" : "linear") + " lux scale";
+  if (!std::isfinite(s.min) || !std::isfinite(s.max)) return kind;
+  return kind + " from " + formatLux(s.min) + " to " + formatLux(s.max) + " lx";
 }
 
 void figure(Html& h, const std::string& file, const std::string& caption, const char* cls) {

@@ -37,9 +37,13 @@ std::string base64(std::string_view bytes) {
 }
 
 // The data: URI of a picture the report names (its src as written, HTML-escaped), or nullopt.
-std::optional<std::string> dataUri(const fs::path& base, std::string src, uintmax_t& budget) {
-  for (size_t at; (at = src.find("&amp;")) != std::string::npos;) src.replace(at, 5, "&");
-  const std::string name = percentDecode(src);
+std::optional<std::string> dataUri(const fs::path& base, const std::string& src, uintmax_t& budget) {
+  std::string unescaped;  // report.html escapes & as &amp; in attributes
+  for (size_t k = 0; k < src.size(); ++k) {
+    unescaped += src[k];
+    if (src.compare(k, 5, "&amp;") == 0) k += 4;
+  }
+  const std::string name = percentDecode(unescaped);
   if (name.empty() || referenceEscape(name)) return std::nullopt;
   const fs::path file = base / fs::path(name).relative_path();
   const std::string type = artifactContentType(file);

@@ -91,8 +91,9 @@ GridValues gridValues(const json& grid, const json& lighting) {
   if (g.nu <= 0 || g.nv <= 0 || g.lux.size() != size_t(g.nu) * size_t(g.nv))
     throw std::runtime_error("grid '" + g.name + "': " + std::to_string(g.lux.size()) + " lux values for " +
                              std::to_string(g.nu) + " x " + std::to_string(g.nv) + " points");
+  // A room's outline is a floor plan: it is drawn on horizontal grids only.
   const json room = grid.value("room", json());
-  if (room.is_string())
+  if (room.is_string() && grid.value("kind", std::string("horizontal")) == "horizontal")
     for (const json& r : lighting.value("rooms", json::array()))
       if (r.value("name", std::string()) == room.get<std::string>())
         for (const json& p : r.value("outline", json::array())) g.outline.push_back(vec3(p, g.origin));

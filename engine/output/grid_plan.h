@@ -26,7 +26,7 @@ struct GridValues {
 };
 
 // The grid as report.json has it, with `outline` from `lighting.rooms[]` of its room when that
-// room has one. Throws std::runtime_error naming the grid when `lux` is not nu × nv numbers.
+// room has one and the grid is horizontal. Throws std::runtime_error naming the grid when `lux` is not nu × nv numbers.
 GridValues gridValues(const nlohmann::json& grid, const nlohmann::json& lighting);
 
 // One isolux segment in point-lattice coordinates (i along u, j along v).

@@ -86,8 +86,9 @@ void RgbImage::fillRect(int x0, int y0, int x1, int y1, Rgb8 c) {
 }
 
 void RgbImage::line(double x0, double y0, double x1, double y1, Rgb8 c) {
-  // One sample per pixel along the longer axis: unbroken, one pixel wide.
-  const int steps = std::max(1, int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
+  // Two samples per pixel along the longer axis: unbroken (at one, rounding can skip a pixel
+  // where the step is exactly 1), one pixel wide.
+  const int steps = std::max(1, 2 * int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
   for (int k = 0; k <= steps; ++k) {
     const double t = double(k) / steps;
     set(int(std::floor(x0 + t * (x1 - x0))), int(std::floor(y0 + t * (y1 - y0))), c);

@@ -25,7 +25,10 @@ section.first { break-before: auto; }
 table { border-collapse: collapse; width: 100%; font-size: 8.5pt; margin: 1mm 0 3mm; }
 th, td { border-bottom: 0.5pt solid #bbb; padding: 1.2mm 1.5mm; text-align: left; vertical-align: top; }
 th { background: #eee; }
-td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num { white-space: nowrap; }
+table.grids { font-size: 7.5pt; }
+table.grids th, table.grids td { padding: 1mm 1mm; }
 tr, figure { break-inside: avoid; }
 figure { margin: 3mm 0; }
 figcaption { font-size: 8.5pt; color: #333; }
@@ -52,7 +55,14 @@ class Html {
   void raw(std::string_view s) { out_ += s; }
   void text(std::string_view s) { out_ += htmlEscape(s); }
   void element(std::string_view tag, std::string_view content) {
-    out_ += "<" + std::string(tag) + ">" + htmlEscape(content) + "</" + std::string(tag) + ">";
+    // Appended piece by piece: GCC 12 at -O3 warns falsely on "<" + std::string (bug 105329).
+    out_ += '<';
+    out_ += tag;
+    out_ += '>';
+    text(content);
+    out_ += "</";
+    out_ += tag;
+    out_ += '>';
   }
   // A cell holding the number at `pointer` in the report (`value` is report[pointer]).
   void number(const json& value, const std::string& pointer, int decimals) {
@@ -312,7 +322,8 @@ void planSection(Html& h, const json& r) {
   h.raw("<section id=\"plan\"><h2>The plan: what the bake computed</h2><table class=\"chosen\">");
   h.headerRow({{"component", false}, {"chosen", false}});
   h.raw("<tbody>");
-  for (const auto& [key, value] : plan.value("chosen", json::object()).items()) {
+  const json chosen = plan.value("chosen", json::object());
+  for (const auto& [key, value] : chosen.items()) {
     h.raw("<tr>");
     h.cell(key);
     h.raw("<td>");

@@ -66,8 +66,9 @@ void expectReadsBack(const LuxScale& scale, const std::string& name) {
     const double got = luxFromLegend(png.at(x, h / 2), bar, scale);
     EXPECT_NEAR(scalePosition(got, scale), scalePosition(want, scale), kColumns * column)
         << name << " x " << x << ": " << want << " lx read back as " << got;
-    // And through the palette's own inverse, finer than the legend's columns.
-    EXPECT_NEAR(rampPositionOf(png.at(x, h / 2)), scalePosition(want, scale), 3.0 / 4096 + 1.0 / 255)
+    // And through the palette's own inverse, to the same bound: near its dark red end the ramp
+    // changes by under a byte over 0.005 of its length, so no reading is finer there.
+    EXPECT_NEAR(rampPositionOf(png.at(x, h / 2)), scalePosition(want, scale), kColumns * column)
         << name << " x " << x;
   }
 }
@@ -180,12 +181,14 @@ TEST(GridPlan, CellsReadBackThroughTheLegend) {
     const double got = luxFromLegend(png.at(x, y), bar, plan.scale);
     EXPECT_NEAR(got, want, kColumns * column * plan.scale.max) << "point " << i;
   }
-  // An isolux line is drawn at 500 lx, between i = 4 (437) and i = 5 (537): dark pixels there.
-  const double x500 = plan.x0 + (4 + 0.63 + 0.5) * plan.cell_u_px;
+  // Isolux lines at the legend's ticks (200 lx steps): 400 lx runs between i = 3 (337) and
+  // i = 4 (437), at i = 3.63; dark pixels there, on the first row of points.
+  EXPECT_EQ(legendTicks(plan.scale), (std::vector<double>{0, 200, 400, 600, 800, 1000}));
+  const double x400 = plan.x0 + (3 + 0.63 + 0.5) * plan.cell_u_px;
   const int y = int(plan.y0 + 0.5 * plan.cell_v_px);
   bool dark = false;
-  for (int dx = -1; dx <= 1; ++dx) dark = dark || png.at(int(x500) + dx, y) == (Rgb8{0, 0, 0});
-  EXPECT_TRUE(dark) << "no 500 lx line where it should run";
+  for (int dx = -1; dx <= 1; ++dx) dark = dark || png.at(int(x400) + dx, y) == (Rgb8{0, 0, 0});
+  EXPECT_TRUE(dark) << "no 400 lx line where it should run";
 }
 
 TEST(GridPlan, OutlineWidensThePlan) {

@@ -155,8 +155,8 @@ TEST(ValidationStatement, MatchesDocs) {
     std::stringstream row(line.substr(1));
     for (std::string c; std::getline(row, c, '|');) cells.push_back(c);
     ASSERT_GE(cells.size(), 6u) << line;
-    const std::string first = cells[0].substr(cells[0].find_first_not_of(' ') == std::string::npos ? 0 : cells[0].find_first_not_of(' '));
-    if (!first.empty()) current = first.substr(0, first.find(' '));
+    const size_t start = cells[0].find_first_not_of(' ');
+    if (start != std::string::npos) current = cells[0].substr(start, cells[0].find(' ', start) - start);
     auto& [points, worst] = table[current];
     ++points;
     const std::string error = cells[4];

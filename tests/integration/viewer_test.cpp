@@ -128,6 +128,37 @@ TEST(View, ServesThePageItsScriptsAndTheBakeFolderOnly) {
   }
 }
 
+// /report: report.html with the pictures inside the folder as data: URIs, and nothing else; as an
+// artifact the same file is a download, never a page.
+TEST(View, ServesTheReportWithItsPicturesInsideAndNoScript) {
+  const fs::path bake = bakeFolder();
+  writeFile(bake / "grids" / "a.png", "PNG!");
+  fs::create_symlink(bake.parent_path() / "secret.txt", bake / "out.png");  // a picture leading out
+  writeFile(bake / "report.html",
+            "<html><head></head><body><img class=\"plan\" src=\"grids/a.png\" alt=\"a\">"
+            "<img src=\"../secret.txt\"><img src=\"out.png\"><img src=\"resume.json\"></body></html>\n");
+  const Child view({"view", bake.string(), "--port", "0"});
+  view.firstLine();
+  httplib::Client client(view.url());
+  const auto page = client.Get("/report");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(page->get_header_value("Content-Security-Policy"),
+            "default-src 'none'; img-src data:; style-src 'unsafe-inline'; base-uri 'none'; form-action 'none'; "
+            "frame-ancestors 'none'; sandbox");
+  EXPECT_EQ(page->get_header_value("X-Content-Type-Options"), "nosniff");
+  EXPECT_NE(page->body.find("<img class=\"plan\" src=\"data:image/png;base64,UE5HIQ==\" alt=\"a\">"), std::string::npos)
+      << page->body;
+  // What is outside the folder, a link out of it, or no picture keeps its src and is not read.
+  for (const char* kept : {"src=\"../secret.txt\"", "src=\"out.png\"", "src=\"resume.json\""})
+    EXPECT_NE(page->body.find(kept), std::string::npos) << kept;
+  const auto artifact = client.Get("/artifacts/report.html");
+  ASSERT_TRUE(artifact);
+  EXPECT_EQ(artifact->get_header_value("Content-Type"), "application/octet-stream");
+  EXPECT_EQ(artifact->get_header_value("X-Content-Type-Options"), "nosniff");
+}
+
 TEST(View, RefusesAnotherThanALoopbackAddressAndAFolderThatIsNoBake) {
   const fs::path bake = bakeFolder();
   const Exit host = runCli("view '" + bake.string() + "' --host 0.0.0.0");

@@ -151,11 +151,21 @@ GridPlan drawGridPlan(const GridValues& g) {
   plan.legend_top = plan_h + 2 * kMargin;
   plan.image = RgbImage(width, plan.legend_top + legendHeight(), kPaper);
   RgbImage& img = plan.image;
-  for (int j = 0; j < g.nv; ++j)
-    for (int i = 0; i < g.nu; ++i)
-      img.fillRect(int(std::lround(plan.x0 + i * plan.cell_u_px)), int(std::lround(plan.y0 + j * plan.cell_v_px)),
-                   int(std::lround(plan.x0 + (i + 1) * plan.cell_u_px)),
-                   int(std::lround(plan.y0 + (j + 1) * plan.cell_v_px)), falseColour(g.lux[size_t(j) * g.nu + i], plan.scale));
+  // Each pixel of the cells coloured by the lux interpolated bilinearly between the points (the
+  // cell centres), constant beyond the outer ones: flat cells read as the blocks they are not.
+  const int px0 = int(std::lround(plan.x0)), py0 = int(std::lround(plan.y0));
+  const int px1 = int(std::lround(plan.x0 + g.nu * plan.cell_u_px)), py1 = int(std::lround(plan.y0 + g.nv * plan.cell_v_px));
+  for (int y = py0; y < py1; ++y)
+    for (int x = px0; x < px1; ++x) {
+      const double fi = std::clamp((x + 0.5 - plan.x0) / plan.cell_u_px - 0.5, 0.0, double(g.nu - 1));
+      const double fj = std::clamp((y + 0.5 - plan.y0) / plan.cell_v_px - 0.5, 0.0, double(g.nv - 1));
+      const int i = std::min(int(fi), std::max(g.nu - 2, 0)), j = std::min(int(fj), std::max(g.nv - 2, 0));
+      const int i1 = std::min(i + 1, g.nu - 1), j1 = std::min(j + 1, g.nv - 1);
+      const double a = fi - i, b = fj - j;
+      const auto at = [&](int ii, int jj) { return g.lux[size_t(jj) * g.nu + ii]; };
+      const double lux = (1 - a) * (1 - b) * at(i, j) + a * (1 - b) * at(i1, j) + (1 - a) * b * at(i, j1) + a * b * at(i1, j1);
+      img.fillRect(x, y, x + 1, y + 1, falseColour(lux, plan.scale));
+    }
   const auto px = [&](double i, double j) {
     return std::array<double, 2>{plan.x0 + (i + 0.5) * plan.cell_u_px, plan.y0 + (j + 0.5) * plan.cell_v_px};
   };

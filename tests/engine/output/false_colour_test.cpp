@@ -175,9 +175,10 @@ TEST(GridPlan, CellsReadBackThroughTheLegend) {
   const LegendBar bar = readLegendBar(png, plan.legend_top);
   const double column = 1.0 / double(bar.colours.size() - 1);
   for (int i = 0; i < g.nu; ++i) {
-    // Row 0, a quarter cell in from the point: off the isolux lines and their labels (mid-plan).
+    // Row 0, a quarter cell before the point: off the isolux lines and their labels (mid-plan);
+    // the plan interpolates linearly between the points (the cell centres).
     const int x = int(plan.x0 + (i + 0.25) * plan.cell_u_px), y = int(plan.y0 + 0.5 * plan.cell_v_px);
-    const double want = g.lux[size_t(i)];
+    const double want = i == 0 ? g.lux[0] : 0.75 * g.lux[size_t(i)] + 0.25 * g.lux[size_t(i) - 1];
     const double got = luxFromLegend(png.at(x, y), bar, plan.scale);
     EXPECT_NEAR(got, want, kColumns * column * plan.scale.max) << "point " << i;
   }

@@ -21,6 +21,8 @@ readonly test_packages=(
   # for the tests of jobs/ and deploy/: a single-node Slurm cluster, systemd-analyze, buildah,
   # and Python for the Kubernetes manifest check
   slurm-wlm munge systemd buildah debootstrap python3 python3-venv curl
+  # deploy/nginx's test: nginx in front of the server, with a certificate made by openssl
+  nginx-light openssl
   # the viewer's browser test (tests/browser): headless Chromium, driven by puppeteer-core
   chromium
 )

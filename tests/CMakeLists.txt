@@ -73,7 +73,10 @@ add_test(NAME kubernetes_manifests
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/kubernetes_manifests_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 add_test(NAME container_image
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_image_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(systemd_units kubernetes_manifests PROPERTIES LABELS deploy SKIP_RETURN_CODE 77 TIMEOUT 300)
+# deploy/nginx in front of a real server (about 3 s).
+add_test(NAME nginx_proxy
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/nginx_proxy_test.sh $<TARGET_FILE:radiosity> ${PROJECT_SOURCE_DIR})
+set_tests_properties(systemd_units kubernetes_manifests nginx_proxy PROPERTIES LABELS deploy SKIP_RETURN_CODE 77 TIMEOUT 300)
 set_tests_properties(container_image PROPERTIES LABELS "deploy;container" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1800)
 
 # tests/nightly: the regression's comparison logic, and its whole script once on a small

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <random>
 #include <stdexcept>
 
 namespace rad::jobs {
@@ -350,22 +349,6 @@ std::vector<std::string> JobQueue::requeueInterrupted(int max_attempts) {
   }
   transaction.commit();
   return requeued;
-}
-
-std::string newJobId() {
-  std::random_device device;
-  constexpr char kHex[] = "0123456789abcdef";
-  std::string id;
-  for (int i = 0; i < 4; ++i) {
-    uint32_t word = device();
-    for (int j = 0; j < 8; ++j, word >>= 4) id += kHex[word & 15u];
-  }
-  return id;
-}
-
-bool isJobId(std::string_view id) {
-  return id.size() == 32 &&
-         std::all_of(id.begin(), id.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
 }
 
 json toJson(const JobRecord& job) {

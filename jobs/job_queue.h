@@ -2,6 +2,7 @@
 // The job queue: one SQLite database (WAL) in the service's data folder. Every state change is
 // one transaction, so a server killed at any moment leaves each job in exactly one state, and a
 // restart finds the jobs that were running and queues them again.
+#include "jobs/job_id.h"
 #include "storage/sqlite.h"
 
 #include <nlohmann/json.hpp>
@@ -127,10 +128,6 @@ class JobQueue {
   mutable std::mutex mutex_;
 };
 
-// A new job id: 16 random bytes as 32 lowercase hex digits.
-std::string newJobId();
-// Whether `id` has the form newJobId() gives (so it is safe in a path).
-bool isJobId(std::string_view id);
 nlohmann::json toJson(const JobRecord& job);
 
 }  // namespace rad::jobs

@@ -8,7 +8,7 @@ target_compile_definitions(radiosity_cli PRIVATE RADIOSITY_VERSION="${PROJECT_VE
 # in any process that loads them, so only radiosity-http does (service/commands.h).
 add_library(radiosity_http STATIC http_service.cpp serve_command.cpp client_command.cpp
   http_viewer.cpp viewer_files.cpp view_command.cpp
-  guarded_server.cpp connection_stream.cpp connection_limiter.cpp connection_threads.cpp retention.cpp clients.cpp)
+  http_routes.cpp upload_receiver.cpp guarded_server.cpp connection_stream.cpp connection_limiter.cpp connection_threads.cpp retention.cpp clients.cpp)
 find_package(OpenSSL REQUIRED)
 target_link_libraries(radiosity_http PUBLIC radiosity_cli PkgConfig::HTTPLIB OpenSSL::Crypto)
 

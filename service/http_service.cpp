@@ -7,8 +7,10 @@
 #include "jobs/upload_check.h"
 #include "service/connection_stream.h"
 #include "service/guarded_server.h"
+#include "service/http_routes.h"
 #include "service/http_viewer.h"
 #include "service/retention.h"
+#include "service/upload_receiver.h"
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -26,11 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr size_t kDefaultPage = 50;
-constexpr size_t kMaxPage = 500;
-constexpr size_t kMaxParts = 10000;
-constexpr uint64_t kMaxSpecBytes = 1 << 20;
-
 void sendJson(httplib::Response& res, int status, const json& body) {
   res.status = status;
   // Messages quote what clients sent; bytes that are not UTF-8 must not make the answer throw.
@@ -46,111 +43,6 @@ bool tokensEqual(std::string_view a, std::string_view b) {
   unsigned char diff = a.size() == b.size() ? 0 : 1;
   for (size_t i = 0; i < b.size(); ++i) diff |= static_cast<unsigned char>((i < a.size() ? a[i] : 0) ^ b[i]);
   return diff == 0;
-}
-
-std::string withoutPrefix(std::string text, const std::string& prefix) {
-  for (size_t at; !prefix.empty() && (at = text.find(prefix)) != std::string::npos;) text.erase(at, prefix.size());
-  return text;
-}
-
-// A multipart upload streamed to a staging folder, part by part.
-class UploadReceiver {
- public:
-  UploadReceiver(fs::path folder, uint64_t max_bytes) : folder_(std::move(folder)), max_bytes_(max_bytes) {
-    fs::create_directories(folder_);
-  }
-  ~UploadReceiver() {
-    std::error_code ec;
-    out_.reset();
-    if (!kept_) fs::remove_all(folder_, ec);
-  }
-  UploadReceiver(const UploadReceiver&) = delete;
-  UploadReceiver& operator=(const UploadReceiver&) = delete;
-
-  bool beginPart(const httplib::MultipartFormData& part) {
-    out_.reset();
-    if (++parts_ > kMaxParts) return reject(400, "more than " + std::to_string(kMaxParts) + " parts");
-    if (part.name != "scene" && part.name != "file" && part.name != "spec")
-      return reject(400, "unknown part '" + part.name + "' (valid: scene, file, spec)");
-    std::string name;
-    if (part.name == "spec") {
-      if (has_spec_) return reject(400, "more than one 'spec' part");
-      has_spec_ = true;
-      name = ".spec.json";
-    } else {
-      const auto safe = jobs::safeUploadName(part.filename);
-      if (!safe)
-        return reject(400, "part '" + part.name + "': file name '" + part.filename +
-                               "' is not a plain relative name (letters, digits, . _ - +; no '..', no leading '.')");
-      name = *safe;
-      if (part.name == "scene") {
-        if (scene_) return reject(400, "more than one 'scene' part");
-        const std::string ext = fs::path(name).extension().string();
-        if (ext != ".gltf" && ext != ".glb")
-          return reject(400, "part 'scene': '" + name + "' is not a .gltf or .glb file");
-        scene_ = name;
-      }
-    }
-    const fs::path target = folder_ / name;
-    if (fs::exists(target)) return reject(400, "file '" + name + "' is uploaded twice");
-    fs::create_directories(target.parent_path());
-    out_ = std::make_unique<std::ofstream>(target, std::ios::binary);
-    if (!*out_) return reject(500, "cannot store the upload");
-    return true;
-  }
-
-  bool write(const char* data, size_t length) {
-    bytes_ += length;
-    if (bytes_ > max_bytes_) return reject(413, "the upload is larger than " + std::to_string(max_bytes_) + " bytes");
-    if (!out_) return reject(400, "data outside a part");
-    out_->write(data, static_cast<std::streamsize>(length));
-    if (!*out_) return reject(500, "cannot store the upload (disk full?)");
-    return true;
-  }
-
-  void close() { out_.reset(); }
-  void keep() { kept_ = true; }
-  const fs::path& folder() const { return folder_; }
-  const std::optional<std::string>& scene() const { return scene_; }
-  bool hasSpec() const { return has_spec_; }
-  std::optional<std::pair<int, std::string>> error() const { return error_; }
-
- private:
-  bool reject(int status, std::string message) {
-    if (!error_) error_ = {status, std::move(message)};
-    return false;
-  }
-  fs::path folder_;
-  uint64_t max_bytes_;
-  uint64_t bytes_ = 0;
-  size_t parts_ = 0;
-  std::unique_ptr<std::ofstream> out_;
-  std::optional<std::string> scene_;
-  bool has_spec_ = false;
-  bool kept_ = false;
-  std::optional<std::pair<int, std::string>> error_;
-};
-
-// `name` without empty and "." segments ("a/./b//c" is "a/b/c"); ".." segments stay (and are refused).
-std::string normalisedArtifactName(const std::string& name) {
-  std::string out;
-  for (size_t start = 0; start <= name.size();) {
-    const size_t end = std::min(name.find('/', start), name.size());
-    const std::string segment = name.substr(start, end - start);
-    if (!segment.empty() && segment != ".") out += (out.empty() ? "" : "/") + segment;
-    start = end + 1;
-  }
-  return out;
-}
-
-// The limits of the upload's spec; throws InputError saying what is wrong with it.
-jobs::JobLimits uploadedSpecLimits(const fs::path& folder) {
-  const fs::path file = folder / ".spec.json";
-  if (fs::file_size(file) > kMaxSpecBytes) throw InputError("larger than " + std::to_string(kMaxSpecBytes) + " bytes");
-  const auto spec = jobs::readJobSpecFile(file, {}, jobs::SpecPaths::confined);
-  if (spec.points && !fs::is_regular_file(*spec.points))
-    throw InputError("points: '" + spec.points->string() + "' is not among the uploaded files");
-  return {spec.limits.wall_s, spec.limits.memory_bytes};
 }
 
 std::string contentTypeOf(const fs::path& file) {
@@ -217,9 +109,11 @@ void HttpService::stop() {
 
 void HttpService::routes() {
   installHandlers();
-  routeSubmission();
-  routeJobs();
-  routeMetrics();
+  RouteHandlers handlers;
+  routeSubmission(handlers);
+  routeJobs(handlers);
+  routeMetrics(handlers);
+  installRoutes(*server_, std::move(handlers));
   routeViewer(*server_);
 }
 
@@ -228,16 +122,12 @@ void HttpService::installHandlers() {
   httplib::Server& s = *server_;
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     // Before the body is read: httplib would otherwise read (and drop) a declared 2 TB body.
-    if (req.has_header("Content-Length")) {
-      const std::string length = req.get_header_value("Content-Length");
-      char* end = nullptr;
-      const unsigned long long bytes = std::strtoull(length.c_str(), &end, 10);
-      if (end == length.c_str() || *end != '\0' || bytes > config_.max_upload_bytes) {
-        res.set_header("Connection", "close");
-        sendError(res, 413, "the request body (" + length + " bytes) is larger than the server accepts (" +
-                                std::to_string(config_.max_upload_bytes) + " bytes, --max-upload)");
-        return httplib::Server::HandlerResponse::Handled;
-      }
+    if (!declaredBodyFits(req, config_.max_upload_bytes)) {
+      res.set_header("Connection", "close");
+      sendError(res, 413, "the request body (" + req.get_header_value("Content-Length") +
+                              " bytes) is larger than the server accepts (" + std::to_string(config_.max_upload_bytes) +
+                              " bytes, --max-upload)");
+      return httplib::Server::HandlerResponse::Handled;
     }
     if (req.path == "/healthz" || isViewerPath(req.path)) return httplib::Server::HandlerResponse::Unhandled;
     const auto client = clientOf(req);
@@ -283,11 +173,10 @@ void HttpService::installHandlers() {
 }
 
 // GET /healthz and POST /v1/jobs.
-void HttpService::routeSubmission() {
-  httplib::Server& s = *server_;
-  s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) { sendJson(res, 200, {{"status", "ok"}}); });
+void HttpService::routeSubmission(RouteHandlers& h) {
+  h.health = [](const httplib::Request&, httplib::Response& res) { sendJson(res, 200, {{"status", "ok"}}); };
 
-  s.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+  h.submit = [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
     if (!req.is_multipart_form_data())
       return sendError(res, 415, "expected Content-Type multipart/form-data with a part 'scene' (.gltf or .glb)");
     const auto client = clientOf(req);
@@ -298,28 +187,8 @@ void HttpService::routeSubmission() {
       return sendJson(res, 200, {{"id", known->id}, {"state", jobs::stateName(known->state)}});
     if (overQuota(*client, res)) return;
     UploadReceiver upload(config_.data_dir / "uploads" / jobs::newJobId(), config_.max_upload_bytes);
-    const bool complete = reader([&](const httplib::MultipartFormData& part) { return upload.beginPart(part); },
-                                 [&](const char* data, size_t length) { return upload.write(data, length); });
-    upload.close();
-    if (const auto error = upload.error()) return sendError(res, error->first, error->second);
-    if (!complete) {
-      const std::string& slow = readFailureOnThisThread();
-      return sendError(res, slow.empty() ? 400 : 408, slow.empty() ? "the multipart body is malformed or truncated" : slow);
-    }
-    if (!upload.scene()) return sendError(res, 400, "missing part 'scene' (a .gltf or .glb file)");
-
-    const std::string staging = upload.folder().string() + "/";
-    try {
-      jobs::checkGltfUpload(upload.folder() / *upload.scene(), upload.folder(), config_.upload);
-    } catch (const InputError& e) {
-      return sendError(res, 400, "part 'scene': " + withoutPrefix(e.what(), staging));
-    }
-    jobs::JobLimits limits;
-    try {
-      if (upload.hasSpec()) limits = uploadedSpecLimits(upload.folder());
-    } catch (const InputError& e) {
-      return sendError(res, 400, "part 'spec': " + withoutPrefix(withoutPrefix(e.what(), staging), ".spec.json: "));
-    }
+    if (const auto refusal = upload.receive(reader, config_.upload)) return sendError(res, refusal->status, refusal->message);
+    const jobs::JobLimits limits = upload.limits();
 
     const std::string id = jobs::newJobId();
     const jobs::JobFolder folder = jobs::jobFolder(config_.data_dir, id);
@@ -337,13 +206,11 @@ void HttpService::routeSubmission() {
     jobs::logEvent("job_submitted", {{"job", id}, {"scene", *upload.scene()}});
     res.set_header("Location", "/v1/jobs/" + id);
     sendJson(res, 201, {{"id", id}, {"state", "queued"}});
-  });
+  };
 }
 
 std::optional<Client> HttpService::clientOf(const httplib::Request& req) const {
-  const std::string header = req.get_header_value("Authorization");
-  const std::optional<std::string> token =
-      header.starts_with("Bearer ") ? std::optional(header.substr(7)) : std::nullopt;
+  const std::optional<std::string> token = bearerToken(req);
   if (config_.clients) return token ? config_.clients->find(*token) : std::nullopt;
   if (config_.token && !(token && tokensEqual(*token, *config_.token))) return std::nullopt;
   return Client{"", Role::admin};
@@ -378,19 +245,12 @@ bool HttpService::overQuota(const Client& client, httplib::Response& res) const 
 }
 
 // The job list, one job, its cancellation and its artifacts.
-void HttpService::routeJobs() {
-  httplib::Server& s = *server_;
-  s.Get("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
-    size_t limit = kDefaultPage;
-    if (req.has_param("limit")) {
-      const std::string text = req.get_param_value("limit");
-      char* end = nullptr;
-      const long value = std::strtol(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || value < 1 || static_cast<size_t>(value) > kMaxPage)
-        return sendError(res, 400, "limit: expected a whole number from 1 to " + std::to_string(kMaxPage));
-      limit = static_cast<size_t>(value);
-    }
-    const std::string after = req.get_param_value("after");
+void HttpService::routeJobs(RouteHandlers& h) {
+  h.list = [this](const httplib::Request& req, httplib::Response& res) {
+    const auto page_asked = jobsPageOf(req);
+    if (const auto* error = std::get_if<std::string>(&page_asked)) return sendError(res, 400, *error);
+    const size_t limit = std::get<JobsPage>(page_asked).limit;
+    const std::string& after = std::get<JobsPage>(page_asked).after;
     if (!after.empty() && !queue_.get(after)) return sendError(res, 400, "after: no job '" + after + "'");
     const auto client = clientOf(req);
     if (!client) return sendError(res, 401, "the client is no longer in the clients file");
@@ -399,13 +259,13 @@ void HttpService::routeJobs() {
     for (size_t i = 0; i < std::min(limit, page.size()); ++i) jobs.push_back(jobs::toJson(page[i]));
     const json next = page.size() > limit ? json(page[limit - 1].id) : json(nullptr);
     sendJson(res, 200, {{"jobs", jobs}, {"next", next}});
-  });
+  };
 
-  s.Get(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+  h.job = [this](const httplib::Request& req, httplib::Response& res) {
     if (const auto job = findJob(req, req.matches[1], res)) sendJson(res, 200, jobs::toJson(*job));
-  });
+  };
 
-  s.Delete(R"(/v1/jobs/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {
+  h.cancel = [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     if (req.get_param_value("purge") == "true") {
@@ -419,24 +279,24 @@ void HttpService::routeJobs() {
     const auto after = queue_.cancel(job->id);
     jobs::logEvent("job_cancel_requested", {{"job", job->id}});
     sendJson(res, 200, jobs::toJson(*after));
-  });
+  };
 
-  s.Get(R"(/v1/jobs/([^/]+)/artifacts)", [this](const httplib::Request& req, httplib::Response& res) {
+  h.artifacts = [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     sendJson(res, 200, {{"id", job->id}, {"state", jobs::stateName(job->state)},
                         {"artifacts", artifactList(jobs::jobFolder(config_.data_dir, job->id).out())}});
-  });
+  };
 
-  s.Get(R"(/v1/jobs/([^/]+)/artifacts/(.+))", [this](const httplib::Request& req, httplib::Response& res) {
+  h.artifact = [this](const httplib::Request& req, httplib::Response& res) {
     const auto job = findJob(req, req.matches[1], res);
     if (!job) return;
     // The name as the file system would read it, so "./resume.json" is resume.json.
     const std::string name = normalisedArtifactName(req.matches[2]);
     const fs::path out = jobs::jobFolder(config_.data_dir, job->id).out();
-    const auto file = jobs::resolveInside(out, name);
+    const auto file = artifactFile(out, name);
     std::error_code ec;
-    if (!file || isBakeStateFile(name) || !fs::is_regular_file(fs::symlink_status(*file, ec)))
+    if (!file || !fs::is_regular_file(fs::symlink_status(*file, ec)))
       return sendError(res, 404, "job " + job->id + " has no artifact '" + name + "'");
     const uintmax_t size = fs::file_size(*file, ec);
     auto in = std::make_shared<std::ifstream>(*file, std::ios::binary);
@@ -451,13 +311,12 @@ void HttpService::routeJobs() {
           return sink.write(chunk.data(), static_cast<size_t>(got));
         },
         [in](bool) {});
-  });
+  };
 }
 
 // GET /metrics.
-void HttpService::routeMetrics() {
-  httplib::Server& s = *server_;
-  s.Get("/metrics", [this](const httplib::Request& req, httplib::Response& res) {
+void HttpService::routeMetrics(RouteHandlers& h) {
+  h.metrics = [this](const httplib::Request& req, httplib::Response& res) {
     if (const auto client = clientOf(req); !client || client->role != Role::admin)
       return sendError(res, 403, "/metrics is for admin clients");
     const auto counts = queue_.countByState();
@@ -491,7 +350,7 @@ void HttpService::routeMetrics() {
     out << "# HELP radiosity_disk_bytes Bytes the job folders take.\n# TYPE radiosity_disk_bytes gauge\n"
         << "radiosity_disk_bytes " << jobsDiskBytes(config_.data_dir) << "\n";
     res.set_content(out.str(), "text/plain; version=0.0.4");
-  });
+  };
 }
 
 

@@ -30,6 +30,7 @@ struct Response;
 namespace rad::service {
 
 class GuardedServer;
+struct RouteHandlers;
 
 struct ServiceConfig {
   std::string host = "127.0.0.1";
@@ -61,9 +62,9 @@ class HttpService {
  private:
   void routes();
   void installHandlers();
-  void routeSubmission();
-  void routeJobs();
-  void routeMetrics();
+  void routeSubmission(RouteHandlers& handlers);
+  void routeJobs(RouteHandlers& handlers);
+  void routeMetrics(RouteHandlers& handlers);
   // Who sent `req`: a client of the clients file, else (one token, or none) an admin without a name.
   std::optional<Client> clientOf(const httplib::Request& req) const;
   // The job `id` names if the request's client may see it, or a 404 sent and nullopt.

@@ -380,7 +380,9 @@ TEST(HttpAbuse, PrivateStateAndPathsStayPrivateAndEndedJobsArePurged) {
   std::ofstream(out / "resume.json") << R"({"scene": "/srv/secret/path"})";
   std::ofstream(out / "checkpoint.sqlite") << "state";
   std::ofstream(out / "report.json") << "{}";
-  for (const char* name : {"resume.json", "./resume.json", ".//resume.json", "./checkpoint.sqlite", "a/../resume.json"}) {
+  // A NUL ends the name where the file system reads it: "resume.json%00.png" is resume.json.
+  for (const char* name : {"resume.json", "./resume.json", ".//resume.json", "./checkpoint.sqlite", "a/../resume.json",
+                           "%2e/resume.json", "resume.json%00", "resume.json%00.png", "checkpoint.sqlite%00x"}) {
     const auto res = client.Get("/v1/jobs/" + id + "/artifacts/" + name);
     ASSERT_TRUE(res);
     EXPECT_EQ(res->status, 404) << name << ": " << res->body;

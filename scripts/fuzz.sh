@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz with clang and runs each for a bounded time
 # (FUZZ_SECONDS, 20 by default; as many at once as there are cores) from its committed seed
-# corpus in tests/fuzz/corpus/<target>.
+# corpus in tests/fuzz/corpus/<target>, with the dictionary tests/fuzz/<target>.dict where there is one.
 # New inputs go to a scratch corpus under build-fuzz/, never into the committed one. Exits
 # non-zero when a target crashes; libFuzzer then leaves the crashing input in build-fuzz/.
 #
@@ -39,10 +39,12 @@ fuzz_one() {
   local target="$1" status=0
   local seeds="$repo_root/tests/fuzz/corpus/${target%_fuzz}"
   local scratch="$build_dir/corpus/${target%_fuzz}"
+  local dict="$repo_root/tests/fuzz/${target%_fuzz}.dict" options=()
+  [[ -f "$dict" ]] && options+=("-dict=$dict")
   mkdir -p "$scratch"
   echo "fuzz.sh: $target for ${seconds} s from $seeds"
   (cd "$build_dir" && "./tests/fuzz/$target" -max_total_time="$seconds" -rss_limit_mb=2048 \
-      -timeout=10 -print_final_stats=1 "$scratch" "$seeds") >"$build_dir/$target.log" 2>&1 || status=$?
+      -timeout=10 -print_final_stats=1 "${options[@]}" "$scratch" "$seeds") >"$build_dir/$target.log" 2>&1 || status=$?
   echo "$status" >"$build_dir/$target.rc"
 }
 

@@ -22,9 +22,23 @@ add_library(fuzz_parsers STATIC
 target_include_directories(fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fuzz_parsers PUBLIC glm::glm nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF PkgConfig::STB)
 
+# The HTTP targets (http_*_fuzz): the service's route table and upload receiver, driven through
+# Debian's cpp-httplib (a shared library, so not instrumented either) without a socket.
+pkg_check_modules(FUZZ_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(fuzz_http STATIC
+  ${PROJECT_SOURCE_DIR}/jobs/job_id.cpp
+  ${PROJECT_SOURCE_DIR}/service/http_routes.cpp
+  ${PROJECT_SOURCE_DIR}/service/upload_receiver.cpp
+  ${PROJECT_SOURCE_DIR}/service/connection_stream.cpp)
+target_link_libraries(fuzz_http PUBLIC fuzz_parsers PkgConfig::FUZZ_HTTPLIB)
+
 file(GLOB FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
 foreach(src ${FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE fuzz_parsers)
+  if(name MATCHES "^http_")
+    target_link_libraries(${name} PRIVATE fuzz_http)
+  else()
+    target_link_libraries(${name} PRIVATE fuzz_parsers)
+  endif()
 endforeach()

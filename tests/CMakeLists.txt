@@ -28,6 +28,19 @@ add_dependencies(unit_tests radiosity generate_building)
 include(GoogleTest)
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# Under ThreadSanitizer (-DRADIOSITY_TSAN=ON): the solver's tests (tests/engine/solver), whose
+# solves run on TBB's threads, in an executable of their own so that the TSan build compiles only
+# the engine and these. .ci/run runs the ones that solve with two threads.
+if(RADIOSITY_TSAN)
+  file(GLOB SOLVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/solver/*_test.cpp)
+  add_executable(solver_parallel_tests ${SOLVER_TESTS} test_paths.cpp)
+  target_link_libraries(solver_parallel_tests PRIVATE radiosity_engine TinyGLTF::TinyGLTF embree GTest::gtest_main)
+  target_compile_definitions(solver_parallel_tests PRIVATE
+    RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+    RADIOSITY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RADIOSITY_CLI="")
+endif()
+
 # tests/stability: the numerical-stability suite: stiff rooms, extreme scales,
 # bad shapes and extreme values, each against a closed form. Its own executable and label, so CI
 # can run it apart from the unit tests.

@@ -1,5 +1,7 @@
 #pragma once
 // The engine's plain options struct. jobs/ and the CLI fill it; the engine never parses JSON.
+#include "engine/lighting/lighting_options.h"
+
 #include <cstddef>
 #include <filesystem>
 #include <limits>
@@ -119,6 +121,8 @@ struct BakeOptions {
   // The CIE standard overcast sky, given by the illuminance it gives an unobstructed
   // horizontal plane (lux); 0: no sky.
   double sky_horizontal_illuminance_lux = 0.0;
+  // Calculation grids, their statistics and the daylight factor (engine/lighting).
+  LightingOptions lighting;
 
   // Checkpoints: the solver's state is committed to DIR/checkpoint.sqlite at most this
   // many seconds apart (0: no checkpoints, the element store stays in memory), and `resume`

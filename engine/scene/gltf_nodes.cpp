@@ -93,10 +93,13 @@ void Nodes::importNodeContent(int index, const tinygltf::Node& node, const Mat4&
       primitives_.importPrimitive(index, node.mesh, static_cast<int>(p), world, region);
   }
   if (node.camera >= 0) cameras_.importCamera(node.camera, world, element);
+  const size_t lights_before = scene_.lights.size();
   const auto light = node.extensions.find("KHR_lights_punctual");
   if (light != node.extensions.end()) lights_.importLight(index, light->second, world, element);
   const auto ies = node.extensions.find("EXT_lights_ies");
   if (ies != node.extensions.end()) lights_.importIesLight(index, ies->second, world, element);
+  const std::optional<std::string>& group = scene_.regions[region].group;
+  for (size_t l = lights_before; group && l < scene_.lights.size(); ++l) scene_.lights[l].group = *group;
 }
 
 }  // namespace rad::gltf

@@ -13,7 +13,7 @@ uint32_t Regions::nodeRegion(const tinygltf::Node& node, const std::string& elem
   if (!node.extras.IsObject() || !node.extras.Has("radiosity")) return parent_region;
   const std::string where = element + (node.name.empty() ? "" : " '" + node.name + "'") + ".extras.radiosity";
   const tinygltf::Value& params = node.extras.Get("radiosity");
-  if (!params.IsObject()) fail(where, "must be an object {\"tolerance\": T, \"basis\": NAME, \"bake\": BOOL, \"texel_density\": D}");
+  if (!params.IsObject()) fail(where, "must be an object {\"tolerance\": T, \"basis\": NAME, \"bake\": BOOL, \"texel_density\": D, \"room\": NAME, \"group\": NAME}");
   Region region = scene_.regions[parent_region];
   region.node = node.name.empty() ? element : node.name;
   for (const std::string& key : params.Keys()) readRegionKey(region, key, params.Get(key), where + "." + key);
@@ -43,8 +43,11 @@ void Regions::readRegionKey(Region& region, const std::string& key, const tinygl
     const double density = v.GetNumberAsDouble();
     if (!std::isfinite(density) || density <= 0.0) fail(where, "must be a positive finite number (texels per metre)");
     region.texel_density = density;
+  } else if (key == "room" || key == "group") {
+    if (!v.IsString() || v.Get<std::string>().empty()) fail(where, "expected a non-empty string (a name)");
+    (key == "room" ? region.room : region.group) = v.Get<std::string>();
   } else {
-    fail(where, "unknown key (valid: tolerance, basis, bake, texel_density)");
+    fail(where, "unknown key (valid: tolerance, basis, bake, texel_density, room, group)");
   }
 }
 

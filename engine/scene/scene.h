@@ -45,6 +45,8 @@ struct Region {
   std::optional<BasisKind> basis;   // the basis of surfaces here (else the bake's)
   bool bake = true;                 // false: solved, lit and lighting, but given no lightmap
   std::optional<double> texel_density;  // lightmap texels per metre here (else the bake's)
+  std::optional<std::string> room;      // the floors here belong to the room of this name
+  std::optional<std::string> group;     // the lights here belong to this circuit or group
 };
 
 struct Triangle {
@@ -82,6 +84,7 @@ struct PunctualLight {
   Vec3 frame_x{1.0, 0.0, 0.0};
   Vec3 frame_y{0.0, 1.0, 0.0};
   std::string source;  // the photometric file, for reports
+  std::string group;   // its node's circuit or group (extras.radiosity.group), "" if none
 };
 
 // The CIE standard overcast sky: L(θ) = L_z (1 + 2 sin θ) / 3 above the horizon (θ the

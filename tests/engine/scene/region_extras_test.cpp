@@ -83,13 +83,29 @@ TEST(RegionExtras, NearerNodesOverrideWhatTheyInherit) {
   EXPECT_TRUE(o.bake);
 }
 
+TEST(RegionExtras, RoomAndGroupNamesAreInherited) {
+  GltfBuilder b;
+  const int office = b.node({{"name", "Office"}, {"mesh", b.mesh({floorQuad(b, 0)})},
+                             {"extras", radiosityExtras({{"room", "Office 2.14"}, {"group", "circuit A"}})}});
+  const int desk = b.child(office, {{"name", "Desk"}, {"mesh", b.mesh({floorQuad(b, 2)})},
+                                    {"extras", radiosityExtras({{"group", "circuit B"}})}});
+  const Scene scene = loadGltf(b.write("region_room_group"));
+  EXPECT_EQ(regionOfNode(scene, office).room, "Office 2.14");
+  EXPECT_EQ(regionOfNode(scene, office).group, "circuit A");
+  EXPECT_EQ(regionOfNode(scene, desk).room, "Office 2.14");
+  EXPECT_EQ(regionOfNode(scene, desk).group, "circuit B");
+  GltfBuilder bad;
+  bad.node({{"name", "Hall"}, {"mesh", bad.mesh({floorQuad(bad, 0)})}, {"extras", radiosityExtras({{"room", 3}})}});
+  EXPECT_TRUE(contains(refusal(bad.write("region_room_bad")), "'Hall'.extras.radiosity.room: expected a non-empty string"));
+}
+
 TEST(RegionExtras, UnknownKeyNamesTheFileTheNodeAndTheValidKeys) {
   GltfBuilder b;
   b.node({{"name", "Wall"}, {"mesh", b.mesh({floorQuad(b, 0)})}, {"extras", radiosityExtras({{"tolerence", 0.1}})}});
   const auto path = b.write("region_unknown_key");
   const std::string message = refusal(path);
   EXPECT_TRUE(contains(message, path.string() + ": nodes[0] 'Wall'.extras.radiosity.tolerence: unknown key "
-                                                "(valid: tolerance, basis, bake, texel_density)"))
+                                                "(valid: tolerance, basis, bake, texel_density, room, group)"))
       << message;
   EXPECT_FALSE(contains(message, "\n"));
 }

@@ -1,4 +1,5 @@
 #include "jobs/job_spec.h"
+#include "jobs/grid_spec.h"
 #include "jobs/json_guard.h"
 
 #include "engine/core/types.h"
@@ -81,6 +82,13 @@ class SpecReader {
     if (key == "version") return readVersion(value);
     if (key == "limits") return readLimits(value);
     if (key == "lightmap_checker") return readLightmapChecker(value);
+    if (isLightingKey(key)) {
+      try {
+        return readLightingKey(key, value, spec_.options.lighting);
+      } catch (const SpecKeyError& e) {
+        fail(e.key, e.what());
+      }
+    }
     fail(key, "unknown key (valid: " + validKeys() + ")");
   }
 
@@ -88,7 +96,9 @@ class SpecReader {
     std::vector<std::string_view> keys{"version"};
     for (const auto kind : componentKinds()) keys.push_back(kind);
     for (const auto key : numberOptionKeys()) keys.push_back(key);
-    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker"}) keys.push_back(key);
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "maintenance_factor",
+                           "automatic_grids", "grids"})
+      keys.push_back(key);
     return joinedNames(keys);
   }
 

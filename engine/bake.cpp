@@ -4,6 +4,7 @@
 
 #include "engine/core/phase_clock.h"
 #include "engine/core/process_settings.h"
+#include "engine/lighting/lighting_report.h"
 #include "engine/output/atlas.h"
 #include "engine/output/bake_record.h"
 #include "engine/output/convergence_svg.h"
@@ -241,6 +242,10 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
     clock.stop();
   }
 
+  clock.start("lighting");
+  const nlohmann::json lighting = lightingResults(p.scene, p.polygons, *p.visibility, solution, options.lighting, out_dir);
+  clock.stop();
+
   storage::saveSnapshot(store, out_dir / "store.bin");
   store.checkpoint();
   writeBakeRecord(out_dir, scene_path, options, p.polygons.size(), solution.surfaces.size(), p.visibility->report());
@@ -249,7 +254,9 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                     solved.channels ? &*solved.channels : nullptr, resumed, lightmaps.atlas, lightmaps.pages,
                     lightmaps.glb, store, clock, preview};
   summarize(run, t0, summary);
-  writeJson(out_dir / "report.json", reportJson(run, summary));
+  nlohmann::json report = reportJson(run, summary);
+  report["lighting"] = lighting;
+  writeJson(out_dir / "report.json", report);
   return summary;
 }
 

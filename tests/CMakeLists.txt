@@ -111,7 +111,7 @@ add_test(NAME lightmap_reference_converter
           ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/test_converter.py)
 set_tests_properties(lightmap_reference_converter PROPERTIES LABELS reference SKIP_RETURN_CODE 77 TIMEOUT 600
   RESOURCE_LOCK lightmap_reference_venv)
-option(RADIOSITY_REFERENCE_TESTS "compare lightmap texels with Radiance on the Cornell box and the classroom (slow)" OFF)
+option(RADIOSITY_REFERENCE_TESTS "compare lightmap texels and the classroom's work plane with Radiance (slow)" OFF)
 if(RADIOSITY_REFERENCE_TESTS)
   foreach(scene cornell_box.gltf classroom.glb)
     string(REGEX REPLACE "\\..*" "" name ${scene})
@@ -124,6 +124,14 @@ if(RADIOSITY_REFERENCE_TESTS)
     set_tests_properties(lightmap_reference_${name} PROPERTIES LABELS reference SKIP_RETURN_CODE 77 TIMEOUT 3600
       RESOURCE_LOCK lightmap_reference_venv RUN_SERIAL TRUE)
   endforeach()
+  # The classroom's automatic work plane (EN 12464-1's mean and U0) against Radiance at its points.
+  add_test(NAME grid_reference_classroom
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/run.sh ${lightmap_reference_venv}
+            ${CMAKE_CURRENT_SOURCE_DIR}/lightmap_reference/grid_reference.py --radiosity $<TARGET_FILE:radiosity>
+            --scene ${PROJECT_SOURCE_DIR}/tests/data/scenes/classroom.glb
+            --work ${CMAKE_CURRENT_BINARY_DIR}/grid_reference/classroom --max-mean 0.02 --max-u0 0.03)
+  set_tests_properties(grid_reference_classroom PROPERTIES LABELS reference SKIP_RETURN_CODE 77 TIMEOUT 3600
+    RESOURCE_LOCK lightmap_reference_venv RUN_SERIAL TRUE)
 endif()
 # tests/browser: the viewer (viewer/) in Debian's headless chromium, driven by puppeteer-core
 # (tests/tools), against the Cornell box's and the classroom's bakes and a job server's page.

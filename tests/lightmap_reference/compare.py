@@ -70,6 +70,39 @@ def oconv(rad_dir):
         subprocess.run(["oconv", "scene.rad"], cwd=rad_dir, env=env, stdout=f, check=True)
 
 
+def emitter_reflection(bake, rad_dir, info, offset, ab, ad, ds, procs, seed):
+    """The product's emitters also reflect: measures the irradiance on each emissive triangle (a
+    few points each) and reconverts the scene with ρE/π added to its radiance. Returns (info,
+    the reflection's share of the emitted radiance, seconds or None when nothing emits)."""
+    if not (info.emitters and any(np.any(e[3] > 0) for e in info.emitters)):
+        return info, 0.0, None
+    rng = np.random.default_rng(seed + 7)
+    k = max(2, min(16, 512 // len(info.emitters)))
+    ep, en, owner = [], [], []
+    for idx, (tri, n, _, _, _) in enumerate(info.emitters):
+        for _ in range(k):
+            r1, r2 = rng.random(), rng.random()
+            s = np.sqrt(r1)
+            b = np.array([1 - s, s * (1 - r2), s * r2])
+            ep.append(b @ tri + n * offset)
+            en.append(n)
+            owner.append(idx)
+    e_opts = ["-ab", str(min(ab, 6)), "-ad", str(max(256, ad // 2)), "-aa", "0", "-lw", "1e-4",
+              "-dj", "0.7", "-ds", repr(ds)]
+    erg, dt = rtrace(rad_dir, np.array(ep), np.array(en), e_opts, procs)
+    owner = np.array(owner)
+    refl = []
+    for idx, (_, _, _, rho, emit) in enumerate(info.emitters):
+        e_mean = erg[owner == idx].mean(axis=0)
+        refl.append(rho * e_mean / np.pi)
+    refl = np.array(refl)
+    emit_l = np.array([e[4] for e in info.emitters]) / EFFICACY
+    share = float(np.mean((refl @ Y709) / np.maximum(emit_l @ Y709, 1e-300)))
+    info = radiance_scene.convert(os.path.join(bake, "scene.glb"), rad_dir, emitter_reflection=refl)
+    oconv(rad_dir)
+    return info, share, dt
+
+
 def stats(a, ref, mask):
     e = np.abs(a[mask] - ref[mask]) / ref[mask]
     if len(e) == 0:
@@ -156,35 +189,9 @@ def main():
     main_opts = ["-ab", str(a.ab), "-ad", str(a.ad), "-aa", "0", "-lw", repr(a.lw), "-dj", "0.7",
                  "-ds", repr(a.ds), "-dc", "1", "-dt", "0", "-st", "0"]
 
-    # The emitters' own reflection, ρE/π, measured at a few points of each emissive triangle.
-    if info.emitters and any(np.any(e[3] > 0) for e in info.emitters):
-        rng = np.random.default_rng(a.seed + 7)
-        k = max(2, min(16, 512 // len(info.emitters)))
-        ep, en, owner = [], [], []
-        for idx, (tri, n, _, _, _) in enumerate(info.emitters):
-            for _ in range(k):
-                r1, r2 = rng.random(), rng.random()
-                s = np.sqrt(r1)
-                b = np.array([1 - s, s * (1 - r2), s * r2])
-                ep.append(b @ tri + n * offset)
-                en.append(n)
-                owner.append(idx)
-        e_opts = ["-ab", str(min(a.ab, 6)), "-ad", str(max(256, a.ad // 2)), "-aa", "0", "-lw", "1e-4",
-                  "-dj", "0.7", "-ds", repr(a.ds)]
-        erg, dt = rtrace(rad_dir, np.array(ep), np.array(en), e_opts, a.procs)
+    info, share, dt = emitter_reflection(bake, rad_dir, info, offset, a.ab, a.ad, a.ds, a.procs, a.seed)
+    if dt is not None:
         timings["radiance_emitters_s"] = dt
-        owner = np.array(owner)
-        refl = []
-        for idx, (_, _, _, rho, emit) in enumerate(info.emitters):
-            e_mean = erg[owner == idx].mean(axis=0)
-            refl.append(rho * e_mean / np.pi)
-        refl = np.array(refl)
-        emit_l = np.array([e[4] for e in info.emitters]) / EFFICACY
-        share = float(np.mean((refl @ Y709) / np.maximum(emit_l @ Y709, 1e-300)))
-        info = radiance_scene.convert(os.path.join(bake, "scene.glb"), rad_dir, emitter_reflection=refl)
-        oconv(rad_dir)
-    else:
-        share = 0.0
 
     pts = pos + nrm * offset
     rgb_a, timings["radiance_s"] = rtrace(rad_dir, pts, nrm, main_opts, a.procs)

@@ -1,6 +1,8 @@
 #include "engine/output/grid_plan.h"
 
 #include <algorithm>
+#include <limits>
+#include <tuple>
 #include <cmath>
 #include <stdexcept>
 
@@ -87,7 +89,9 @@ GridValues gridValues(const json& grid, const json& lighting) {
   g.origin = vec3(grid.value("origin", json()), g.origin);
   g.u = vec3(grid.value("u", json()), g.u);
   g.v = vec3(grid.value("v", json()), g.v);
-  for (const json& x : grid.value("lux", json::array())) g.lux.push_back(x.is_number() ? x.get<double>() : 0.0);
+  // A point left out (outside an L-shaped room, inside a task area's surrounding band) is null.
+  for (const json& x : grid.value("lux", json::array()))
+    g.lux.push_back(x.is_number() ? x.get<double>() : std::numeric_limits<double>::quiet_NaN());
   if (g.nu <= 0 || g.nv <= 0 || g.lux.size() != size_t(g.nu) * size_t(g.nv))
     throw std::runtime_error("grid '" + g.name + "': " + std::to_string(g.lux.size()) + " lux values for " +
                              std::to_string(g.nu) + " x " + std::to_string(g.nv) + " points");
@@ -106,6 +110,7 @@ std::vector<IsoSegment> isoluxSegments(const GridValues& g, double level) {
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       const double a = value(i, j), b = value(i + 1, j), c = value(i + 1, j + 1), d = value(i, j + 1);
+      if (!std::isfinite(a + b + c + d)) continue;  // a cell with a point left out has no lines
       const int index = (a >= level) | (b >= level) << 1 | (c >= level) << 2 | (d >= level) << 3;
       const auto cross = [&](double lo, double hi) { return hi == lo ? 0.5 : std::clamp((level - lo) / (hi - lo), 0.0, 1.0); };
       const auto edgePoint = [&](int edge) -> std::array<double, 2> {
@@ -132,8 +137,9 @@ LuxScale planScale(const GridValues& g) {
 }
 
 GridPlan drawGridPlan(const GridValues& g) {
-  // The drawn extent: the cells, and the outline where it reaches further.
-  double a0 = -0.5 * g.pu, a1 = (g.nu - 0.5) * g.pu, b0 = -0.5 * g.pv, b1 = (g.nv - 0.5) * g.pv;
+  // The drawn extent: the cells (point (i, j) at origin + (i + ½) pu u + (j + ½) pv v), and the
+  // outline where it reaches further.
+  double a0 = 0.0, a1 = g.nu * g.pu, b0 = 0.0, b1 = g.nv * g.pv;
   for (const auto& p : g.outline) {
     const auto ab = planeCoords(g, p);
     a0 = std::min(a0, ab[0]), a1 = std::max(a1, ab[0]), b0 = std::min(b0, ab[1]), b1 = std::max(b1, ab[1]);
@@ -146,8 +152,8 @@ GridPlan drawGridPlan(const GridValues& g) {
   plan.cell_u_px = g.pu * ppm;
   plan.cell_v_px = g.pv * ppm;
   const double left = 0.5 * (width - plan_w);
-  plan.x0 = left + (-0.5 * g.pu - a0) * ppm;
-  plan.y0 = kMargin + (-0.5 * g.pv - b0) * ppm;
+  plan.x0 = left - a0 * ppm;
+  plan.y0 = kMargin - b0 * ppm;
   plan.legend_top = plan_h + 2 * kMargin;
   plan.image = RgbImage(width, plan.legend_top + legendHeight(), kPaper);
   RgbImage& img = plan.image;
@@ -162,9 +168,15 @@ GridPlan drawGridPlan(const GridValues& g) {
       const int i = std::min(int(fi), std::max(g.nu - 2, 0)), j = std::min(int(fj), std::max(g.nv - 2, 0));
       const int i1 = std::min(i + 1, g.nu - 1), j1 = std::min(j + 1, g.nv - 1);
       const double a = fi - i, b = fj - j;
-      const auto at = [&](int ii, int jj) { return g.lux[size_t(jj) * g.nu + ii]; };
-      const double lux = (1 - a) * (1 - b) * at(i, j) + a * (1 - b) * at(i1, j) + (1 - a) * b * at(i, j1) + a * b * at(i1, j1);
-      img.fillRect(x, y, x + 1, y + 1, falseColour(lux, plan.scale));
+      // The corners left out (null) drop from the weights; nothing left, the paper shows.
+      double lux = 0.0, weight = 0.0;
+      for (const auto& [ii, jj, w] : {std::tuple{i, j, (1 - a) * (1 - b)}, std::tuple{i1, j, a * (1 - b)},
+                                     std::tuple{i, j1, (1 - a) * b}, std::tuple{i1, j1, a * b}}) {
+        const double v = g.lux[size_t(jj) * g.nu + ii];
+        if (std::isfinite(v) && w > 0.0) lux += w * v, weight += w;
+      }
+      const bool nearest_left_out = !std::isfinite(g.lux[size_t(std::lround(fj)) * g.nu + size_t(std::lround(fi))]);
+      if (weight > 0.0 && !nearest_left_out) img.fillRect(x, y, x + 1, y + 1, falseColour(lux / weight, plan.scale));
     }
   const auto px = [&](double i, double j) {
     return std::array<double, 2>{plan.x0 + (i + 0.5) * plan.cell_u_px, plan.y0 + (j + 0.5) * plan.cell_v_px};

@@ -1,10 +1,10 @@
 #pragma once
-// grids/<name>.png: a calculation grid of report.json's `lighting.grids` as a plan. Each cell is
-// filled with its point's false colour (a linear scale from 0 to a round lux above the grid's
-// largest value), isolux lines at the legend's ticks (marching squares over the points) carry
-// their lux, the room's outline is drawn where the room has one, and the legend sits below.
-// Point (i, j) of a grid lies at origin + i·spacing_u·u + j·spacing_v·v and its cell extends
-// half a spacing each way; u runs to the right, v down the picture.
+// grids/<name>.png: a calculation grid of report.json's `lighting.grids` as a plan. The lux is
+// interpolated bilinearly between the points in false colour (a linear scale from 0 to a round
+// lux above the grid's largest value), isolux lines at the legend's ticks (marching squares over
+// the points) carry their lux, the room's outline is drawn where the room has one, and the legend
+// sits below. Point (i, j) of a grid lies at origin + (i + ½)·spacing_u·u + (j + ½)·spacing_v·v,
+// the centre of its cell; u runs to the right, v down the picture. Points left out are null.
 #include "engine/output/false_colour.h"
 
 #include <nlohmann/json.hpp>

@@ -10,8 +10,10 @@
 
 namespace rad {
 
-// At most about `max_points` each, spread evenly over the surface.
-std::vector<IlluminancePoint> ceilingPoints(const Room& room, size_t max_points = 100);
-std::vector<IlluminancePoint> wallPoints(const Room& room, size_t max_points = 150);
+// At most about `max_points` each, spread evenly over the surface. Each is a full point query
+// (tens of thousands of rays): 250 a room cost a 117-room building more than its solve (463 s
+// of CPU against 166 s), and the mean of a smooth field needs far fewer.
+std::vector<IlluminancePoint> ceilingPoints(const Room& room, size_t max_points = 30);
+std::vector<IlluminancePoint> wallPoints(const Room& room, size_t max_points = 30);
 
 }  // namespace rad

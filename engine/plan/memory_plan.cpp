@@ -13,6 +13,11 @@ size_t lightmapPageBytes(int size) { return size_t(size) * size * (3 * sizeof(fl
 // parses them); the vertices are streamed to the file. Checked on the generated buildings at their
 // least budgets (the MemoryBudget tests).
 constexpr size_t kGlbWriterBytesPerTriangle = 64;
+// The preview's float image and the false-colour preview's lux beside it (512 wide, up to 512
+// high at the usual aspects): more than an eighth of a small budget. Without them the least
+// budget of a small building (18 MiB) peaked at 20.7 MiB, in the lightmap stage and the report's
+// pictures.
+constexpr size_t kPreviewBytes = size_t{512} * 512 * (3 * sizeof(float) + sizeof(float));
 
 // The shares of a budget of `budget` bytes, before the mesh's.
 MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size_t glb) {
@@ -24,7 +29,7 @@ MemoryPlan memorySharesOf(size_t budget, const BakeOptions& o, size_t base, size
   while (m.page_size > 256 && lightmapPageBytes(m.page_size) > budget / 8) m.page_size /= 2;
   m.page = lightmapPageBytes(m.page_size);
   m.glb = glb;
-  m.outputs = budget / 8 + m.glb;
+  m.outputs = budget / 8 + m.glb + kPreviewBytes;
   m.store = o.checkpoint_interval_s > 0.0 ? 2 * storeCacheBytes(budget) : 0;
   return m;
 }

@@ -84,14 +84,14 @@ class MemoryBudget : public ::testing::Test {
   }
 
   // A budget whose mesh share is about a third of the mesh an unbounded bake took: the outputs
-  // take an eighth of it and the glb writer's share, the SQLite store's cache and mapped window
-  // another eighth, a 512² page 3.25 MiB.
+  // take an eighth of it, the glb writer's share and the previews' 4 MiB, the SQLite store's cache
+  // and mapped window another eighth, a 512² page 3.25 MiB.
   static long long thirdOfTheMeshBudgetMib(const nlohmann::json& wide_budget, bool sqlite = false) {
     const double base = wide_budget.at("measured_base_bytes").get<double>();
     const double mesh = wide_budget.at("mesh_bytes").get<double>();
     const double glb = wide_budget.at("glb_writer_bytes").get<double>();
     const double left = sqlite ? 6.0 / 8.0 : 7.0 / 8.0;
-    return static_cast<long long>(std::ceil((base + 3.25 * 1048576.0 + glb + 1.5 * mesh / 3.0) / left / 1048576.0));
+    return static_cast<long long>(std::ceil((base + 3.25 * 1048576.0 + 4.0 * 1048576.0 + glb + 1.5 * mesh / 3.0) / left / 1048576.0));
   }
 
   fs::path dir_;

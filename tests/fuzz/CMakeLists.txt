@@ -9,6 +9,8 @@ file(GLOB PHOTOMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/phot
 file(GLOB GLTF_IMPORT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/scene/gltf_*.cpp)
 add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
+  ${PROJECT_SOURCE_DIR}/jobs/grid_spec.cpp
+  ${PROJECT_SOURCE_DIR}/engine/lighting/grid_spacing.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
   ${PROJECT_SOURCE_DIR}/jobs/json_guard.cpp
   ${PROJECT_SOURCE_DIR}/engine/components.cpp

@@ -166,6 +166,8 @@ constexpr std::array kInputGeometries{Named<InputGeometry>{"polygons", InputGeom
                                       Named<InputGeometry>{"triangles", InputGeometry::triangles}};
 constexpr std::array kTexelMethods{Named<TexelMethod>{"gathered", TexelMethod::gathered},
                                    Named<TexelMethod>{"element", TexelMethod::element}};
+constexpr std::array kUnshotLights{Named<UnshotLight>{"ambient", UnshotLight::ambient},
+                                   Named<UnshotLight>{"ignored", UnshotLight::ignored}};
 constexpr std::array kOracles{Named<OracleKind>{"transfer_error", OracleKind::transfer_error, kOracleParameters}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic, kBandParameters},
                                Named<SpectralChoice>{"rgb", SpectralChoice::rgb},
@@ -217,6 +219,7 @@ const std::array kKinds{
     kindOf<kSpectral, &BakeOptions::spectral>("spectral"),
     kindOf<kInputGeometries, &BakeOptions::input_geometry>("input_geometry"),
     kindOf<kTexelMethods, &BakeOptions::lightmap_texels>("lightmap_texels"),
+    kindOf<kUnshotLights, &BakeOptions::unshot_light>("unshot_light"),
 };
 
 const Kind& kindNamed(std::string_view key) {

@@ -44,6 +44,9 @@ enum class InputGeometry { polygons, triangles };
 // What a lightmap texel holds (output/texel_irradiance.h): the light gathered at the texel, or
 // the element function evaluated there.
 enum class TexelMethod { gathered, element };
+// What a shooting solve does with the light still unshot when it stops (solver/unshot_light.h):
+// adds its estimated further bounces as an ambient term, or leaves it out.
+enum class UnshotLight { ambient, ignored };
 
 struct BakeOptions {
   InputGeometry input_geometry = InputGeometry::polygons;
@@ -109,6 +112,7 @@ struct BakeOptions {
   // false: the direct pass only, no shooting. The plan (engine/plan/bake_plan.h) sets it when nothing
   // reflects and nothing emits, so there is no interreflection phase to run.
   bool interreflection = true;
+  UnshotLight unshot_light = UnshotLight::ambient;
 
   // Spectra (engine/spectral): input spectra for materials and lights, and the representation
   // light is carried in (automatic: rgb without spectra, else chosen by projection error).

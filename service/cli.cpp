@@ -98,6 +98,9 @@ constexpr std::string_view kBakeUsage =
     "                         triangles (each triangle its own polygon) (polygons)\n"
     "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
     "  --time-limit S         stop after S seconds of solving (no limit)\n"
+    "  --unshot-light NAME    the light still unshot when shooting stops (available:\n"
+    "                         {unshot_light}): its further bounces estimated as an\n"
+    "                         ambient term, or left out (ambient)\n"
     "  --memory-budget SIZE   keep the bake's resident memory within SIZE (512MiB, 2GiB):\n"
     "                         the mesh's share paged to DIR/checkpoint.sqlite (checkpoints\n"
     "                         off: a coarser mesh where it runs out); a scene that cannot\n"
@@ -193,6 +196,7 @@ constexpr std::array kSharedOptions{
     SharedOption{"--memory-budget", "memory_budget_mib"},
     SharedOption{"--mesh-cache", "mesh_cache_mib"},
     SharedOption{"--lightmap-texels", "lightmap_texels"},
+    SharedOption{"--unshot-light", "unshot_light"},
 };
 constexpr auto kBakeFlags = [] {
   std::array<std::string_view, 6 + kSharedOptions.size()> flags{"--out", "--config", "--points",

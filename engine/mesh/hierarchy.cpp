@@ -328,16 +328,24 @@ Rgb fluxOnPolygon(const SurfaceHierarchy& h, const Frame& frame, int32_t e, Fiel
 
 }  // namespace
 
-Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) {
+Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f) {
   if (h.basis == BasisKind::haar) {
     const Element& root = h.elements[0];
-    return root.unshot * (root.coverage * frame.area());
+    return fieldOf(root, f) * (root.coverage * frame.area());
   }
   // The projection onto the root is not exact on the polygon: the leaves hold the function.
   Rgb flux(0.0);
   for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e)
-    if (h.elements[e].isLeaf()) flux += fluxOnPolygon(h, frame, e, Field::unshot);
+    if (h.elements[e].isLeaf()) flux += fluxOnPolygon(h, frame, e, f);
   return flux;
+}
+
+void addUniformIrradiance(SurfaceHierarchy& h, const Rgb& e, const Rgb& reflectance) {
+  // Coefficient 0 multiplies φ_0 = 1 in every basis.
+  for (Element& el : h.elements) {
+    el.irradiance += e;
+    el.radiosity += reflectance * e;
+  }
 }
 
 std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame) {

@@ -63,8 +63,12 @@ std::vector<Pieces> childPieces(const SurfaceHierarchy& h, int32_t index, const 
 // the children's polynomials over the rectangle (the function extended over the frame).
 void pushPull(SurfaceHierarchy& h, const Rgb& reflectance);
 
-// Unshot flux (lm, RGB) of the whole surface: on the real polygon only.
-Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame);
+// A field's flux (lm, RGB) over the whole surface: on the real polygon only.
+Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f);
+inline Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) { return fieldFlux(h, frame, Field::unshot); }
+// Adds the same irradiance `e` everywhere on the surface (and ρ·e to its radiosity, not to its
+// unshot radiosity). A constant is its own projection, so every level gains it unchanged.
+void addUniformIrradiance(SurfaceHierarchy& h, const Rgb& e, const Rgb& reflectance);
 // For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
 // shooter node built on it must emit.
 std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame);

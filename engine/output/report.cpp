@@ -68,6 +68,16 @@ size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
   return o.solver == SolverKind::shooting && o.links != LinkPolicy::all ? stats.refined_interactions : 0;
 }
 
+// What the solve did with the light still unshot when it stopped (solver/unshot_light.h).
+json unshotLightJson(const BakeOptions& o, const SolveStats& stats) {
+  if (o.solver != SolverKind::shooting) return {{"method", "not applicable (gathering solves to its residual)"}};
+  return {{"method", stats.ambient_applied ? "ambient" : "ignored"},
+          {"unshot_at_stop_lm", stats.unshot_at_stop_lm},
+          {"unshot_share_of_injected", stats.injected_flux_lm > 0.0 ? stats.unshot_at_stop_lm / stats.injected_flux_lm : 0.0},
+          {"ambient_flux_lm", stats.ambient_flux_lm},
+          {"ambient_share_of_interreflected", stats.ambient_scale}};
+}
+
 // The plan's basis, kernel, visibility, solver and links entries with what the solve did: the
 // basis's quadratures, the grid and who answered the shadow queries, counts, and what
 // gathering does to the link policy.
@@ -262,7 +272,8 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
                   {"closed_shots", stats.closed_shots},
                   {"max_closure_deficit", stats.max_closure_deficit},
                   {"max_raw_form_factor_polygon", solution.surfaces.empty() ? 0 : solution.surfaces[stats.max_form_factor_surface].polygon},
-                  {"max_power_created_lm", stats.max_power_created_lm}}},
+                  {"max_power_created_lm", stats.max_power_created_lm},
+                  {"unshot_light", unshotLightJson(options, stats)}}},
       {"lightmaps", {{"pages", lightmapPageUris(run.pages)},
                      {"encoded_pages", encodedPagesJson(run.pages)},
                      {"page_size", atlas.pageSize()},

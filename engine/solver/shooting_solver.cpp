@@ -22,7 +22,8 @@ double secondsSince(Clock::time_point t0) {
 ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& visibility,
                                storage::ElementStore& store, const BakeOptions& options)
     : Solver(scene, polygons, visibility, store, options),
-      links_(mesh_), kept_(mesh_), refiner_(mesh_), direct_(mesh_), queue_(mesh_, links_), checkpoint_(mesh_) {}
+      links_(mesh_), kept_(mesh_), refiner_(mesh_), direct_(mesh_), queue_(mesh_, links_), checkpoint_(mesh_),
+      unshot_light_(mesh_) {}
 
 SolveStats ShootingSolver::solve(const Progress& progress) {
   SolveStats stats;
@@ -61,6 +62,7 @@ SolveStats ShootingSolver::solve(const Progress& progress) {
   }
   stats.top_level_links = links_.total();
   stats.refined_interactions = refiner_.refinedInteractions();
+  if (mesh_.options.interreflection) unshot_light_.apply(stats);
   mesh_.recordMeshBudget(stats);
   std::fill(mesh_.dirty.begin(), mesh_.dirty.end(), 1);
   mesh_.pageOutForOutputs();
@@ -74,6 +76,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
   if (!resumed) {
     const auto t_direct = Clock::now();
     stats.direct_light_pairs = direct_.run();
+    if (mesh_.options.interreflection) unshot_light_.recordDirectPass();
     stats.direct_s += secondsSince(t_direct);
     loop_.injected = queue_.totalUnshot();
     stats.injected_flux_lm = loop_.injected;
@@ -174,12 +177,17 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
 
 void ShootingSolver::saveCheckpoint(const SolveStats& stats, double elapsed_s, bool finished) {
   loop_.refined_interactions = refiner_.refinedInteractions();
+  // Channel-group solves (checkpoints off) keep the luminance solve's records, as the state's.
+  if (mesh_.options.checkpoint_interval_s > 0.0) unshot_light_.put(mesh_.store);
   checkpoint_.save(loop_, stats, elapsed_s, finished);
 }
 
 std::optional<SolverCheckpoint::Resumed> ShootingSolver::loadCheckpoint(SolveStats& stats) {
   const auto resumed = checkpoint_.load(loop_, links_, stats);
-  if (resumed) refiner_.setRefinedInteractions(loop_.refined_interactions);
+  if (resumed) {
+    refiner_.setRefinedInteractions(loop_.refined_interactions);
+    unshot_light_.get(mesh_.store);
+  }
   return resumed;
 }
 

@@ -10,6 +10,7 @@
 #include "engine/solver/shooter_queue.h"
 #include "engine/solver/solver.h"
 #include "engine/solver/solver_checkpoint.h"
+#include "engine/solver/unshot_light.h"
 
 #include <chrono>
 #include <optional>
@@ -43,6 +44,7 @@ class ShootingSolver final : public Solver {
   ShooterQueue queue_;
   SolverCheckpoint checkpoint_;
   LoopState loop_;
+  UnshotLightEstimate unshot_light_;
 };
 
 }  // namespace rad

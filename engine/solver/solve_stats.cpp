@@ -25,6 +25,10 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   for (const SolveStats::ShotSum& sum : part.shot_sums)
     if (total.shot_sums.size() < SolveStats::kMaxShotSums) total.shot_sums.push_back(sum);
   total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);
+  total.unshot_at_stop_lm += part.unshot_at_stop_lm;
+  total.ambient_flux_lm += part.ambient_flux_lm;
+  total.ambient_scale = std::max(total.ambient_scale, part.ambient_scale);
+  total.ambient_applied = total.ambient_applied || part.ambient_applied;
   for (ConvergencePoint c : part.convergence) {
     c.t_s += t_offset;
     c.pass += pass_offset;

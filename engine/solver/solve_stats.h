@@ -49,6 +49,13 @@ struct SolveStats {
   // The largest rise of the total unshot power in one shot (a shot can only lower it when every
   // reflectance is below 1). Shooting only.
   double max_power_created_lm = 0.0;
+  // The light still unshot when shooting stopped (lm, luminance) and, with the ambient estimate
+  // (solver/unshot_light.h), the flux it added and U / (P0 − U), its share of the
+  // interreflection so far. Shooting only.
+  double unshot_at_stop_lm = 0.0;
+  double ambient_flux_lm = 0.0;
+  double ambient_scale = 0.0;
+  bool ambient_applied = false;
   // An enclosed shooter (every link-discovery ray hit a receiving surface) sends all its light
   // somewhere, so its raw sum is 1 up to quadrature. The largest 1 − raw sum of an enclosed
   // shot, whatever its size (enclosed_shots counts them); the shooting solver restores deficits

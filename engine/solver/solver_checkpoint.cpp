@@ -66,6 +66,10 @@ void SolverCheckpoint::save(const LoopState& loop, const SolveStats& stats, doub
                    {"enclosed_shots", stats.enclosed_shots},
                    {"max_form_factor_surface", stats.max_form_factor_surface},
                    {"max_power_created_lm", stats.max_power_created_lm},
+                   {"unshot_at_stop_lm", stats.unshot_at_stop_lm},
+                   {"ambient_flux_lm", stats.ambient_flux_lm},
+                   {"ambient_scale", stats.ambient_scale},
+                   {"ambient_applied", stats.ambient_applied},
                    {"top_level_links", stats.top_level_links},
                    {"refined_interactions", stats.refined_interactions},
                    {"convergence", convergenceToJson(stats.convergence)}}}};
@@ -112,6 +116,10 @@ std::optional<SolverCheckpoint::Resumed> SolverCheckpoint::load(LoopState& loop,
     stats.enclosed_shots = j.value("enclosed_shots", size_t{0});
     stats.max_form_factor_surface = j.at("max_form_factor_surface").get<uint32_t>();
     stats.max_power_created_lm = j.at("max_power_created_lm").get<double>();
+    stats.unshot_at_stop_lm = j.value("unshot_at_stop_lm", 0.0);
+    stats.ambient_flux_lm = j.value("ambient_flux_lm", 0.0);
+    stats.ambient_scale = j.value("ambient_scale", 0.0);
+    stats.ambient_applied = j.value("ambient_applied", false);
     stats.top_level_links = j.at("top_level_links").get<size_t>();
     stats.refined_interactions = j.at("refined_interactions").get<size_t>();
     stats.convergence = convergenceFromJson(j.at("convergence"));

@@ -535,7 +535,8 @@ TEST(HttpAbuse, TheReportIsItsOwnersAndRunsNothing) {
   ASSERT_TRUE(created && created->status == 201) << (created ? created->body : "no answer");
   const std::string id = nlohmann::json::parse(created->body)["id"];
   std::string state;
-  for (const auto end = Clock::now() + 120s; Clock::now() < end && state != "succeeded" && state != "failed";
+  // A Cornell bake takes seconds alone; 300 s leaves room for a loaded CI machine.
+  for (const auto end = Clock::now() + 300s; Clock::now() < end && state != "succeeded" && state != "failed";
        std::this_thread::sleep_for(100ms))
     state = nlohmann::json::parse(alice.Get("/v1/jobs/" + id)->body).value("state", "");
   ASSERT_EQ(state, "succeeded");

@@ -214,38 +214,57 @@ class PhotonTracer {
 // six groups agree within 0.5%; wing B's floor, under the lamp, reads 2.5% low.
 // Shooting only: the gathering solver builds a source's links from the radiosity it has when
 // they are built, and a surface the lamp does not reach has none then (docs/limitations.md).
-TEST(OpenLShapedRoom, WithAWindowMatchesAPhotonTracer) {
-  const std::vector<Quad> quads = lShapedRoom();
+// The L-shaped room solved: each group's incident flux (lm) and the flux that leaves.
+struct LRoomFluxes {
+  std::array<double, kGroups> incident{};
+  double escaped = 0.0;
+  SolveStats stats;
+};
+
+LRoomFluxes solveLRoom(double residual, UnshotLight unshot) {
   Scene scene;
   std::array<uint32_t, kGroups> material{};
   for (int g = 0; g < kGroups; ++g) material[g] = addMaterial(scene, kReflectance[g]);
-  for (const Quad& q : quads) addQuad(scene, q.p[0], q.p[1], q.p[2], q.p[3], material[q.group]);
+  for (const Quad& q : lShapedRoom()) addQuad(scene, q.p[0], q.p[1], q.p[2], q.p[3], material[q.group]);
   scene.lights.push_back(test::pointLight(kLamp, kLampFlux / (4.0 * kPi)));
   BakeOptions o;
-  o.residual = 1e-4;
+  o.residual = residual;
   o.oracle_tolerance = 1e-3;
   o.passes = 2;
+  o.unshot_light = unshot;
   const auto s = test::solveScene(std::move(scene), o);
-  ASSERT_TRUE(s->stats.converged);
-  // Shooters that cannot see the window (wing B's side of the corner) are enclosed and closed;
-  // the others lose light through it.
-  EXPECT_LT(s->stats.max_raw_form_factor_sum, 1.01);
-  EXPECT_LT(s->stats.max_closure_deficit, 0.01);
-
+  LRoomFluxes out;
+  out.stats = s->stats;
   const Solution& sol = s->solver->solution();
-  std::array<double, kGroups> solved{};
   for (uint32_t i = 0; i < sol.surfaces.size(); ++i) {
     const Polygon& p = s->polygons[sol.surfaces[i].polygon];
-    const int g = static_cast<int>(std::find(material.begin(), material.end(), p.material) - material.begin());
-    ASSERT_LT(g, kGroups);
+    const auto g = static_cast<size_t>(std::find(material.begin(), material.end(), p.material) - material.begin());
+    EXPECT_LT(g, kGroups);
     for (const Element& e : sol.hierarchy(i)->elements)
-      if (e.isLeaf()) solved[g] += elementArea(p.frame, e) * e.coverage * luminance(e.irradiance);
+      if (e.isLeaf() && g < kGroups) out.incident[g] += elementArea(p.frame, e) * e.coverage * luminance(e.irradiance);
   }
   double absorbed = 0.0;
-  for (int g = 0; g < kGroups; ++g) absorbed += (1.0 - kReflectance[g]) * solved[g];
-  const double solved_escaped = kLampFlux - absorbed;
+  for (int g = 0; g < kGroups; ++g) absorbed += (1.0 - kReflectance[g]) * out.incident[g];
+  out.escaped = kLampFlux - absorbed;
+  return out;
+}
 
-  const PhotonTally mc = PhotonTracer(quads).trace(2'000'000, 20261223);
+const PhotonTally& lRoomPhotons() {
+  static const PhotonTally tally = PhotonTracer(lShapedRoom()).trace(2'000'000, 20261223);
+  return tally;
+}
+
+TEST(OpenLShapedRoom, WithAWindowMatchesAPhotonTracer) {
+  const LRoomFluxes s = solveLRoom(1e-4, UnshotLight::ambient);
+  ASSERT_TRUE(s.stats.converged);
+  // Shooters that cannot see the window (wing B's side of the corner) are enclosed and closed;
+  // the others lose light through it.
+  EXPECT_LT(s.stats.max_raw_form_factor_sum, 1.01);
+  EXPECT_LT(s.stats.max_closure_deficit, 0.01);
+  const auto& solved = s.incident;
+  const double solved_escaped = s.escaped;
+
+  const PhotonTally& mc = lRoomPhotons();
   for (int g = 0; g < kGroups; ++g) {
     std::printf("[ L room ] %-9s incident %8.2f lm, photon tracer %8.2f lm (%+.2f%%)\n", kGroupName[g], solved[g],
                 mc.incident_lm[g],
@@ -257,6 +276,36 @@ TEST(OpenLShapedRoom, WithAWindowMatchesAPhotonTracer) {
   // so the balance is compared in lumens, within 0.5% of the lamp's flux.
   EXPECT_GT(mc.escaped_lm, 0.0);
   EXPECT_NEAR(solved_escaped, mc.escaped_lm, 5e-3 * kLampFlux);
+}
+
+// Stopped at a residual of 5%, a twentieth of the light the direct pass injected is still
+// unshot. Left out, the interreflected light reads low by about that; its ambient estimate
+// (solver/unshot_light.h) puts its further bounces back where the interreflection went, which
+// in an open room is an extrapolation: against the same photon tracer as above. Measured: the
+// worst group (ceiling A) −6.8% left out, −2.6% with the estimate (−1.3% and +0.9% on the
+// others); the light out of the window 44.0 lm left out, 10.6 with it, 8.6 traced.
+TEST(OpenLShapedRoom, StoppedAtFivePercentTheAmbientTermRestoresTheUnshotLight) {
+  const PhotonTally& mc = lRoomPhotons();
+  const LRoomFluxes ignored = solveLRoom(0.05, UnshotLight::ignored);
+  const LRoomFluxes ambient = solveLRoom(0.05, UnshotLight::ambient);
+  ASSERT_TRUE(ambient.stats.ambient_applied);
+  EXPECT_FALSE(ignored.stats.ambient_applied);
+  EXPECT_GT(ambient.stats.ambient_flux_lm, 0.0);
+  double worst_ignored = 0.0, worst_ambient = 0.0;
+  for (int g = 0; g < kGroups; ++g) {
+    const double e_ignored = ignored.incident[g] / mc.incident_lm[g] - 1.0;
+    const double e_ambient = ambient.incident[g] / mc.incident_lm[g] - 1.0;
+    std::printf("[ L room ] %-9s at residual 0.05: ignored %+.2f%%, ambient %+.2f%%\n", kGroupName[g], 100.0 * e_ignored,
+                100.0 * e_ambient);
+    worst_ignored = std::max(worst_ignored, std::abs(e_ignored));
+    worst_ambient = std::max(worst_ambient, std::abs(e_ambient));
+  }
+  std::printf("[ L room ] out of the window: ignored %.2f lm, ambient %.2f lm, photon tracer %.2f lm\n",
+              ignored.escaped, ambient.escaped, mc.escaped_lm);
+  EXPECT_GT(worst_ignored, 0.05);
+  EXPECT_LT(worst_ambient, 0.03);
+  EXPECT_NEAR(ambient.escaped, mc.escaped_lm, 5e-3 * kLampFlux);
+  EXPECT_GT(std::abs(ignored.escaped - mc.escaped_lm), 5e-3 * kLampFlux);
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, OpenScene, ::testing::Values(SolverKind::shooting, SolverKind::gathering),

@@ -113,7 +113,7 @@ json roomJson(const Room& room, const std::vector<CalcGrid>& grids, const Scene&
 json luminairesJson(const Scene& scene) {
   json out = json::array();
   for (const LuminaireEntry& e : luminaireSchedule(scene))
-    out.push_back({{"file", optionalName(e.file)}, {"luminaire", e.luminaire}, {"lamp_lumens", optionalNumber(e.lamp_lumens)},
+    out.push_back({{"kind", e.kind}, {"file", optionalName(e.file)}, {"luminaire", e.luminaire}, {"lamp_lumens", optionalNumber(e.lamp_lumens)},
                    {"luminaire_lumens", optionalNumber(e.luminaire_lumens)}, {"count", e.count},
                    {"group", optionalName(e.group)}});
   return out;

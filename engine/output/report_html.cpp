@@ -241,15 +241,16 @@ void roomTable(Html& h, const json& rooms) {
 
 void luminaireTable(Html& h, const json& luminaires) {
   h.raw("<h3>Luminaire schedule</h3>");
-  if (luminaires.empty()) return h.raw("<p>No photometric luminaires.</p>");
+  if (luminaires.empty()) return h.raw("<p>No lights and no emissive surfaces.</p>");
   h.raw("<table class=\"luminaires\">");
-  h.headerRow({{"file", false}, {"luminaire", false}, {"lamp lm", true}, {"luminaire lm", true}, {"count", true}, {"group", false}});
+  h.headerRow({{"type", false}, {"file", false}, {"luminaire", false}, {"lamp lm", true}, {"luminaire lm", true}, {"count", true}, {"group", false}});
   h.raw("<tbody>");
   for (size_t k = 0; k < luminaires.size(); ++k) {
     const json& l = luminaires[k];
     const std::string base = "/lighting/luminaires/" + std::to_string(k);
     h.raw("<tr>");
-    h.cell(str(l, "file"));
+    h.cell(str(l, "kind"));
+    h.cell(str(l, "file", "-"));
     h.cell(str(l, "luminaire"));
     h.number(l.value("lamp_lumens", json()), base + "/lamp_lumens", 0);
     h.number(l.value("luminaire_lumens", json()), base + "/luminaire_lumens", 0);

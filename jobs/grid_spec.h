@@ -2,6 +2,7 @@
 // The job spec's lighting keys: "maintenance_factor", "automatic_grids" and "grids" (the user's
 // calculation grids and task areas), read into LightingOptions. docs/job-spec.md is the reference.
 #include "engine/lighting/lighting_options.h"
+#include "engine/lighting/user_grid_json.h"
 
 #include <nlohmann/json.hpp>
 
@@ -12,12 +13,7 @@ namespace rad::jobs {
 
 // A value the lighting keys refuse: the key path ("grids[1].u") and what is wrong, which the
 // spec reader turns into its one-line "<file>: <key>: <what>".
-struct SpecKeyError : std::runtime_error {
-  SpecKeyError(std::string key_path, const std::string& what) : std::runtime_error(what), key(std::move(key_path)) {}
-  std::string key;
-};
-
-constexpr size_t kMaxGridPoints = 1'000'000;
+using SpecKeyError = LightingKeyError;
 
 bool isLightingKey(std::string_view key);
 // Reads one of the lighting keys into `options`. Throws SpecKeyError.

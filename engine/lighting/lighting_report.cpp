@@ -53,7 +53,8 @@ struct Layout {
   std::vector<std::string> notes;
 };
 
-Layout layOut(const std::vector<Room>& rooms, const LightingOptions& options) {
+// `placed`: the grids the glTF nodes place (scene.grids), after the spec's.
+Layout layOut(const std::vector<Room>& rooms, const LightingOptions& options, const std::vector<UserGrid>& placed) {
   Layout l;
   if (options.automatic_grids)
     for (const Room& room : rooms) {
@@ -63,13 +64,16 @@ Layout layOut(const std::vector<Room>& rooms, const LightingOptions& options) {
         l.notes.push_back(room.name + ": no work plane, nothing of its floor lies " +
                           std::to_string(options.wall_band_m) + " m from its walls");
     }
-  for (const UserGrid& spec : options.grids) {
+  std::vector<UserGrid> users = options.grids;
+  users.insert(users.end(), placed.begin(), placed.end());
+  for (const UserGrid& spec : users) {
     l.grids.push_back(userGrid(spec, rooms));
     if (!spec.task_area) continue;
     l.grids.push_back(surroundingGrid(l.grids.back(), spec));
     l.task_areas.push_back({{"name", spec.name}, {"grid", spec.name}, {"surrounding_grid", l.grids.back().name}});
   }
-  // The spec's names are unique (jobs/grid_spec.cpp); one that meets a room's work plane is numbered.
+  // The spec's names are unique (jobs/grid_spec.cpp), and the nodes' (gltf_grids.cpp); one that
+  // meets a room's work plane or the other's is numbered.
   std::set<std::string> names;
   for (CalcGrid& g : l.grids) {
     const std::string base = g.name;
@@ -140,7 +144,7 @@ std::string methodText(const LightingOptions& o) {
 json lightingResults(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
                      const Solution& solution, const LightingOptions& options, const std::filesystem::path& out_dir) {
   const std::vector<Room> rooms = findRooms(scene, polygons);
-  Layout layout = layOut(rooms, options);
+  Layout layout = layOut(rooms, options, scene.grids);
   const double mf = options.maintenance_factor;
   const bool daylight = skyIsOnlyLight(scene);
   if (scene.sky && !daylight)

@@ -98,6 +98,7 @@ void Nodes::importNodeContent(int index, const tinygltf::Node& node, const Mat4&
   if (light != node.extensions.end()) lights_.importLight(index, light->second, world, element);
   const auto ies = node.extensions.find("EXT_lights_ies");
   if (ies != node.extensions.end()) lights_.importIesLight(index, ies->second, world, element);
+  grids_.importNodeGrid(node, world, element, scene_.regions[region].room);
   const std::optional<std::string>& group = scene_.regions[region].group;
   for (size_t l = lights_before; group && l < scene_.lights.size(); ++l) scene_.lights[l].group = *group;
 }

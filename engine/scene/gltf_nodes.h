@@ -2,6 +2,7 @@
 // Internal to the glTF import: the node tree, its transforms, and what each node carries.
 #include "engine/scene/gltf_cameras.h"
 #include "engine/scene/gltf_context.h"
+#include "engine/scene/gltf_grids.h"
 #include "engine/scene/gltf_lights.h"
 #include "engine/scene/gltf_primitives.h"
 #include "engine/scene/gltf_regions.h"
@@ -15,7 +16,8 @@ namespace rad::gltf {
 class Nodes : public ImportContext {
  public:
   Nodes(const ImportContext& context, Primitives& primitives, Regions& regions, Lights& lights, Cameras& cameras)
-      : ImportContext(context), primitives_(primitives), regions_(regions), lights_(lights), cameras_(cameras) {}
+      : ImportContext(context), primitives_(primitives), regions_(regions), lights_(lights), cameras_(cameras),
+        grids_(context) {}
 
   // Imports the default scene's node tree (every root node when the file has no scenes):
   // scene.nodes, and each node's meshes, camera and lights.
@@ -31,6 +33,7 @@ class Nodes : public ImportContext {
   Regions& regions_;
   Lights& lights_;
   Cameras& cameras_;
+  Grids grids_;
 };
 
 }  // namespace rad::gltf

@@ -46,8 +46,10 @@ void Regions::readRegionKey(Region& region, const std::string& key, const tinygl
   } else if (key == "room" || key == "group") {
     if (!v.IsString() || v.Get<std::string>().empty()) fail(where, "expected a non-empty string (a name)");
     (key == "room" ? region.room : region.group) = v.Get<std::string>();
+  } else if (key == "grid") {
+    // A calculation grid, not a region parameter: gltf_grids.cpp reads it.
   } else {
-    fail(where, "unknown key (valid: tolerance, basis, bake, texel_density, room, group)");
+    fail(where, "unknown key (valid: tolerance, basis, bake, texel_density, room, group, grid)");
   }
 }
 

@@ -121,7 +121,8 @@ struct Scene {
   std::optional<OvercastSky> sky;
   std::vector<SceneNode> nodes;  // every node of the imported scene, by glTF index
   std::vector<Camera> cameras;
-  std::vector<Region> regions{Region{}};  // [0] the default; one more per node with region extras
+  std::vector<Region> regions{Region{}};
+  std::vector<UserGrid> grids;  // calculation grids from node extras (source "gltf")  // [0] the default; one more per node with region extras
   std::vector<std::string> warnings;
   uint64_t input_triangles = 0;  // before degenerate triangles were dropped
 

@@ -11,6 +11,7 @@ add_library(fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/jobs/job_spec.cpp
   ${PROJECT_SOURCE_DIR}/jobs/grid_spec.cpp
   ${PROJECT_SOURCE_DIR}/engine/lighting/grid_spacing.cpp
+  ${PROJECT_SOURCE_DIR}/engine/lighting/user_grid_json.cpp
   ${PROJECT_SOURCE_DIR}/jobs/upload_check.cpp
   ${PROJECT_SOURCE_DIR}/jobs/json_guard.cpp
   ${PROJECT_SOURCE_DIR}/engine/components.cpp

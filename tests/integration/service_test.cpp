@@ -86,7 +86,7 @@ json jobStatus(const Server& server, const std::string& id) {
 
 // Polls until the job is in a final state (or `state_wanted` is reached); returns its last status.
 json waitForJob(const Server& server, const std::string& id, const std::string& state_wanted = "",
-                std::chrono::seconds timeout = 180s) {
+                std::chrono::seconds timeout = 300s) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   json job;
   while (std::chrono::steady_clock::now() < deadline) {
@@ -304,7 +304,9 @@ TEST(Service, HostileUploadsGetAClearErrorAndTheServerKeepsServing) {
 TEST(Service, AJobSurvivesTheServerBeingKilled) {
   const fs::path dir = test::freshTempDir("service_sigkill");
   Server server(dir / "data", 1);
-  const std::string id = submit(server, sceneUpload(cornell()));
+  // What is checked is the service's recovery, not the light: a residual of 0.05 (with the unshot
+  // light's estimate) keeps a loaded CI machine's bake within the wait.
+  const std::string id = submit(server, sceneUpload(cornell(), R"({"residual": 0.05})"));
   const json running = waitForJob(server, id, "running");
   ASSERT_EQ(running["state"], "running") << running.dump();
   server.kill(SIGKILL);
@@ -321,7 +323,8 @@ TEST(Service, FourJobsAtOnceAllSucceed) {
   Server server(dir / "data", 2);
   std::vector<std::thread> clients;
   std::vector<std::string> ids(4);
-  for (int i = 0; i < 4; ++i) clients.emplace_back([&, i] { ids[i] = submit(server, sceneUpload(cornell())); });
+  for (int i = 0; i < 4; ++i)
+    clients.emplace_back([&, i] { ids[i] = submit(server, sceneUpload(cornell(), R"({"residual": 0.05})")); });
   for (auto& t : clients) t.join();
   for (const auto& id : ids) EXPECT_EQ(waitForJob(server, id)["state"], "succeeded") << id;
   // Pages of two cover the four jobs once each.

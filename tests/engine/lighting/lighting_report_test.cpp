@@ -60,13 +60,18 @@ TEST(LightingReport, GridsRoomsAndScheduleOfTwoRooms) {
   desk.v = {0.0, 0.0, 0.8};
   desk.task_area = true;
   options.grids.push_back(desk);
+  // A glTF node's grid of the same name (gltf_grids.cpp) comes after the spec's, numbered.
+  UserGrid placed = desk;
+  placed.task_area = false;
+  placed.source = "gltf";
+  solved->scene.grids.push_back(placed);
   const auto dir = test::freshTempDir("lighting_report_two_rooms");
   const json l = lightingResults(solved->scene, solved->polygons, *solved->vis, solved->solver->solution(), options, dir);
   ASSERT_TRUE(allFinite(l));
   EXPECT_EQ(l["maintenance_factor"], 0.8);
   ASSERT_EQ(l["rooms"].size(), 2u);
   EXPECT_NEAR(l["rooms"][0]["floor_area_m2"].get<double>(), 16.0, 1e-6);
-  ASSERT_EQ(l["grids"].size(), 4u);  // two work planes, the desk and its surrounding band
+  ASSERT_EQ(l["grids"].size(), 5u);  // two work planes, the desk and its surrounding band, the node's
   const json& plane = l["grids"][0];
   EXPECT_EQ(plane["name"], "room 1 work plane");
   EXPECT_EQ(plane["room"], "room 1");
@@ -98,7 +103,9 @@ TEST(LightingReport, GridsRoomsAndScheduleOfTwoRooms) {
   EXPECT_GT(nulls, 0u);
   EXPECT_GT(l["rooms"][0]["wall_mean_lux"].get<double>(), 0.0);
   EXPECT_GT(l["rooms"][0]["ceiling_mean_lux"].get<double>(), 0.0);
-  EXPECT_EQ(l["rooms"][0]["grids"], json({"room 1 work plane", "desk", "desk surrounding"}));
+  EXPECT_EQ(l["rooms"][0]["grids"], json({"room 1 work plane", "desk", "desk surrounding", "desk (2)"}));
+  EXPECT_EQ(l["grids"][4]["name"], "desk (2)");
+  EXPECT_EQ(l["grids"][4]["source"], "gltf");
   ASSERT_EQ(l["luminaires"].size(), 1u);
   EXPECT_EQ(l["luminaires"][0]["count"], 2);
   EXPECT_NEAR(l["luminaires"][0]["luminaire_lumens"].get<double>(), 4.0 * std::numbers::pi * 300.0, 1e-6);

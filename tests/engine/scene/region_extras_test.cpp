@@ -105,7 +105,7 @@ TEST(RegionExtras, UnknownKeyNamesTheFileTheNodeAndTheValidKeys) {
   const auto path = b.write("region_unknown_key");
   const std::string message = refusal(path);
   EXPECT_TRUE(contains(message, path.string() + ": nodes[0] 'Wall'.extras.radiosity.tolerence: unknown key "
-                                                "(valid: tolerance, basis, bake, texel_density, room, group)"))
+                                                "(valid: tolerance, basis, bake, texel_density, room, group, grid)"))
       << message;
   EXPECT_FALSE(contains(message, "\n"));
 }

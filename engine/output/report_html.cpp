@@ -142,6 +142,13 @@ void summarySection(Html& h, const json& r) {
   h.raw("</tr>");
   row("unshot fraction", result, "unshot_fraction", "/result", 5);
   row("residual estimate", result, "residual_estimate", "/result", 5);
+  // What the solve did with the light still unshot when it stopped (engine/solver/unshot_light.h).
+  const json unshot = result.value("unshot_light", json::object());
+  h.raw("<tr><th>unshot light</th>");
+  h.cell(str(unshot, "method", "-"));
+  h.raw("</tr>");
+  if (unshot.value("method", "") == "ambient")
+    row("its ambient estimate (lm)", unshot, "ambient_flux_lm", "/result/unshot_light", 1);
   row("elements", result, "elements", "/result", 0);
   row("injected flux (lm)", result, "injected_flux_lm", "/result", 1);
   row("rays cast", result, "rays_cast", "/result", 0);

@@ -23,7 +23,7 @@ double channelScale(double unshot, double direct_unshot) {
 
 void UnshotLightEstimate::recordDirectPass() {
   const size_t n = mesh_.solution.surfaces.size();
-  direct_flux_.assign(n, Rgb(0.0));
+  direct_flux_.assign(n, Rgb(0.0));  // the size it has: no allocation
   direct_unshot_ = Rgb(0.0);
   for (uint32_t s = 0; s < n; ++s) {
     mesh_.pager.pin(s);
@@ -38,7 +38,8 @@ void UnshotLightEstimate::recordDirectPass() {
 
 void UnshotLightEstimate::apply(SolveStats& stats) {
   const size_t n = mesh_.solution.surfaces.size();
-  std::vector<Rgb> reached(n, Rgb(0.0));
+  std::vector<Rgb>& reached = reached_;
+  reached.assign(n, Rgb(0.0));
   Rgb unshot(0.0);
   for (uint32_t s = 0; s < n; ++s) {
     mesh_.pager.pin(s);

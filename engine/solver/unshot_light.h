@@ -16,7 +16,10 @@ namespace rad {
 
 class UnshotLightEstimate {
  public:
-  explicit UnshotLightEstimate(SolverMesh& mesh) : mesh_(mesh) {}
+  // Its per-surface arrays are allocated here, with the solver's starting mesh, so that a memory
+  // budget's measured base counts them.
+  explicit UnshotLightEstimate(SolverMesh& mesh)
+      : mesh_(mesh), direct_flux_(mesh.solution.surfaces.size()), reached_(mesh.solution.surfaces.size()) {}
 
   // After a direct pass: every surface's irradiance flux and the scene's unshot flux (P0).
   void recordDirectPass();
@@ -32,6 +35,7 @@ class UnshotLightEstimate {
  private:
   SolverMesh& mesh_;
   std::vector<Rgb> direct_flux_;  // per surface, lm
+  std::vector<Rgb> reached_;      // per surface: what the interreflection brought it (apply's)
   Rgb direct_unshot_{0.0};        // P0, lm
   bool recorded_ = false;
   bool changed_ = false;

@@ -340,11 +340,24 @@ Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f) {
   return flux;
 }
 
-void addUniformIrradiance(SurfaceHierarchy& h, const Rgb& e, const Rgb& reflectance) {
-  // Coefficient 0 multiplies φ_0 = 1 in every basis.
-  for (Element& el : h.elements) {
-    el.irradiance += e;
-    el.radiosity += reflectance * e;
+void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance) {
+  const int n = h.functions();
+  for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e) {
+    if (n == 1) {
+      Element& el = h.elements[e];
+      const Rgb added = share * el.irradiance;
+      el.irradiance += added;
+      el.radiosity += reflectance * added;
+      continue;
+    }
+    Coeffs irradiance = h.coeffs(e, Field::irradiance), radiosity = h.coeffs(e, Field::radiosity);
+    for (int k = 0; k < n; ++k) {
+      const Rgb added = share * irradiance[k];
+      irradiance[k] += added;
+      radiosity[k] += reflectance * added;
+    }
+    h.setCoeffs(e, Field::irradiance, irradiance);
+    h.setCoeffs(e, Field::radiosity, radiosity);
   }
 }
 

@@ -66,9 +66,10 @@ void pushPull(SurfaceHierarchy& h, const Rgb& reflectance);
 // A field's flux (lm, RGB) over the whole surface: on the real polygon only.
 Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f);
 inline Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) { return fieldFlux(h, frame, Field::unshot); }
-// Adds the same irradiance `e` everywhere on the surface (and ρ·e to its radiosity, not to its
-// unshot radiosity). A constant is its own projection, so every level gains it unchanged.
-void addUniformIrradiance(SurfaceHierarchy& h, const Rgb& e, const Rgb& reflectance);
+// Adds `share` (per channel) of the irradiance the surface has, everywhere, and ρ times that to
+// its radiosity (not to its unshot radiosity). The projections are linear, so every level and
+// coefficient is scaled alike.
+void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance);
 // For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
 // shooter node built on it must emit.
 std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame);

@@ -38,15 +38,21 @@ void UnshotLightEstimate::recordDirectPass() {
 
 void UnshotLightEstimate::apply(SolveStats& stats) {
   const size_t n = mesh_.solution.surfaces.size();
-  std::vector<Rgb>& reached = reached_;
-  reached.assign(n, Rgb(0.0));
-  Rgb unshot(0.0);
+  // Per surface, the interreflected share of its irradiance flux, w_r / E_r (0 where it has none).
+  std::vector<Rgb>& share = reached_;
+  share.assign(n, Rgb(0.0));
+  Rgb unshot(0.0), reached(0.0);
   for (uint32_t s = 0; s < n; ++s) {
     mesh_.pager.pin(s);
     const Frame& frame = mesh_.polygons[mesh_.solution.surfaces[s].polygon].frame;
     const SurfaceHierarchy& h = mesh_.solution.hierarchies[s];
     unshot += unshotFlux(h, frame);
-    if (recorded_) reached[s] = glm::max(fieldFlux(h, frame, Field::irradiance) - direct_flux_[s], Rgb(0.0));
+    if (recorded_) {
+      const Rgb e = fieldFlux(h, frame, Field::irradiance);
+      const Rgb w = glm::max(e - direct_flux_[s], Rgb(0.0));
+      for (int c = 0; c < 3; ++c) share[s][c] = e[c] > 0.0 ? std::min(w[c] / e[c], 1.0) : 0.0;
+      reached += share[s] * e;
+    }
     mesh_.pager.release();
   }
   stats.unshot_at_stop_lm = luminance(unshot);
@@ -55,19 +61,14 @@ void UnshotLightEstimate::apply(SolveStats& stats) {
                   channelScale(unshot.b, direct_unshot_.b)};
   if (!(std::isfinite(scale.r) && std::isfinite(scale.g) && std::isfinite(scale.b)))
     throw std::runtime_error("solver: the unshot light's estimate is not finite");
-  Rgb added(0.0);
   for (uint32_t s = 0; s < n; ++s) {
-    if (!(reached[s].r > 0.0 || reached[s].g > 0.0 || reached[s].b > 0.0)) continue;
-    const Surface& surface = mesh_.solution.surfaces[s];
-    const double area = mesh_.polygons[surface.polygon].area;
-    if (!(area > 0.0)) continue;
+    if (!(share[s].r > 0.0 || share[s].g > 0.0 || share[s].b > 0.0)) continue;
     mesh_.pager.pin(s);
-    addUniformIrradiance(mesh_.solution.hierarchies[s], scale * reached[s] / area, surface.reflectance);
+    addIrradianceShare(mesh_.solution.hierarchies[s], scale * share[s], mesh_.solution.surfaces[s].reflectance);
     mesh_.markDirty(s);
     mesh_.pager.release();
-    added += scale * reached[s];
   }
-  stats.ambient_flux_lm = luminance(added);
+  stats.ambient_flux_lm = luminance(scale * reached);
   stats.ambient_scale = channelScale(luminance(unshot), luminance(direct_unshot_));
   stats.ambient_applied = true;
 }

@@ -4,9 +4,11 @@
 // ambient estimate (Cohen et al. 1988's ambient term, made local): per unit of power shot net
 // (P0 − U: the unshot flux after the direct pass less what is still unshot), the
 // interreflection so far brought each surface r the flux w_r; the U still unshot is taken to
-// reach the same surfaces in the same proportions over its own bounces, so r gains the uniform
-// irradiance U / (P0 − U) · w_r / A_r, per channel. Exact in a closed room of one reflectance
-// (a furnace); a room the interreflection never reached gains nothing.
+// reach the same surfaces in the same proportions over its own bounces, so r gains the flux
+// U / (P0 − U) · w_r, per channel, spread as the light r has: its irradiance is scaled by
+// 1 + U / (P0 − U) · w_r / E_r. Exact in a closed room of one reflectance (a furnace); what no
+// light reached gains nothing, a sealed room or the part of a floor that runs under a wall into
+// a dark one (a uniform addition lit it).
 #include "engine/solver/solve_stats.h"
 #include "engine/solver/solver_mesh.h"
 

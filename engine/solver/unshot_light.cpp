@@ -22,6 +22,8 @@ double channelScale(double unshot, double direct_unshot) {
 }  // namespace
 
 void UnshotLightEstimate::recordDirectPass() {
+  // Left out, only the light still unshot is reported (apply), which needs no record.
+  if (mesh_.options.unshot_light != UnshotLight::ambient) return;
   const size_t n = mesh_.solution.surfaces.size();
   direct_flux_.assign(n, Rgb(0.0));  // the size it has: no allocation
   direct_unshot_ = Rgb(0.0);

@@ -4,6 +4,7 @@
 
 #include "tests/engine/scene_fixtures.h"
 #include "tests/engine/solved_scene.h"
+#include "tests/stability/stability_checks.h"
 
 #include <gtest/gtest.h>
 
@@ -21,10 +22,7 @@ constexpr double kFlux = 1000.0;  // lm
 const Vec3 kRoom(4, 3, 5);
 const Vec3 kLight(1.7, 2.1, 3.2);
 
-double closedRoomMean(double rho) {
-  const double area = 2.0 * (kRoom.x * kRoom.y + kRoom.x * kRoom.z + kRoom.y * kRoom.z);
-  return kFlux / (area * (1.0 - rho));
-}
+double closedRoomMean(double rho) { return test::closedRoomMeanLux(kFlux, test::boxArea(kRoom.x, kRoom.y, kRoom.z), rho); }
 
 // A coarse mesh and one pass: the mean is a global balance the mesh does not change.
 BakeOptions coarse(double residual, UnshotLight unshot) {

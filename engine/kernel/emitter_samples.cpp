@@ -68,16 +68,19 @@ double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
 namespace rad {
 
 double kernelWeightedVisibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
-                                     const std::vector<Vec3>& samples, const Vec3& emitter_normal) {
+                                     const std::vector<Vec3>& samples, const Vec3& emitter_normal,
+                                     std::span<const double> brightness) {
   double total = 0.0, visible = 0.0;
-  for (const Vec3& y : samples) {
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const Vec3& y = samples[k];
     const Vec3 d = y - from;
     const double r2 = glm::dot(d, d);
     const double w = r2 > 0.0 ? std::max(0.0, glm::dot(n, d)) * std::max(0.0, -glm::dot(emitter_normal, d)) / (r2 * r2)
                               : 0.0;
     if (!(w > 0.0)) continue;
     total += w;
-    if (!vis.occluded(from, y)) visible += w;
+    const double b = brightness.empty() ? 1.0 : brightness[k];
+    if (b > 0.0 && !vis.occluded(from, y)) visible += w * b;
   }
   return total > 0.0 ? visible / total : 1.0;
 }

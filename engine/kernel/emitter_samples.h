@@ -4,6 +4,7 @@
 #include "engine/mesh/hierarchy.h"
 #include "engine/visibility/visibility.h"
 
+#include <span>
 #include <vector>
 
 namespace rad {
@@ -34,7 +35,11 @@ double visibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
 
 // As visibleFraction, each sample weighted by the point-to-point kernel cos cos / r² toward it:
 // over a large emitter the visible part's share of the light, not of the area.
+// With `brightness` (one per sample: the emitter's radiosity there over its mean), each visible
+// sample counts that much: the share of the light a uniform emitter would send that arrives,
+// which exceeds 1 where the visible part is the brighter and is 0 where only dark parts are seen.
 double kernelWeightedVisibleFraction(const Visibility& vis, const Vec3& from, const Vec3& n,
-                                     const std::vector<Vec3>& samples, const Vec3& emitter_normal);
+                                     const std::vector<Vec3>& samples, const Vec3& emitter_normal,
+                                     std::span<const double> brightness = {});
 
 }  // namespace rad

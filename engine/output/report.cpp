@@ -271,6 +271,7 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
                   {"max_raw_form_factor_sum", stats.max_raw_form_factor_sum},
                   {"closed_shots", stats.closed_shots},
                   {"max_closure_deficit", stats.max_closure_deficit},
+                  {"closure_loss_share", stats.enclosed_shot_lm > 0.0 ? stats.enclosed_lost_lm / stats.enclosed_shot_lm : 0.0},
                   {"max_raw_form_factor_polygon", solution.surfaces.empty() ? 0 : solution.surfaces[stats.max_form_factor_surface].polygon},
                   {"max_power_created_lm", stats.max_power_created_lm},
                   {"unshot_light", unshotLightJson(options, stats)}}},

@@ -61,8 +61,11 @@ size_t GatheringSolver::startFromEmission() {
 
 std::vector<ReceiverLinks> GatheringSolver::linksFrom(uint32_t source, double injected_flux, SolveStats& stats) {
   // The oracle weighs a transfer by the radiosity the shooter has not shot: here all it has.
-  for (Element& e : mesh_.solution.hierarchies[source].elements) e.unshot = e.radiosity;
-  const std::vector<uint32_t> receivers = links_.of(source);
+  SurfaceHierarchy& h = mesh_.solution.hierarchies[source];
+  for (Element& e : h.elements) e.unshot = e.radiosity;
+  const Frame& frame = mesh_.polygons[mesh_.solution.surfaces[source].polygon].frame;
+  const int rays = linkRays(mesh_.options, luminance(unshotFlux(h, frame)), injected_flux);
+  const std::vector<uint32_t> receivers = links_.of(source, rays);
   std::vector<ReceiverLinks> links;
   // No closure here (setClosure(false) in the constructor): the kernels serve every later
   // radiosity of the source, and a scale fitted to one distribution over-delivers for another (a

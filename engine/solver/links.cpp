@@ -17,6 +17,7 @@ namespace {
 
 // Closes an enclosed surface's links record (no surface has this index).
 constexpr uint32_t kEnclosedMark = 0xFFFFFFFFu;
+constexpr double kEnclosedShare = 2048.0;
 
 }  // namespace
 
@@ -27,7 +28,18 @@ LinkSet::LinkSet(SolverMesh& mesh) : mesh_(mesh) {
   enclosed_.assign(n, 0);
 }
 
-DiscoveredLinks LinkSet::discover(uint32_t surface) const {
+int linkRays(const BakeOptions& options, double shot_lm, double injected_lm) {
+  // 3 expected hits on a receiver of form factor f = 0.1 ε P0 / Φ: n f = 3.
+  constexpr double kExpectedHits = 3.0, kToleranceShare = 0.1;
+  constexpr int kMostLinkRays = 1 << 18;
+  const int least = std::max(16, options.link_rays);
+  const double found_share = kToleranceShare * options.oracle_tolerance * injected_lm;
+  if (!(shot_lm > 0.0) || !(found_share > 0.0)) return least;
+  const double wanted = std::ceil(kExpectedHits * shot_lm / found_share);
+  return std::max(least, static_cast<int>(std::min<double>(wanted, kMostLinkRays)));
+}
+
+DiscoveredLinks LinkSet::discover(uint32_t surface, int link_rays) const {
   const Surface& s = mesh_.solution.surfaces[surface];
   const Polygon& p = mesh_.polygons[s.polygon];
   std::vector<double> cdf;
@@ -39,8 +51,8 @@ DiscoveredLinks LinkSet::discover(uint32_t surface) const {
   Vec3 a, b;
   orthonormalBasis(s.normal, a, b);
   std::vector<uint32_t> seen;  // every hit's receiver, once per ray
-  bool escaped = false;
-  const int rays = std::max(16, mesh_.options.link_rays);
+  int escaped = 0;
+  const int rays = std::max(16, link_rays);
   for (int k = 0; k < rays; ++k) {
     const uint64_t i = static_cast<uint64_t>(k) + 1;
     const double pick = radicalInverse(i, 2) * total;
@@ -54,13 +66,16 @@ DiscoveredLinks LinkSet::discover(uint32_t surface) const {
     const auto hit = mesh_.vis.intersect(origin + mesh_.vis.epsilon() * s.normal, dir, mesh_.vis.epsilon(),
                                     std::numeric_limits<double>::infinity());
     // To the sky, or onto a side that receives nothing.
-    if (!hit || mesh_.solution.surface_of[hit->polygon][hit->back ? 1 : 0] < 0) escaped = true;
+    if (!hit || mesh_.solution.surface_of[hit->polygon][hit->back ? 1 : 0] < 0) ++escaped;
     if (hit) appendSurfacesAt(mesh_.solution, mesh_.polygons, *hit, seen);
   }
   std::erase(seen, surface);
   std::sort(seen.begin(), seen.end());
   DiscoveredLinks links;
-  links.enclosed = !escaped;
+  // Enclosed: fewer escaped than one in kEnclosedShare, the evidence 2,048 rays with none out give.
+  // Of the many rays a bright shooter casts, a few graze past a wall from a point closer to it
+  // than the rays' start offset (66 shots of a triangulated closed box were called open).
+  links.enclosed = static_cast<double>(escaped) * kEnclosedShare < static_cast<double>(rays);
   links.rays = static_cast<uint32_t>(rays);
   for (size_t i = 0; i < seen.size();) {
     size_t j = i;
@@ -106,7 +121,7 @@ void LinkSet::findMutual() {
   }
 }
 
-const std::vector<uint32_t>& LinkSet::of(uint32_t surface) {
+const std::vector<uint32_t>& LinkSet::of(uint32_t surface, int rays) {
   if (!links_found_ && mesh_.options.mutual_link_share > 0.0) findMutual();
   if (!known_[surface]) {
     const storage::RecordKey key{storage::RecordKind::links, surface};
@@ -119,7 +134,7 @@ const std::vector<uint32_t>& LinkSet::of(uint32_t surface) {
       enclosed_[surface] = !links_[surface].empty() && links_[surface].back() == kEnclosedMark;
       if (enclosed_[surface]) links_[surface].pop_back();
     } else {
-      DiscoveredLinks found = discover(surface);
+      DiscoveredLinks found = discover(surface, rays);
       links_[surface] = std::move(found.receivers);
       enclosed_[surface] = found.enclosed;
       std::vector<uint32_t> record = links_[surface];

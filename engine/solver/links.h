@@ -32,18 +32,21 @@ struct DiscoveredLinks {
   std::vector<uint32_t> receivers;  // ascending
   std::vector<uint32_t> hits;       // how many of the rays hit each receiver
   uint32_t rays = 0;
-  bool enclosed = false;  // every ray hit a receiving side: no light leaves the scene
+  bool enclosed = false;  // (almost) every ray hit a receiving side: no light leaves the scene
 };
 
 class LinkSet {
  public:
   explicit LinkSet(SolverMesh& mesh);
 
-  // The surfaces `surface` sends light to, from the store or found now. With mutual links
-  // (mutual_link_share > 0) every surface's list is found at the first call (findMutual).
-  const std::vector<uint32_t>& of(uint32_t surface);
+  // The surfaces `surface` sends light to, from the store or found now with `rays` link rays
+  // (linkRays). With mutual links (mutual_link_share > 0) every surface's list is found at the
+  // first call (findMutual), with the option's link_rays each.
+  const std::vector<uint32_t>& of(uint32_t surface, int rays);
+  const std::vector<uint32_t>& of(uint32_t surface) { return of(surface, mesh_.options.link_rays); }
   // What `surface`'s own rays find now (--links none: at every shot, kept nowhere).
-  DiscoveredLinks discover(uint32_t surface) const;
+  DiscoveredLinks discover(uint32_t surface, int rays) const;
+  DiscoveredLinks discover(uint32_t surface) const { return discover(surface, mesh_.options.link_rays); }
   // Every ray of the surface hit a receiving side (known once `of` has run for it).
   bool enclosed(uint32_t surface) const { return enclosed_[surface]; }
   bool known(uint32_t surface) const { return known_[surface]; }
@@ -63,6 +66,12 @@ class LinkSet {
   std::vector<char> enclosed_;  // per surface, with links_
   size_t total_links_ = 0;
 };
+
+// How many link rays a shooter of `shot_lm` casts when the bake injected `injected_lm`: enough
+// that a receiver which would take a tenth of the oracle's tolerance from the shot is found with
+// probability 95% (3 expected hits), and at least the option's link_rays. A fixed 2,048 found
+// 238 of the 1,046 surfaces a classroom's luminaire lights: 6% of its light fell on none.
+int linkRays(const BakeOptions& options, double shot_lm, double injected_lm);
 
 // --links all: each surface's refined interactions, kept after its first shot of a pass. Their
 // bytes count in the mesh's (SolverMesh::kept_link_bytes).

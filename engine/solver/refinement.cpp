@@ -184,19 +184,50 @@ double unshotSpread(const ShooterNode& node, const SurfaceHierarchy& h) {
   return hi > lo ? hi - lo : 0.0;
 }
 
-// The transfer is about to be deposited while the shooter is partly hidden: its four shadow-ray
-// samples give the visible share in quarters only, which is the penumbra's error once the
-// elements are small. The deposit's visibility is taken again from a finer grid on the shooter.
-void seePenumbraFinely(const Visibility& vis, const ShooterNode& shooter, const Frame& sf, const Vec3& shooter_normal,
-                       BasisKind receiver_basis, const Vec3& receiver_normal, const std::vector<QuadPoint>& points,
-                       const std::vector<double>& unoccluded_g, const std::vector<Rgb>& unoccluded_e,
-                       std::vector<double>& g, std::vector<Rgb>& e, double& mean, BasisValues& projected, int order) {
+// The unshot luminance of the shooter's leaf that holds frame point st, below `element`.
+double unshotAt(const SurfaceHierarchy& h, int32_t element, const Vec2& st) {
+  while (!h.elements[element].isLeaf()) {
+    const Element& e = h.elements[element];
+    int32_t next = -1;
+    for (int32_t c = 0; c < e.child_count && next < 0; ++c) {
+      const Element& child = h.elements[e.first_child + c];
+      if (st.x >= child.s0 && st.x <= child.s1 && st.y >= child.t0 && st.y <= child.t1) next = e.first_child + c;
+    }
+    if (next < 0) break;
+    element = next;
+  }
+  return luminance(h.elements[element].unshot);
+}
+
+// Each sample's unshot radiosity over the node's mean, where the node spans leaves (else none:
+// below a leaf the Haar shooter is uniform, and a higher-order one has its cells).
+std::vector<double> sampleBrightness(const ShooterNode& shooter, const SurfaceHierarchy& sh, const Frame& sf,
+                                     const std::vector<Vec3>& samples) {
+  const double mean = luminance(shooter.unshot);
+  if (shooter.element < 0 || sh.elements[shooter.element].isLeaf() || !(mean > 0.0)) return {};
+  std::vector<double> brightness;
+  brightness.reserve(samples.size());
+  for (const Vec3& y : samples) brightness.push_back(unshotAt(sh, shooter.element, sf.local(y)) / mean);
+  return brightness;
+}
+
+// The transfer is about to be deposited while the shooter is partly or wholly hidden: its four
+// shadow-ray samples give the visible share in quarters only, which is the penumbra's error once
+// the elements are small. The deposit's visibility is taken again from a finer grid on the
+// shooter, each sample weighted by the unshot light there: the samples a finer grid adds can see
+// a part of the shooter the light has not reached (the dark room's half of a shared ceiling).
+void seePenumbraFinely(const Visibility& vis, const ShooterNode& shooter, const SurfaceHierarchy& sh, const Frame& sf,
+                       const Vec3& shooter_normal, BasisKind receiver_basis, const Vec3& receiver_normal,
+                       const std::vector<QuadPoint>& points, const std::vector<double>& unoccluded_g,
+                       const std::vector<Rgb>& unoccluded_e, std::vector<double>& g, std::vector<Rgb>& e, double& mean,
+                       BasisValues& projected, int order) {
   const std::vector<Vec3> samples =
       penumbraSamples(sf, shooter.rect, shooter.pieces, shooter_normal, vis.epsilon(), kPenumbraSamplesPerAxis);
+  const std::vector<double> brightness = sampleBrightness(shooter, sh, sf, samples);
   for (size_t q = 0; q < points.size(); ++q) {
     if (!points[q].inside || !(unoccluded_g[q] > 0.0)) continue;
     const double v = kernelWeightedVisibleFraction(vis, points[q].x + vis.epsilon() * receiver_normal, receiver_normal,
-                                                   samples, shooter_normal);
+                                                   samples, shooter_normal, brightness);
     g[q] = unoccluded_g[q] * v;
     if (!e.empty()) e[q] = unoccluded_e[q] * v;
   }
@@ -332,6 +363,10 @@ double Refiner::transfer(uint32_t shooter, const std::vector<uint32_t>& receiver
   }
   const bool close = restore_closure_ && enclosed && form_factor_sum > 0.0 && deficit > 0.0 && deficit < kClosureDeficit;
   const double scale = form_factor_sum > 1.0 || close ? 1.0 / form_factor_sum : 1.0;
+  if (enclosed && shot_flux > 0.0) {
+    stats.enclosed_shot_lm += shot_flux;
+    stats.enclosed_lost_lm += shot_flux * std::max(0.0, 1.0 - scale * form_factor_sum);
+  }
   if (close) ++stats.closed_shots;
   if (scale != 1.0 && keep)
     for (auto& r : *keep)
@@ -391,9 +426,10 @@ void Refiner::refine(const ShooterNode& shooter, uint32_t receiver, int32_t elem
   const double area = rectArea(rf, rect);
   // The oracle: L2 projection error of the received energy, weighted by the power carried.
   const double error_receiver = b * area * residual;
-  // Partial visibility, or every ray blocked from a shooter larger than the receiver: its parts'
-  // own rays may see round the blocker (a penumbra that the parent's few samples call umbra).
-  const bool hidden = !any_visible && any_blocked && rectDiameter(sf, shooter.rect) > rectDiameter(rf, rect);
+  // Partial visibility, or every ray blocked: the shooter's parts' own rays may see round the
+  // blocker (a penumbra that the parent's few samples call umbra). Whatever the two sizes: a
+  // ceiling's four root samples each just above a luminaire hide the whole floor from it.
+  const bool hidden = !any_visible && any_blocked;
   const double error_visibility = any_visible && any_blocked ? b * area * mean
                                   : hidden                   ? b * area * unoccluded_mean
                                                              : 0.0;
@@ -431,7 +467,7 @@ void Refiner::refine(const ShooterNode& shooter, uint32_t receiver, int32_t elem
   if (error_source > eps && shooter.element >= 0 && !sh.elements[shooter.element].isLeaf())
     return refineShooter();
   if (std::max(error_receiver, error_visibility) > eps) {
-    if (error_visibility > error_receiver && shooter_larger && shooter_splittable) return refineShooter();
+    if (error_visibility > error_receiver && (shooter_larger || hidden) && shooter_splittable) return refineShooter();
     if (receiver_splittable) return refineReceiver();
     if (shooter_splittable && error_visibility > 0.0) return refineShooter();
   }
@@ -448,9 +484,13 @@ void Refiner::refine(const ShooterNode& shooter, uint32_t receiver, int32_t elem
   }
   // The re-trace changes the deposit by less than the visibility error bound; where that bound
   // is a small share of the tolerance (most later, weaker shots in a furnished room), the four
-  // samples are kept: the re-trace is then most of the solve's rays for no visible gain.
-  if (any_visible && any_blocked && error_visibility > kPenumbraRetraceShare * eps)
-    seePenumbraFinely(mesh_.vis, shooter, sf, ss.normal, rs.basis, rs.normal, points, unoccluded_g, unoccluded_e, g, e, mean,
+  // samples are kept: the re-trace is then most of the solve's rays for no visible gain. A
+  // receiver the four call wholly hidden from a larger shooter is re-traced too: hundreds of
+  // chair seats under a classroom's ceiling, each under the tolerance, were all taken for dark.
+  // Not from a smaller or equal one (refined above when it matters): there the finer samples
+  // saw past a wall the parts of a shooter's leaf that straddle it.
+  if (any_blocked && (any_visible || shooter_larger) && error_visibility > kPenumbraRetraceShare * eps)
+    seePenumbraFinely(mesh_.vis, shooter, sh, sf, ss.normal, rs.basis, rs.normal, points, unoccluded_g, unoccluded_e, g, e, mean,
                       projected, order);
   deposit(rh, element, order, shooter.unshot, projected, e);
   // --links all keeps the Haar kernel (the constructor refuses it with other bases).

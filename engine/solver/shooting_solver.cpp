@@ -144,12 +144,13 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
   const bool reuse = keep_all && kept_.known(shooter);
   std::vector<uint32_t> receivers;
   bool enclosed = false;
+  const int rays = linkRays(mesh_.options, mesh_.tallies.unshotLumens()[shooter], injected_flux);
   if (mesh_.options.links == LinkPolicy::none) {
-    DiscoveredLinks found = links_.discover(shooter);  // found again at every shot, kept nowhere
+    DiscoveredLinks found = links_.discover(shooter, rays);  // found again at every shot, kept nowhere
     receivers = std::move(found.receivers);
     enclosed = found.enclosed;
   } else {
-    receivers = links_.of(shooter);
+    receivers = links_.of(shooter, rays);
     enclosed = links_.enclosed(shooter);
     if (reuse) {
       receivers.clear();

@@ -22,6 +22,8 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   total.max_closure_deficit = std::max(total.max_closure_deficit, part.max_closure_deficit);
   total.closed_shots += part.closed_shots;
   total.enclosed_shots += part.enclosed_shots;
+  total.enclosed_shot_lm += part.enclosed_shot_lm;
+  total.enclosed_lost_lm += part.enclosed_lost_lm;
   for (const SolveStats::ShotSum& sum : part.shot_sums)
     if (total.shot_sums.size() < SolveStats::kMaxShotSums) total.shot_sums.push_back(sum);
   total.max_power_created_lm = std::max(total.max_power_created_lm, part.max_power_created_lm);

@@ -62,6 +62,10 @@ struct SolveStats {
   // below kClosureDeficit to 1 (closed_shots): without it a closed room of reflectance 0.999 lost
   // a quarter of its light over its thousand bounces.
   double max_closure_deficit = 0.0;
+  // The flux enclosed shots shot, and what of it they lost (deficit × flux, after any restore):
+  // the largest deficit can be a chair leg's; this is what the answer misses.
+  double enclosed_shot_lm = 0.0;
+  double enclosed_lost_lm = 0.0;
   size_t enclosed_shots = 0;
   size_t closed_shots = 0;
   // The first kMaxShotSums shots' raw sums, in order (a surface's first shot from its emission

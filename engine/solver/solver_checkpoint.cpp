@@ -64,6 +64,8 @@ void SolverCheckpoint::save(const LoopState& loop, const SolveStats& stats, doub
                    {"max_closure_deficit", stats.max_closure_deficit},
                    {"closed_shots", stats.closed_shots},
                    {"enclosed_shots", stats.enclosed_shots},
+                   {"enclosed_shot_lm", stats.enclosed_shot_lm},
+                   {"enclosed_lost_lm", stats.enclosed_lost_lm},
                    {"max_form_factor_surface", stats.max_form_factor_surface},
                    {"max_power_created_lm", stats.max_power_created_lm},
                    {"unshot_at_stop_lm", stats.unshot_at_stop_lm},
@@ -114,6 +116,8 @@ std::optional<SolverCheckpoint::Resumed> SolverCheckpoint::load(LoopState& loop,
     stats.max_closure_deficit = j.value("max_closure_deficit", 0.0);
     stats.closed_shots = j.value("closed_shots", size_t{0});
     stats.enclosed_shots = j.value("enclosed_shots", size_t{0});
+    stats.enclosed_shot_lm = j.value("enclosed_shot_lm", 0.0);
+    stats.enclosed_lost_lm = j.value("enclosed_lost_lm", 0.0);
     stats.max_form_factor_surface = j.at("max_form_factor_surface").get<uint32_t>();
     stats.max_power_created_lm = j.at("max_power_created_lm").get<double>();
     stats.unshot_at_stop_lm = j.value("unshot_at_stop_lm", 0.0);

@@ -207,10 +207,11 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
   // At the default residual (0.01) shooting stops with 1% of the injected flux unshot and reads
   // up to 1.3% below gathering on the work plane; both are run tighter here.
   // The oracle at half its default tolerance: at 2e-4 the two meshes still resolve the shadows
-  // next to the front-left desks differently (worst 0.85%, mean -0.16%). At 1e-4 one point of
-  // the 200 reads 0.54% low (0.44% before partly covered elements took one quadrature order from
-  // every shooter), mean -0.21% (-0.16%): a point is held to 0.6%, the mean, which says whether
-  // the two solvers agree on the room's light, to 0.3%.
+  // next to the front-left desks differently (worst 0.85%, mean -0.16%). At 1e-4, since the
+  // transfers lost no light behind four blocked samples, shooting reads 0.33% above gathering on
+  // the mean, worst point 0.40% (shooting restores its enclosed shots' quadrature deficit,
+  // gathering does not): a point is held to 0.6%, the mean, which says whether the two solvers
+  // agree on the room's light, to 0.4%.
   BakeOptions options;
   options.residual = 1e-3;
   options.oracle_tolerance = 1e-4;
@@ -230,14 +231,15 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
     mean += (shot / reference - 1.0) / static_cast<double>(points.size());
     EXPECT_NEAR(shot / reference, 1.0, 6e-3) << x.x << "," << x.y << "," << x.z;
   }
-  EXPECT_LT(std::abs(mean), 3e-3);
+  EXPECT_LT(std::abs(mean), 4e-3);
   std::cout << "[ classroom ] work plane, shooting / gathering - 1: worst " << worst << ", mean " << mean
             << "; links stored by gathering " << gathered->stats.stored_links << ", sweeps "
             << gathered->stats.iterations << ", shots " << shooting->stats.shots << "\n";
 
   // Both converged answers against an independent renderer: Radiance (6 bounces) at the 400
   // work-plane points of tests/data/references (see its README). Radiance's own 4-bounce run
-  // reads 1.5% below this reference on the mean.
+  // reads 1.5% below this reference on the mean. Measured: shooting +0.35% on the mean, median
+  // |d| 0.42%, worst 1.7%; gathering +0.04%, 0.18%, 1.8%.
   const std::vector<RadiancePoint> radiance = radianceWorkPlane();
   ASSERT_EQ(radiance.size(), 400u);
   for (const auto* solved : {shooting.get(), gathered.get()}) {
@@ -253,9 +255,9 @@ TEST(ClassroomSolvers, GatheringAndShootingAgreeOnTheWorkPlane) {
     const double mean_difference = sum / sum_reference - 1.0;
     std::cout << "[ classroom ] against Radiance: mean " << mean_difference << ", median |d| "
               << differences[differences.size() / 2] << ", worst " << differences.back() << "\n";
-    EXPECT_LT(std::abs(mean_difference), 0.03);
-    EXPECT_LT(differences[differences.size() / 2], 0.03);
-    EXPECT_LT(differences.back(), 0.08);
+    EXPECT_LT(std::abs(mean_difference), 0.01);
+    EXPECT_LT(differences[differences.size() / 2], 0.01);
+    EXPECT_LT(differences.back(), 0.03);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace rad {
 namespace {
@@ -50,6 +51,27 @@ TEST(LinkSet, FacingSquaresFindEachOtherAndNotThemselves) {
   LinkSet again(*m->mesh);
   EXPECT_EQ(again.of(1), std::vector<uint32_t>{0});
   EXPECT_FALSE(again.enclosed(1));
+}
+
+// A shooter's link rays grow with the flux it shoots: a receiver that would take a tenth of the
+// oracle's tolerance from it (form factor f = 0.1 ε P0 / Φ) gets 3 expected hits. A fixed count
+// leaves a luminaire's many small receivers (each under the tolerance, together 6% of its light
+// in a classroom) unfound; a dim shooter keeps the option's count.
+TEST(LinkRays, EnoughForAReceiverOfATenthOfTheTolerance) {
+  BakeOptions o;
+  o.oracle_tolerance = 2e-4;
+  o.link_rays = 2048;
+  // A luminaire shooting a quarter of the classroom's 26,993 lm: f = 0.1 × 2e-4 × 26,993 / 6,748
+  // = 8.0e-5, n = 3 / f = 37,500.
+  EXPECT_NEAR(linkRays(o, 6748.0, 26993.0), 37500.0, 10.0);
+  // With the probability of finding such a receiver, 1 − (1 − f)^n, at least 95%.
+  const double f = 0.1 * o.oracle_tolerance * 26993.0 / 6748.0;
+  EXPECT_GT(1.0 - std::pow(1.0 - f, linkRays(o, 6748.0, 26993.0)), 0.95);
+  EXPECT_EQ(linkRays(o, 10.0, 26993.0), 2048) << "a dim shooter: the option's count";
+  EXPECT_EQ(linkRays(o, 0.0, 26993.0), 2048);
+  EXPECT_EQ(linkRays(o, 1e6, 1.0), 1 << 18) << "capped";
+  o.link_rays = 100'000;
+  EXPECT_EQ(linkRays(o, 6748.0, 26993.0), 100'000) << "never fewer than asked for";
 }
 
 // Each face of a closed box sees the other five and every ray lands on one of them; without

@@ -38,6 +38,8 @@ SolveStats someStats() {
   s.max_closure_deficit = 0.0078125;
   s.closed_shots = 5;
   s.enclosed_shots = 7;
+  s.enclosed_shot_lm = 96.5;
+  s.enclosed_lost_lm = 0.375;
   s.max_form_factor_surface = 1;
   s.max_power_created_lm = -0.5;
   s.top_level_links = 2;
@@ -62,6 +64,8 @@ void expectSameStats(const SolveStats& a, const SolveStats& b) {
   EXPECT_EQ(a.max_closure_deficit, b.max_closure_deficit);
   EXPECT_EQ(a.closed_shots, b.closed_shots);
   EXPECT_EQ(a.enclosed_shots, b.enclosed_shots);
+  EXPECT_EQ(a.enclosed_shot_lm, b.enclosed_shot_lm);
+  EXPECT_EQ(a.enclosed_lost_lm, b.enclosed_lost_lm);
   EXPECT_EQ(a.max_form_factor_surface, b.max_form_factor_surface);
   EXPECT_EQ(a.max_power_created_lm, b.max_power_created_lm);
   EXPECT_EQ(a.top_level_links, b.top_level_links);

@@ -25,7 +25,7 @@ constexpr double kUnbounded = 1e300;
 
 const std::array kNumberRules{
     NumberRule{"residual", Range::unit_interval, false, 1.0,
-               [](BakeOptions& o, double v) { o.residual = v; }, [](const BakeOptions& o) { return o.residual; }},
+               [](BakeOptions& o, double v) { o.residual = v; }, [](const BakeOptions& o) { return residualOf(o); }},
     NumberRule{"time_limit_s", Range::positive, false, kUnbounded,
                [](BakeOptions& o, double v) { o.time_limit_s = v; },
                [](const BakeOptions& o) { return o.time_limit_s; }},

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,9 @@ struct BakeOptions {
   SolverKind solver = SolverKind::shooting;
   OracleKind oracle = OracleKind::transfer_error;
 
-  double residual = 0.01;  // stop when the unshot fraction of the injected power is below
+  // Stop when the unshot fraction of the injected power is below it (gathering: when a sweep
+  // changes the flux by less than this share of it); unset, the solver's own (residualOf).
+  std::optional<double> residual;
   double time_limit_s = std::numeric_limits<double>::infinity();
   int threads = 0;         // 0: all cores
   // The whole process's resident memory the bake keeps near (MiB; 0: no budget). See
@@ -155,5 +158,16 @@ struct BakeOptions {
 // every surface facing it, each leaf then found hidden or not by its own shadow rays; the point
 // visits every leaf of the scene, so it costs points × leaves.
 enum class QueryScope { seen, facing };
+
+// The residual a bake stops at: the option, else 0.05 for shooting whose unshot remainder is
+// estimated (unshot_light: ambient), and 0.01 for gathering, whose last sweep's change is its
+// error's measure, or when the remainder is ignored. On the classroom, shooting at 0.05 reads
+// the 400 work-plane points within 0.5% of Radiance on the mean (+0.47%; +0.13% at 0.01) in
+// 416 shots against 3,643.
+inline double residualOf(const BakeOptions& o) {
+  if (o.residual) return *o.residual;
+  const bool estimated = o.solver == SolverKind::shooting && o.unshot_light == UnshotLight::ambient;
+  return estimated ? 0.05 : 0.01;
+}
 
 }  // namespace rad

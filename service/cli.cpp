@@ -96,7 +96,8 @@ constexpr std::string_view kBakeUsage =
     "                         S seconds apart, for `radiosity resume DIR` (30; 0: none)\n"
     "  --input-geometry NAME  polygons (merge coplanar triangles into complex polygons) or\n"
     "                         triangles (each triangle its own polygon) (polygons)\n"
-    "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.01)\n"
+    "  --residual R           stop when the unshot fraction is below R, 0 < R <= 1 (0.05;\n"
+    "                         0.01 with --solver gathering or --unshot-light ignored)\n"
     "  --time-limit S         stop after S seconds of solving (no limit)\n"
     "  --unshot-light NAME    the light still unshot when shooting stops (available:\n"
     "                         {unshot_light}): its further bounces estimated as an\n"
@@ -401,7 +402,7 @@ int runBakeRequest(const BakeRequest& request) {
   const auto points = readRequestedPoints(request.points);
 
   ProgressPrinter printer;
-  jobs::ProgressTracker tracker(request.progress_file.value_or(fs::path()), request.options.residual);
+  jobs::ProgressTracker tracker(request.progress_file.value_or(fs::path()), residualOf(request.options));
   const ProgressCallback progress = [&](const Progress& p) {
     printer(p);
     tracker.update(p);

@@ -237,7 +237,7 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
                  {"cameras", scene.cameras.size()}}},
       {"plan", withSolveNumbers(planReport(run.plan.bake, scene, options, run.plan.spectra, run.channels), options,
                                 stats, run.visibility.report())},
-      {"options", {{"residual", options.residual},
+      {"options", {{"residual", residualOf(options)},
                    {"time_limit_s", std::isfinite(options.time_limit_s) ? json(options.time_limit_s) : json(nullptr)},
                    {"threads", options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency())},
                    {"oracle_tolerance", options.oracle_tolerance},

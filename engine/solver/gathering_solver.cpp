@@ -166,7 +166,7 @@ SolveStats GatheringSolver::solve(const Progress& progress) {
   const double injected = totalFlux(solution, mesh_.polygons);
   for (auto& h : solution.hierarchies) clearUnshot(h);
   stats.injected_flux_lm = injected;
-  const double stop = mesh_.options.residual * injected;
+  const double stop = residualOf(mesh_.options) * injected;
   const auto t_solve = Clock::now();
   const auto record = [&](double change, bool last) {
     ConvergencePoint p;

@@ -114,10 +114,10 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     if (stats.shots > 0)
       stats.max_power_created_lm = std::max(stats.max_power_created_lm, unshot - unshot_before_shot);
     const double fraction = loop_.injected > 0.0 ? unshot / loop_.injected : 0.0;
-    const bool last = shooter < 0 || fraction <= mesh_.options.residual || secondsSince(t0) > mesh_.options.time_limit_s;
+    const bool last = shooter < 0 || fraction <= residualOf(mesh_.options) || secondsSince(t0) > mesh_.options.time_limit_s;
     record(unshot, last);
     if (!std::isfinite(fraction)) throw std::runtime_error("solver: the unshot power is not finite");
-    if (shooter < 0 || fraction <= mesh_.options.residual) {
+    if (shooter < 0 || fraction <= residualOf(mesh_.options)) {
       stats.converged = true;
       break;
     }

@@ -35,7 +35,7 @@ TEST(ComponentSpec, ObjectsSetTheSameOptionsAsFlatKeys) {
     "oracle_tolerance": 1e-3, "min_element_size": 0.05, "spectral": "bands", "bands": 41 })")).options;
   for (const BakeOptions* o : {&objects, &flat}) {
     EXPECT_EQ(o->link_rays, 512);
-    EXPECT_DOUBLE_EQ(o->residual, 0.02);
+    EXPECT_DOUBLE_EQ(residualOf(*o), 0.02);
     EXPECT_EQ(o->passes, 3);
     EXPECT_DOUBLE_EQ(o->time_limit_s, 60.0);
     EXPECT_DOUBLE_EQ(o->oracle_tolerance, 1e-3);
@@ -50,7 +50,7 @@ TEST(ComponentSpec, ObjectsSetTheSameOptionsAsFlatKeys) {
 TEST(ComponentSpec, ATypeLessObjectKeepsTheDefaultName) {
   const BakeOptions o = readJobSpecFile(writeSpec("typeless", R"({"solver": {"residual": 0.5}})")).options;
   EXPECT_EQ(o.solver, SolverKind::shooting);
-  EXPECT_DOUBLE_EQ(o.residual, 0.5);
+  EXPECT_DOUBLE_EQ(residualOf(o), 0.5);
 }
 
 TEST(ComponentSpec, UnknownParameterListsTheValidOnes) {

@@ -21,13 +21,13 @@ std::string errorOf(const std::string& test, const std::string& text) { return t
 TEST(JobSpec, ReadsEveryKey) {
   const fs::path path = writeSpec("every_key", R"({
     "basis": "haar", "visibility": "embree", "links": "top", "solver": "shooting",
-    "residual": 0.05, "time_limit_s": 30, "threads": 3, "texel_size": 0.02,
+    "residual": 0.04, "time_limit_s": 30, "threads": 3, "texel_size": 0.02,
     "oracle_tolerance": 1e-3, "min_element_size": 0.01, "link_rays": 512, "passes": 3,
     "points": "grid/points.csv", "input_geometry": "triangles" })");
   const JobSpec spec = readJobSpecFile(path);
   EXPECT_EQ(spec.options.basis, BasisKind::haar);
   EXPECT_EQ(spec.options.input_geometry, InputGeometry::triangles);
-  EXPECT_DOUBLE_EQ(spec.options.residual, 0.05);
+  EXPECT_DOUBLE_EQ(residualOf(spec.options), 0.04);
   EXPECT_DOUBLE_EQ(spec.options.time_limit_s, 30.0);
   EXPECT_EQ(spec.options.threads, 3);
   EXPECT_DOUBLE_EQ(spec.options.texel_size, 0.02);
@@ -89,7 +89,7 @@ TEST(JobSpec, KeepsDefaultsForKeysNotGiven) {
   defaults.link_rays = 77;
   defaults.residual = 0.2;
   const JobSpec spec = readJobSpecFile(writeSpec("defaults", R"({"residual": 0.03})"), defaults);
-  EXPECT_DOUBLE_EQ(spec.options.residual, 0.03);
+  EXPECT_DOUBLE_EQ(residualOf(spec.options), 0.03);
   EXPECT_EQ(spec.options.link_rays, 77);
   EXPECT_FALSE(spec.points.has_value());
 }

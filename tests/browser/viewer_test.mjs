@@ -57,6 +57,24 @@ function run(args, options = {}) {
   return { stdout: result.stdout, seconds: (Date.now() - t0) / 1000 };
 }
 
+// As run, without blocking the event loop: a server started here writes its log into pipes that
+// only the event loop drains, and a blocked loop stalls the server's threads on a full pipe.
+function runBeside(args) {
+  const t0 = Date.now();
+  const child = spawn(radiosity, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+  let stdout = '';
+  let stderr = '';
+  child.stdout.on('data', (d) => { stdout += d; });
+  child.stderr.on('data', (d) => { stderr = (stderr + d).slice(-4000); });
+  return new Promise((resolve, reject) => {
+    child.once('error', reject);
+    child.once('close', (code) => {
+      if (code !== 0) reject(new Error(`radiosity ${args.join(' ')} exited ${code}: ${stderr.slice(-2000)}`));
+      else resolve({ stdout, seconds: (Date.now() - t0) / 1000 });
+    });
+  });
+}
+
 // Starts a radiosity server command; resolves with its process and the URL its first line names.
 function startServer(args) {
   const child = spawn(radiosity, args, { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -278,7 +296,7 @@ async function checkJobPage(browser) {
   fs.writeFileSync(tokenFile, token + '\n');
   const server = await startServer(['serve', '--data', data, '--listen', '127.0.0.1:0', '--token-file', tokenFile]);
   try {
-    const submitted = run(['submit', path.join(sourceDir, scenes[0].file), '--server', server.url, '--token-file', tokenFile, '--wait']);
+    const submitted = await runBeside(['submit', path.join(sourceDir, scenes[0].file), '--server', server.url, '--token-file', tokenFile, '--wait']);
     const id = submitted.stdout.trim().split('\n')[0].trim();
     console.log(`job ${id}: baked by the server in ${submitted.seconds.toFixed(1)} s`);
     const problems = [];

@@ -184,21 +184,6 @@ double unshotSpread(const ShooterNode& node, const SurfaceHierarchy& h) {
   return hi > lo ? hi - lo : 0.0;
 }
 
-// The unshot luminance of the shooter's leaf that holds frame point st, below `element`.
-double unshotAt(const SurfaceHierarchy& h, int32_t element, const Vec2& st) {
-  while (!h.elements[element].isLeaf()) {
-    const Element& e = h.elements[element];
-    int32_t next = -1;
-    for (int32_t c = 0; c < e.child_count && next < 0; ++c) {
-      const Element& child = h.elements[e.first_child + c];
-      if (st.x >= child.s0 && st.x <= child.s1 && st.y >= child.t0 && st.y <= child.t1) next = e.first_child + c;
-    }
-    if (next < 0) break;
-    element = next;
-  }
-  return luminance(h.elements[element].unshot);
-}
-
 // Each sample's unshot radiosity over the node's mean, where the node spans leaves (else none:
 // below a leaf the Haar shooter is uniform, and a higher-order one has its cells).
 std::vector<double> sampleBrightness(const ShooterNode& shooter, const SurfaceHierarchy& sh, const Frame& sf,
@@ -207,7 +192,10 @@ std::vector<double> sampleBrightness(const ShooterNode& shooter, const SurfaceHi
   if (shooter.element < 0 || sh.elements[shooter.element].isLeaf() || !(mean > 0.0)) return {};
   std::vector<double> brightness;
   brightness.reserve(samples.size());
-  for (const Vec3& y : samples) brightness.push_back(unshotAt(sh, shooter.element, sf.local(y)) / mean);
+  for (const Vec3& y : samples) {
+    const Vec2 st = sf.local(y);
+    brightness.push_back(luminance(sh.leafAt(st.x, st.y).unshot) / mean);
+  }
   return brightness;
 }
 

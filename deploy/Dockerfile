@@ -9,6 +9,11 @@
 FROM debian:12
 
 ENV DEBIAN_FRONTEND=noninteractive
+# Behind a TLS-intercepting proxy npm needs its CA: mount the host's bundle for the build only,
+#   buildah bud -v /etc/ssl/certs/ca-certificates.crt:/run/host-ca.crt:ro \
+#     --build-arg NODE_EXTRA_CA_CERTS=/run/host-ca.crt ...
+# Empty (the default), Node.js trusts its own roots. Build arguments are not kept in the image.
+ARG NODE_EXTRA_CA_CERTS=
 WORKDIR /src
 COPY . /src
 RUN rm -rf /src/build /src/build-* /src/out /src/tests/tools/node_modules /src/viewer/node_modules \

@@ -32,8 +32,14 @@ if ! "${bah[@]}" inspect --type image "$base" >/dev/null 2>&1; then
   fi
 fi
 
+# A host that trusts more than Debian's roots (a TLS-intercepting proxy's CA) lends its bundle to
+# the build's npm; the image keeps none of it.
+ca_bundle=/etc/ssl/certs/ca-certificates.crt
+ca_args=()
+[[ -r "$ca_bundle" ]] && ca_args=(-v "$ca_bundle:/run/host-ca.crt:ro" --build-arg NODE_EXTRA_CA_CERTS=/run/host-ca.crt)
+
 echo "building $image from deploy/Dockerfile"
-"${bah[@]}" bud --isolation chroot --pull=false --layers=false -q -f "$source_dir/deploy/Dockerfile" -t "$image" "$source_dir" \
+"${bah[@]}" bud --isolation chroot --pull=false --layers=false -q "${ca_args[@]}" -f "$source_dir/deploy/Dockerfile" -t "$image" "$source_dir" \
   >"$scratch/image-build.log" 2>&1 || { tail -n 40 "$scratch/image-build.log" >&2; echo "FAIL: the image does not build" >&2; exit 1; }
 
 ctr="$("${bah[@]}" from "$image")"

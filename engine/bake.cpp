@@ -4,6 +4,8 @@
 
 #include "engine/core/phase_clock.h"
 #include "engine/core/process_settings.h"
+#include "engine/groups/group_outputs.h"
+#include "engine/groups/light_group_solve.h"
 #include "engine/lighting/lighting_report.h"
 #include "engine/output/atlas.h"
 #include "engine/output/bake_record.h"
@@ -158,6 +160,35 @@ Solved solve(const std::string& scene_name, const PreparedScene& p, const Plan& 
   return solved;
 }
 
+// The spec's light groups resolved against the scene, before anything is solved: a member that
+// names nothing is an error now, not after the solve.
+std::vector<LightGroup> lightGroupsOf(const PreparedScene& p, const Plan& plan, const BakeOptions& options,
+                                      const std::string& scene_name) {
+  if (!options.light_groups.enabled()) return {};
+  if (plan.spectral_solve)
+    throw InputError(scene_name + ": light_groups: a spectral bake solves its channels in groups of its own; "
+                     "bake the light groups with --spectral rgb");
+  if (options.solver != SolverKind::shooting)
+    throw InputError(scene_name + ": light_groups are solved on the shooting solver's mesh and links; "
+                     "bake them with --solver shooting");
+  return resolveLightGroups(p.scene, p.polygons, options.light_groups, scene_name);
+}
+
+// Each group's texel method over its solution, for its lightmap pages.
+struct GroupTexels {
+  std::vector<std::unique_ptr<TexelIrradiance>> methods;
+  std::vector<GroupTexelSource> sources;
+};
+
+GroupTexels groupTexels(const std::vector<GroupAnswer>& groups, const BakeOptions& options, const Visibility& vis) {
+  GroupTexels t;
+  for (const GroupAnswer& g : groups) {
+    t.methods.push_back(makeTexelIrradiance(options.lightmap_texels, g.lit->scene, g.lit->polygons, g.solution, vis));
+    t.sources.push_back({g.group.name, &g.solution, t.methods.back().get()});
+  }
+  return t;
+}
+
 // The solver the spec names, on a fresh mesh.
 std::unique_ptr<Solver> createSolver(const std::string& scene_name, const PreparedScene& p, const BakeOptions& options,
                                      storage::ElementStore& store) {
@@ -201,6 +232,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
                                ": no punctual light, no sky and no emissive material; the lightmaps are black");
 
   Plan plan = makePlan(p.scene, p.polygons, options, scene_name, clock);
+  const std::vector<LightGroup> light_groups = lightGroupsOf(p, plan, options, scene_name);
   std::filesystem::create_directories(out_dir / "lightmaps");
   const CheckpointStore checkpoints = openCheckpointStore(out_dir, options, summary.warnings);
   storage::ElementStore& store = *checkpoints.store;
@@ -223,12 +255,24 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summary.residual_estimate = estimateResidual(p.scene, p.polygons, solution, *p.visibility);
   clock.stop();
 
+  std::vector<GroupAnswer> groups;
+  if (!light_groups.empty()) {
+    clock.start("light_groups");
+    const double offset = stats.convergence.empty() ? 0.0 : stats.convergence.back().t_s;
+    groups = solveLightGroups(p.scene, p.polygons, *p.visibility, store, plan.solve_options, light_groups, solution,
+                              offset, [&](const ConvergencePoint& c, size_t shots) {
+                                if (progress) progress({"light_groups", c.t_s, c.unshot_fraction, c.elements, shots});
+                              });
+    clock.stop();
+  }
+
   clock.start("lightmaps");
   BakeOptions lightmap_options = options;
   if (plan.memory) lightmap_options.lightmap_page_size = plan.memory->page_size;
   const auto texels = makeTexelIrradiance(options.lightmap_texels, p.scene, p.polygons, solution, *p.visibility);
+  const GroupTexels group_texels = groupTexels(groups, options, *p.visibility);
   const LightmapOutputs lightmaps =
-      writeLightmapOutputs(p.scene, p.polygons, solution, lightmap_options, *texels, out_dir);
+      writeLightmapOutputs(p.scene, p.polygons, solution, lightmap_options, *texels, out_dir, group_texels.sources);
   summary.warnings.insert(summary.warnings.end(), lightmaps.warnings.begin(), lightmaps.warnings.end());
   clock.stop();
 
@@ -245,7 +289,12 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
 
   clock.start("lighting");
   const nlohmann::json lighting = lightingResults(p.scene, p.polygons, *p.visibility, solution, options.lighting, out_dir);
+  std::vector<nlohmann::json> group_lighting;
+  for (const GroupAnswer& g : groups)
+    group_lighting.push_back(
+        groupLightingResults(g.lit->scene, g.lit->polygons, *p.visibility, g.solution, options.lighting));
   clock.stop();
+  writeGroupStores(out_dir, groups);
 
   storage::saveSnapshot(store, out_dir / "store.bin");
   store.checkpoint();
@@ -257,28 +306,64 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summarize(run, t0, summary);
   nlohmann::json report = reportJson(run, summary);
   report["lighting"] = lighting;
+  if (!groups.empty()) report["light_groups"] = lightGroupsJson(groups, lightmaps.groups, group_lighting);
   writeJson(out_dir / "report.json", report);
   writeReportPicturesAndHtml(run, *texels, report, out_dir);
   return summary;
 }
 
-std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
-                                        const std::vector<IlluminancePoint>& points, QueryScope scope) {
-  const BakeRecord record(bake_dir);
-  const std::filesystem::path source = record.source();
-  // The lights and the sky the bake was given come back with it.
-  PreparedScene p = prepare(source, record.lighting(), nullptr);
-  if (p.polygons.size() != record.polygons())
-    throw InputError(source.string() + ": the scene has changed since it was baked into " + bake_dir.string());
+namespace {
+
+std::vector<double> illuminanceFromStore(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
+                                         const std::filesystem::path& store_file, const BakeOptions& solution_options,
+                                         const std::vector<IlluminancePoint>& points, QueryScope scope) {
   storage::MemoryStore store;
   try {
-    storage::loadSnapshot(store, bake_dir / "store.bin");
+    storage::loadSnapshot(store, store_file);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
-  SolverMesh mesh(p.scene, p.polygons, *p.visibility, store, record.solutionOptions());
+  SolverMesh mesh(scene, polygons, vis, store, solution_options);
   mesh.loadHierarchies();
-  return illuminanceAt(p.scene, p.polygons, *p.visibility, mesh.solution, points, scope);
+  return illuminanceAt(scene, polygons, vis, mesh.solution, points, scope);
+}
+
+std::string groupNames(const std::vector<LightGroup>& groups) {
+  std::string names;
+  for (const LightGroup& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+  return names.empty() ? "none: the bake had no light_groups" : names;
+}
+
+}  // namespace
+
+std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
+                                        const std::vector<IlluminancePoint>& points, QueryScope scope,
+                                        const LightMix& mix) {
+  const BakeRecord record(bake_dir);
+  const std::filesystem::path source = record.source();
+  // The lights, the sky and the light groups the bake was given come back with it.
+  const BakeOptions lighting = record.lighting();
+  PreparedScene p = prepare(source, lighting, nullptr);
+  if (p.polygons.size() != record.polygons())
+    throw InputError(source.string() + ": the scene has changed since it was baked into " + bake_dir.string());
+  if (mix.empty())
+    return illuminanceFromStore(p.scene, p.polygons, *p.visibility, bake_dir / "store.bin", record.solutionOptions(),
+                                points, scope);
+  const std::vector<LightGroup> groups =
+      lighting.light_groups.enabled()
+          ? resolveLightGroups(p.scene, p.polygons, lighting.light_groups, source.filename().string())
+          : std::vector<LightGroup>{};
+  std::vector<double> sum(points.size(), 0.0);
+  for (const auto& [name, weight] : mix) {
+    const auto g = std::find_if(groups.begin(), groups.end(), [&](const LightGroup& x) { return x.name == name; });
+    if (g == groups.end())
+      throw InputError(bake_dir.string() + ": no light group '" + name + "' (the bake's groups: " + groupNames(groups) + ")");
+    const GroupScene lit = groupScene(p.scene, p.polygons, *g);
+    const std::vector<double> lux = illuminanceFromStore(lit.scene, lit.polygons, *p.visibility,
+                                                         bake_dir / groupStoreUri(name), record.solutionOptions(), points, scope);
+    for (size_t i = 0; i < sum.size(); ++i) sum[i] += weight * lux[i];
+  }
+  return sum;
 }
 
 }  // namespace rad

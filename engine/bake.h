@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace rad {
@@ -37,9 +38,13 @@ constexpr bool isBakeStateFile(std::string_view name) {
   return name == "resume.json" || name == "resume.json.tmp" || name.starts_with("checkpoint.sqlite");
 }
 
-// Total illuminance (lux) at points, from a finished bake directory.
+// Light groups and their weights: a mix of a bake's groups (its spec's light_groups).
+using LightMix = std::vector<std::pair<std::string, double>>;
+
+// Total illuminance (lux) at points, from a finished bake directory; with a mix, the weighted sum
+// of the named groups' illuminance instead of the all-on bake's.
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
                                         const std::vector<IlluminancePoint>& points,
-                                        QueryScope scope = QueryScope::seen);
+                                        QueryScope scope = QueryScope::seen, const LightMix& mix = {});
 
 }  // namespace rad

@@ -1,6 +1,7 @@
 #pragma once
 // The engine's plain options struct. jobs/ and the CLI fill it; the engine never parses JSON.
 #include "engine/lighting/lighting_options.h"
+#include "engine/scene/light_group_options.h"
 
 #include <cstddef>
 #include <filesystem>
@@ -130,6 +131,9 @@ struct BakeOptions {
   double sky_horizontal_illuminance_lux = 0.0;
   // Calculation grids, their statistics and the daylight factor (engine/lighting).
   LightingOptions lighting;
+  // Light groups: each group's answer solved on the all-on bake's mesh, with its own lightmaps,
+  // store and grid statistics (engine/groups).
+  LightGroupOptions light_groups;
 
   // Checkpoints: the solver's state is committed to DIR/checkpoint.sqlite at most this
   // many seconds apart (0: no checkpoints, the element store stays in memory), and `resume`

@@ -3,6 +3,7 @@
 #include "jobs/json_guard.h"
 
 #include "engine/core/types.h"
+#include "engine/scene/light_groups.h"
 
 #include <nlohmann/json.hpp>
 
@@ -82,6 +83,7 @@ class SpecReader {
     if (key == "version") return readVersion(value);
     if (key == "limits") return readLimits(value);
     if (key == "lightmap_checker") return readLightmapChecker(value);
+    if (key == "light_groups") return readLightGroups(value);
     if (isLightingKey(key)) {
       try {
         return readLightingKey(key, value, spec_.options.lighting);
@@ -96,8 +98,8 @@ class SpecReader {
     std::vector<std::string_view> keys{"version"};
     for (const auto kind : componentKinds()) keys.push_back(kind);
     for (const auto key : numberOptionKeys()) keys.push_back(key);
-    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "maintenance_factor",
-                           "automatic_grids", "grids"})
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "light_groups",
+                           "maintenance_factor", "automatic_grids", "grids"})
       keys.push_back(key);
     return joinedNames(keys);
   }
@@ -162,6 +164,35 @@ class SpecReader {
         fail(key, e.what());
       }
       spec_.options.light_files.push_back({node, filePath(key, path)});
+    }
+  }
+
+  // "extras", or {"NAME": ["MEMBER", ...], ...} (engine/scene/light_group_options.h).
+  void readLightGroups(const json& value) {
+    LightGroupOptions& groups = spec_.options.light_groups;
+    if (value.is_string()) {
+      if (value.get<std::string>() != "extras")
+        fail("light_groups", "expected \"extras\" or an object {\"NAME\": [\"MEMBER\", ...]}, got \"" +
+                                 value.get<std::string>() + "\"");
+      groups.from_extras = true;
+      return;
+    }
+    if (!value.is_object() || value.empty())
+      fail("light_groups", "expected \"extras\" or a non-empty object {\"NAME\": [\"MEMBER\", ...]}, got " +
+                               (value.is_object() ? std::string("{}") : typeName(value)));
+    for (const auto& [name, members] : value.items()) {
+      const std::string key = "light_groups." + name;
+      if (!isLightGroupName(name))
+        fail(key, "a group name is 1 to 64 letters, digits, '_', '-' or '.', not starting with '.'");
+      if (!members.is_array() || members.empty())
+        fail(key, "expected a non-empty list of light, node or emissive material names (or \"sky\"), got " +
+                      (members.is_array() ? std::string("[]") : typeName(members)));
+      LightGroupSpec& group = groups.groups.emplace_back(LightGroupSpec{name, {}});
+      for (const json& member : members) {
+        if (!member.is_string() || member.get<std::string>().empty())
+          fail(key, "a member must be a non-empty string, got " + member.dump());
+        group.members.push_back(member.get<std::string>());
+      }
     }
   }
 

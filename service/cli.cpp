@@ -139,7 +139,7 @@ constexpr std::string_view kResumeUsage =
     "changed since the bake began is refused.\n";
 
 constexpr std::string_view kIlluminanceUsage =
-    "usage: radiosity illuminance DIR --points FILE.csv\n"
+    "usage: radiosity illuminance DIR --points FILE.csv [--group NAME | --mix NAME=W,...]\n"
     "\n"
     "Prints the total illuminance (lux) at each point of FILE.csv, from the bake in DIR,\n"
     "as CSV on stdout: x,y,z,nx,ny,nz,lux. FILE.csv has the header x,y,z,nx,ny,nz: world\n"
@@ -147,6 +147,10 @@ constexpr std::string_view kIlluminanceUsage =
     "\n"
     "options:\n"
     "  --points FILE.csv      the points (required)\n"
+    "  --group NAME           the illuminance from one light group of the bake (its spec's\n"
+    "                         light_groups) instead of every light\n"
+    "  --mix NAME=W,...       the weighted sum of light groups: 'perimeter=0.3,presentation=1'\n"
+    "                         (each group's answer is solved on its own, and light adds up)\n"
     "  --every-facing-surface gather from every surface facing a point, each leaf seen or not\n"
     "                         by its own shadow rays, instead of only the surfaces the point's\n"
     "                         4096 hemisphere rays reach (and the emitting ones): the check of\n"
@@ -206,7 +210,7 @@ constexpr auto kBakeFlags = [] {
   return flags;
 }();
 constexpr std::array<std::string_view, 3> kBakeSwitches{"--confine-inputs", "--resume", "--points-series"};
-constexpr std::array<std::string_view, 1> kIlluminanceFlags{"--points"};
+constexpr std::array<std::string_view, 3> kIlluminanceFlags{"--points", "--group", "--mix"};
 constexpr std::array<std::string_view, 1> kIlluminanceSwitches{"--every-facing-surface"};
 constexpr std::array<std::string_view, 1> kPhotometrySwitches{"--json"};
 
@@ -346,13 +350,13 @@ class ProgressPrinter {
   void operator()(const Progress& p) {
     const std::scoped_lock lock(mutex_);
     // Phase changes go to the progress file only: a failing bake prints one line, its error.
-    if (p.phase != "solve") return;
+    if (p.phase != "solve" && p.phase != "light_groups") return;
     const auto now = std::chrono::steady_clock::now();
     if (printed_any_ && now - last_ < std::chrono::milliseconds(500)) return;
     printed_any_ = true;
     last_ = now;
-    std::fprintf(stderr, "radiosity: bake %7.1f s  unshot %.4g%%  elements %zu  shots %zu\n",
-                 p.t_s, 100.0 * p.unshot_fraction, p.elements, p.shots);
+    std::fprintf(stderr, "radiosity: %s %7.1f s  unshot %.4g%%  elements %zu  shots %zu\n",
+                 p.phase == "solve" ? "bake" : "light group", p.t_s, 100.0 * p.unshot_fraction, p.elements, p.shots);
   }
 
  private:
@@ -462,6 +466,33 @@ int runResume(const ParsedArgs& args) {
 
 // ---- illuminance ----------------------------------------------------------------------------
 
+// "--mix a=0.3,b=1" or "--group a" (weight 1).
+LightMix parseLightMix(const ParsedArgs& args) {
+  const auto group = args.value("--group"), mix = args.value("--mix");
+  if (group && mix) throw UsageError("--group and --mix: give one (a group is the mix NAME=1)");
+  if (group) {
+    if (group->empty()) throw UsageError("--group: the group name is empty");
+    return {{*group, 1.0}};
+  }
+  LightMix out;
+  if (!mix) return out;
+  std::string_view rest = *mix;
+  while (true) {
+    const size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    const size_t eq = item.find('=');
+    if (eq == std::string_view::npos || eq == 0)
+      throw UsageError("--mix: '" + std::string(item) + "' is not NAME=WEIGHT (e.g. --mix perimeter=0.3,presentation=1)");
+    const std::string name(item.substr(0, eq));
+    for (const auto& [other, w] : out)
+      if (other == name) throw UsageError("--mix: group '" + name + "' is given twice");
+    out.emplace_back(name, parseNumber("--mix " + name, item.substr(eq + 1)));
+    if (comma == std::string_view::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  return out;
+}
+
 int runIlluminance(const ParsedArgs& args) {
   if (args.help) {
     std::cout << kIlluminanceUsage;
@@ -477,8 +508,9 @@ int runIlluminance(const ParsedArgs& args) {
   requireFolder(bake_dir, "the folder of a finished bake");
   requireFile(*points_file, "a points file (.csv)");
   const auto points = readPointsCsv(*points_file);
+  const LightMix mix = parseLightMix(args);
   const auto lux = illuminanceFromBake(bake_dir, points,
-                                       args.has("--every-facing-surface") ? QueryScope::facing : QueryScope::seen);
+                                       args.has("--every-facing-surface") ? QueryScope::facing : QueryScope::seen, mix);
   writeIlluminanceCsv(std::cout, points, lux);
   std::cout.flush();
   if (!std::cout) throw std::runtime_error("cannot write to standard output");

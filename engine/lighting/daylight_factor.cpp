@@ -5,7 +5,9 @@
 namespace rad {
 
 bool skyIsOnlyLight(const Scene& scene) {
-  return scene.sky && scene.lights.empty() &&
+  return scene.sky &&
+         std::none_of(scene.lights.begin(), scene.lights.end(),
+                      [](const PunctualLight& l) { return luminance(l.intensity) > 0.0; }) &&
          std::none_of(scene.materials.begin(), scene.materials.end(),
                       [](const Material& m) { return luminance(m.luminance) > 0.0; });
 }

@@ -9,7 +9,8 @@
 
 namespace rad {
 
-// The sky is the scene's only light: no punctual light and no emissive material.
+// The sky is the scene's only light: no punctual light with an intensity and no emissive material
+// (a light group's scene keeps the others' lights at zero).
 bool skyIsOnlyLight(const Scene& scene);
 
 // 100 × E / E_outside for each value (E_outside = the sky's (7/9)·π·L_z).

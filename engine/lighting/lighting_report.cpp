@@ -139,6 +139,31 @@ std::string methodText(const LightingOptions& o) {
   return s.str();
 }
 
+// A grid's maintained lux, their statistics and, where the sky is the only light, the daylight
+// factor (of the computed lux: the maintenance factor is not the sky's).
+struct GridResult {
+  std::vector<double> lux, df;
+  GridStats stats;
+};
+
+GridResult computeGrid(const CalcGrid& g, const Scene& scene, const std::vector<Polygon>& polygons,
+                       const Visibility& vis, const Solution& solution, double mf, bool daylight) {
+  GridResult r;
+  const std::vector<double> raw = gridIlluminance(g, scene, polygons, vis, solution);
+  r.lux.resize(raw.size());
+  std::transform(raw.begin(), raw.end(), r.lux.begin(), [&](double e) { return mf * e; });
+  r.stats = gridStats(r.lux, g.inside);
+  if (daylight) r.df = daylightFactorPercent(raw, *scene.sky);
+  return r;
+}
+
+json daylightJson(const CalcGrid& g, const GridResult& r, bool with_values) {
+  const GridStats d = gridStats(r.df, g.inside);
+  json out = {{"mean_percent", d.mean}, {"min_percent", d.min}};
+  if (with_values) out["values_percent"] = pointValues(g, r.df);
+  return out;
+}
+
 }  // namespace
 
 json lightingResults(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
@@ -153,19 +178,11 @@ json lightingResults(const Scene& scene, const std::vector<Polygon>& polygons, c
   std::set<std::string> files;
   json grids = json::array();
   for (const CalcGrid& g : layout.grids) {
-    const std::vector<double> raw = gridIlluminance(g, scene, polygons, vis, solution);
-    std::vector<double> lux(raw.size());
-    std::transform(raw.begin(), raw.end(), lux.begin(), [&](double e) { return mf * e; });
-    const GridStats stats = gridStats(lux, g.inside);
-    std::vector<double> df;
-    if (daylight) df = daylightFactorPercent(raw, *scene.sky);
+    const GridResult r = computeGrid(g, scene, polygons, vis, solution, mf, daylight);
     const std::string csv = csvName(g, files);
-    writeGridCsv(out_dir / csv, g, lux, df);
-    json entry = gridJson(g, lux, stats, csv);
-    if (daylight) {
-      const GridStats d = gridStats(df, g.inside);
-      entry["daylight_factor"] = {{"mean_percent", d.mean}, {"min_percent", d.min}, {"values_percent", pointValues(g, df)}};
-    }
+    writeGridCsv(out_dir / csv, g, r.lux, r.df);
+    json entry = gridJson(g, r.lux, r.stats, csv);
+    if (daylight) entry["daylight_factor"] = daylightJson(g, r, true);
     grids.push_back(std::move(entry));
   }
   json room_list = json::array();
@@ -175,6 +192,27 @@ json lightingResults(const Scene& scene, const std::vector<Polygon>& polygons, c
           {"daylight", daylight ? json({{"sky", "cie_overcast"}, {"outside_horizontal_lux", scene.sky->horizontalIlluminance()}})
                                 : json(nullptr)},
           {"method", methodText(options)}, {"notes", layout.notes}};
+}
+
+json groupLightingResults(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
+                          const Solution& solution, const LightingOptions& options) {
+  const std::vector<Room> rooms = findRooms(scene, polygons);
+  const Layout layout = layOut(rooms, options, scene.grids);
+  const double mf = options.maintenance_factor;
+  const bool daylight = skyIsOnlyLight(scene);
+  json grids = json::array();
+  for (const CalcGrid& g : layout.grids) {
+    const GridResult r = computeGrid(g, scene, polygons, vis, solution, mf, daylight);
+    json entry = {{"name", g.name}, {"stats", statsJson(r.stats)}};
+    if (daylight) entry["daylight_factor"] = daylightJson(g, r, false);
+    grids.push_back(std::move(entry));
+  }
+  json room_list = json::array();
+  for (const Room& room : rooms) {
+    const json r = roomJson(room, layout.grids, scene, polygons, vis, solution, mf);
+    room_list.push_back({{"name", r["name"]}, {"wall_mean_lux", r["wall_mean_lux"]}, {"ceiling_mean_lux", r["ceiling_mean_lux"]}});
+  }
+  return {{"grids", grids}, {"rooms", room_list}, {"daylight", daylight}};
 }
 
 }  // namespace rad

@@ -21,4 +21,10 @@ nlohmann::json lightingResults(const Scene& scene, const std::vector<Polygon>& p
                                const Solution& solution, const LightingOptions& options,
                                const std::filesystem::path& out_dir);
 
+// The same grids and rooms lit by one light group's scene and solution (maintained Ē, Emin, U0 per
+// grid; the rooms' wall and ceiling means; the daylight factor where the group is the sky alone),
+// for report.json's "light_groups": no file written.
+nlohmann::json groupLightingResults(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
+                                    const Solution& solution, const LightingOptions& options);
+
 }  // namespace rad

@@ -16,8 +16,11 @@ void writeBakeRecord(const std::filesystem::path& out_dir, const std::filesystem
   json light_files = json::array();
   for (const auto& f : options.light_files)
     light_files.push_back({{"node", f.node}, {"file", std::filesystem::absolute(f.file).string()}});
+  json groups = json::object();
+  for (const auto& g : options.light_groups.groups) groups[g.name] = g.members;
   writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
                                     {"light_files", light_files},
+                                    {"light_groups", options.light_groups.from_extras ? json("extras") : groups},
                                     {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
                                     {"input_geometry", options.input_geometry == InputGeometry::polygons ? "polygons" : "triangles"},
                                     {"polygons", polygons},
@@ -46,6 +49,12 @@ BakeOptions BakeRecord::lighting() const {
     for (const auto& f : meta_.value("light_files", json::array()))
       lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
     lighting.sky_horizontal_illuminance_lux = meta_.value("sky_horizontal_illuminance_lux", 0.0);
+    // Bakes before light groups were recorded had none.
+    const json groups = meta_.value("light_groups", json::object());
+    if (groups.is_string()) lighting.light_groups.from_extras = groups.get<std::string>() == "extras";
+    else
+      for (const auto& [name, members] : groups.items())
+        lighting.light_groups.groups.push_back({name, members.get<std::vector<std::string>>()});
     if (meta_.value("input_geometry", std::string("polygons")) == "triangles")
       lighting.input_geometry = InputGeometry::triangles;
     // The points are read with the visibility the bake used (bakes before it was recorded: embree).

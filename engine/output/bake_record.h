@@ -1,7 +1,7 @@
 #pragma once
 // bake.json: what `radiosity illuminance DIR` needs to read a finished bake again: the scene it
-// came from, the lights and the sky it was given, its input geometry and visibility, and the
-// basis the element store's records are in.
+// came from, the lights, the sky and the light groups it was given, its input geometry and
+// visibility, and the basis the element store's records are in.
 #include "engine/options.h"
 #include "engine/visibility/visibility.h"
 

@@ -208,10 +208,12 @@ void LightmapImage::set(int x, int y, const Rgb& c) {
   rgb[i + 2] = cleanValue(c.b);
 }
 
-std::string lightmapPageUri(int page) {
+std::string lightmapFolder(const std::string& group) { return group.empty() ? "lightmaps/" : "lightmaps/" + group + "/"; }
+
+std::string lightmapPageUri(int page, const std::string& group) {
   char name[32];
   std::snprintf(name, sizeof(name), "page_%03d.exr", page);
-  return std::string("lightmaps/") + name;
+  return lightmapFolder(group) + name;
 }
 
 LightmapImage renderLightmapPage(const std::vector<Polygon>& polygons, const Solution& solution,
@@ -252,6 +254,24 @@ std::vector<LightmapImage> renderLightmapPages(const std::vector<Polygon>& polyg
   return pages;
 }
 
+namespace {
+
+// Writes one page's EXR and RGBM PNG.
+LightmapPageFiles writePage(const std::filesystem::path& out_dir, const LightmapImage& image, int page,
+                            const std::string& group) {
+  std::filesystem::create_directories(out_dir / lightmapFolder(group));
+  LightmapPageFiles files;
+  files.hdr = lightmapPageUri(page, group);
+  files.encoded = lightmapRgbmUri(page, group);
+  files.width = image.width;
+  files.height = image.height;
+  writeExr(out_dir / files.hdr, image);
+  files.range = writeRgbmPng(out_dir / files.encoded, image);
+  return files;
+}
+
+}  // namespace
+
 std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons,
                                                   const Solution& solution, const Atlas& atlas,
                                                   const std::filesystem::path& out_dir) {
@@ -260,21 +280,30 @@ std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& po
 
 std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
                                                   const Atlas& atlas, const std::filesystem::path& out_dir,
-                                                  const TexelIrradiance& source) {
-  std::filesystem::create_directories(out_dir / "lightmaps");
+                                                  const TexelIrradiance& source, const std::string& group) {
   std::vector<LightmapPageFiles> pages;
   // One page in memory at a time: a page is 48 MiB of float texels at 2048².
-  for (int p = 0; p < atlas.pageCount(); ++p) {
-    const LightmapImage image = renderLightmapPage(polygons, solution, atlas, p, source);
-    LightmapPageFiles& files = pages.emplace_back();
-    files.hdr = lightmapPageUri(p);
-    files.encoded = lightmapRgbmUri(p);
-    files.width = image.width;
-    files.height = image.height;
-    writeExr(out_dir / files.hdr, image);
-    files.range = writeRgbmPng(out_dir / files.encoded, image);
-  }
+  for (int p = 0; p < atlas.pageCount(); ++p)
+    pages.push_back(writePage(out_dir, renderLightmapPage(polygons, solution, atlas, p, source), p, group));
   return pages;
+}
+
+GroupedPages writeGroupedLightmapPages(const std::vector<Polygon>& polygons, const Atlas& atlas,
+                                       const std::filesystem::path& out_dir,
+                                       const std::vector<GroupTexelSource>& groups) {
+  GroupedPages out;
+  for (const GroupTexelSource& g : groups) out.groups.push_back({g.name, {}});
+  for (int p = 0; p < atlas.pageCount(); ++p) {
+    LightmapImage sum(atlas.pageSize(), atlas.pageSize());
+    for (size_t g = 0; g < groups.size(); ++g) {
+      const LightmapImage image = renderLightmapPage(polygons, *groups[g].solution, atlas, p, *groups[g].texels);
+      // Summed as the stored floats, so the sum page is the sum of the group pages' texels.
+      for (size_t i = 0; i < sum.rgb.size(); ++i) sum.rgb[i] += image.rgb[i];
+      out.groups[g].pages.push_back(writePage(out_dir, image, p, groups[g].name));
+    }
+    out.sum.push_back(writePage(out_dir, sum, p, ""));
+  }
+  return out;
 }
 
 void writeExr(const std::filesystem::path& path, const LightmapImage& image) {

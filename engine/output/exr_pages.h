@@ -31,8 +31,10 @@ struct LightmapImage {
   void set(int x, int y, const Rgb& c);  // stores a finite, non-negative float triple
 };
 
-// "lightmaps/page_007.exr": the page's path relative to the bake directory (and to scene.glb).
-std::string lightmapPageUri(int page);
+// "lightmaps/page_007.exr": the page's path relative to the bake directory (and to scene.glb);
+// a light group's pages are in its folder, "lightmaps/<group>/page_007.exr".
+std::string lightmapFolder(const std::string& group = "");
+std::string lightmapPageUri(int page, const std::string& group = "");
 
 // Texel value = `source` at the texel's site (texel_irradiance.h: its centre when that lies in
 // the polygon, else the polygon's nearest point in the texel) for every texel meeting the
@@ -59,10 +61,36 @@ struct LightmapPageFiles {
   std::string checker;    // the density checker PNG, when written (engine/output/lightmap_checker.h)
 };
 
-// Renders and writes every page under out_dir (the EXR and its RGBM PNG), holding one page at a time.
+// Renders and writes every page under out_dir (the EXR and its RGBM PNG), holding one page at a
+// time; a light group's into its folder (lightmapFolder).
 std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons, const Solution& solution,
                                                   const Atlas& atlas, const std::filesystem::path& out_dir,
-                                                  const TexelIrradiance& source);
+                                                  const TexelIrradiance& source, const std::string& group = "");
+
+// A light group's pages, on the bake's atlas.
+struct LightmapGroupPages {
+  std::string name;
+  std::vector<LightmapPageFiles> pages;
+};
+
+// A light group's texels: its solution on the bake's mesh, and its texel method over it.
+struct GroupTexelSource {
+  std::string name;
+  const Solution* solution = nullptr;
+  const TexelIrradiance* texels = nullptr;
+};
+
+// Each group's pages into its folder and the bake's pages as their sum, texel by texel, so that
+// a mix with every weight 1 is the bake's page (the gathered texels' reconstruction clamps each
+// group's reflected light at zero, which a sum of the all-on answer would not). Two pages in
+// memory at a time.
+struct GroupedPages {
+  std::vector<LightmapPageFiles> sum;
+  std::vector<LightmapGroupPages> groups;
+};
+GroupedPages writeGroupedLightmapPages(const std::vector<Polygon>& polygons, const Atlas& atlas,
+                                       const std::filesystem::path& out_dir,
+                                       const std::vector<GroupTexelSource>& groups);
 // The same with the element method (ElementTexels).
 std::vector<LightmapPageFiles> writeLightmapPages(const std::vector<Polygon>& polygons,
                                             const Solution& solution, const Atlas& atlas,

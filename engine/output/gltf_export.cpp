@@ -627,7 +627,8 @@ void writeGlb(const tinygltf::Model& model, const BinLayout& bin, const fs::path
 GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon>& polygons,
                                    const Solution& solution, const Atlas& atlas,
                                    const std::vector<LightmapPageFiles>& pages,
-                                   const std::vector<RegionDensity>& density, const fs::path& out_path) {
+                                   const std::vector<RegionDensity>& density, const fs::path& out_path,
+                                   const std::vector<LightmapGroupPages>& light_groups) {
   tinygltf::Model src = scene.source.empty() ? synthesiseSource(scene) : loadSource(scene.source);
 
   tinygltf::Model out;
@@ -645,7 +646,7 @@ GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon
 
   BinLayout bin(out);
   copyImages(src, out, bin);
-  addLightmapExtension(out, pages, density);
+  addLightmapExtension(out, pages, density, light_groups);
 
   std::vector<bool> double_sided;
   for (const tinygltf::Material& m : src.materials) double_sided.push_back(m.doubleSided);

@@ -53,6 +53,7 @@ GlbExportStats writeLightmappedGlb(const Scene& scene, const std::vector<Polygon
                                    const Solution& solution, const Atlas& atlas,
                                    const std::vector<LightmapPageFiles>& pages,
                                    const std::vector<RegionDensity>& density,
-                                   const std::filesystem::path& out_path);
+                                   const std::filesystem::path& out_path,
+                                   const std::vector<LightmapGroupPages>& groups = {});
 
 }  // namespace rad

@@ -77,14 +77,22 @@ tinygltf::Value toGltfValue(const json& j) {
 }
 
 void addLightmapExtension(tinygltf::Model& model, const std::vector<LightmapPageFiles>& pages,
-                          const std::vector<RegionDensity>& density) {
-  json entries = json::array();
+                          const std::vector<RegionDensity>& density, const std::vector<LightmapGroupPages>& groups) {
   const int sampler = pages.empty() ? -1 : addPageSampler(model);
-  for (const LightmapPageFiles& page : pages) entries.push_back(pageEntry(page, addPageTexture(model, page, sampler)));
-  const json root = {{"quantity", kLightmapExtensionQuantity},
-                     {"texCoord", 1},
-                     {"pages", entries},
-                     {"texel_density", densityJson(density)}};
+  const auto entries = [&](const std::vector<LightmapPageFiles>& files) {
+    json out = json::array();
+    for (const LightmapPageFiles& page : files) out.push_back(pageEntry(page, addPageTexture(model, page, sampler)));
+    return out;
+  };
+  json root = {{"quantity", kLightmapExtensionQuantity},
+               {"texCoord", 1},
+               {"pages", entries(pages)},
+               {"texel_density", densityJson(density)}};
+  if (!groups.empty()) {
+    json list = json::array();
+    for (const LightmapGroupPages& g : groups) list.push_back({{"name", g.name}, {"pages", entries(g.pages)}});
+    root["groups"] = list;
+  }
   model.extensions[kLightmapExtension] = toGltfValue(root);
   declareUsed(model);
 }

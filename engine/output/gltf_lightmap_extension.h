@@ -5,7 +5,10 @@
 //   root:      "extensions": {"RADIOSITY_lightmap": {"quantity": "irradiance_lux", "texCoord": 1,
 //                "pages": [{"hdr": URI, "encoded": {"texture": T, "encoding": "RGBM", "range": R},
 //                           "width": W, "height": H[, "checker": URI]}, ...],
-//                "texel_density": {...}}}
+//                "texel_density": {...},
+//                "groups": [{"name": N, "pages": [as above, without "checker"]}, ...]}}
+// "groups" (light groups only) holds each group's pages on the same atlas: a mix of groups is
+// the weighted sum of their pages' texels.
 // T indexes textures[]: the page's RGBM PNG as an external image, with a linear, clamped sampler.
 #include "engine/output/exr_pages.h"
 #include "engine/output/texel_density.h"
@@ -21,7 +24,8 @@ inline constexpr const char* kLightmapExtensionQuantity = "irradiance_lux";
 
 // Adds one image, texture (and a shared sampler) per page and the root extension.
 void addLightmapExtension(tinygltf::Model& model, const std::vector<LightmapPageFiles>& pages,
-                          const std::vector<RegionDensity>& density);
+                          const std::vector<RegionDensity>& density,
+                          const std::vector<LightmapGroupPages>& groups = {});
 
 // The primitive's {"page": P, "texCoord": 1}.
 tinygltf::Value primitiveLightmapExtension(int page);

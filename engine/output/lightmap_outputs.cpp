@@ -6,15 +6,23 @@ namespace rad {
 
 LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polygon>& polygons,
                                      const Solution& solution, const BakeOptions& options,
-                                     const TexelIrradiance& texels, const std::filesystem::path& out_dir) {
+                                     const TexelIrradiance& texels, const std::filesystem::path& out_dir,
+                                     const std::vector<GroupTexelSource>& groups) {
   LightmapOutputs out;
   const std::vector<double> region_density = regionTexelDensities(scene.regions);
   out.atlas = Atlas::build(polygons, solution, options, region_density);
   out.density = densityByRegion(out.atlas, polygons, solution, scene.regions, options);
   out.warnings = densityWarnings(out.density, options.lightmap_page_size);
-  out.pages = writeLightmapPages(polygons, solution, out.atlas, out_dir, texels);
+  if (groups.empty()) {
+    out.pages = writeLightmapPages(polygons, solution, out.atlas, out_dir, texels);
+  } else {
+    GroupedPages grouped = writeGroupedLightmapPages(polygons, out.atlas, out_dir, groups);
+    out.pages = std::move(grouped.sum);
+    out.groups = std::move(grouped.groups);
+  }
   if (options.lightmap_checker) writeCheckerPages(out.atlas, out_dir, out.pages);
-  out.glb = writeLightmappedGlb(scene, polygons, solution, out.atlas, out.pages, out.density, out_dir / "scene.glb");
+  out.glb = writeLightmappedGlb(scene, polygons, solution, out.atlas, out.pages, out.density, out_dir / "scene.glb",
+                                out.groups);
   return out;
 }
 

@@ -19,14 +19,18 @@ namespace rad {
 struct LightmapOutputs {
   Atlas atlas;
   std::vector<LightmapPageFiles> pages;
+  std::vector<LightmapGroupPages> groups;  // each light group's pages, on the same atlas
   std::vector<RegionDensity> density;
   GlbExportStats glb;
   std::vector<std::string> warnings;  // charts shrunk below their density to fit a page
 };
 
 // `options.lightmap_page_size` is the page side the bake may use (the memory plan's, if any).
+// With light groups, the pages are the groups' sum (writeGroupedLightmapPages) and `texels` is
+// not read for them.
 LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polygon>& polygons,
                                      const Solution& solution, const BakeOptions& options,
-                                     const TexelIrradiance& texels, const std::filesystem::path& out_dir);
+                                     const TexelIrradiance& texels, const std::filesystem::path& out_dir,
+                                     const std::vector<GroupTexelSource>& groups = {});
 
 }  // namespace rad

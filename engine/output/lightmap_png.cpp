@@ -16,10 +16,10 @@ uint8_t toByte(double unit) { return static_cast<uint8_t>(std::clamp(std::lround
 
 }  // namespace
 
-std::string lightmapRgbmUri(int page) {
+std::string lightmapRgbmUri(int page, const std::string& group) {
   char name[40];
   std::snprintf(name, sizeof(name), "page_%03d.rgbm.png", page);
-  return std::string("lightmaps/") + name;
+  return lightmapFolder(group) + name;
 }
 
 double rgbmRange(const LightmapImage& image) {

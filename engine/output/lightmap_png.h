@@ -12,7 +12,7 @@
 namespace rad {
 
 // "lightmaps/page_007.rgbm.png": beside the page's EXR, relative to the bake directory.
-std::string lightmapRgbmUri(int page);
+std::string lightmapRgbmUri(int page, const std::string& group = "");
 
 // The page's largest channel rounded up to a whole lux (at least 1): every texel encodes
 // without clipping, and the value reads exactly in JSON.

@@ -74,6 +74,32 @@ TEST(JobSpec, BadLightsAndSkyAreNamed) {
             std::string::npos);
 }
 
+TEST(JobSpec, ReadsLightGroups) {
+  const JobSpec spec = readJobSpecFile(
+      writeSpec("light_groups", R"({"light_groups": {"perimeter": ["Row 1", "Row 2"], "daylight": ["sky"]}})"));
+  const LightGroupOptions& g = spec.options.light_groups;
+  EXPECT_FALSE(g.from_extras);
+  ASSERT_EQ(g.groups.size(), 2u);
+  EXPECT_EQ(g.groups[0].name, "daylight");  // by name
+  EXPECT_EQ(g.groups[0].members, std::vector<std::string>{"sky"});
+  EXPECT_EQ(g.groups[1].name, "perimeter");
+  EXPECT_EQ(g.groups[1].members, (std::vector<std::string>{"Row 1", "Row 2"}));
+  EXPECT_TRUE(readJobSpecFile(writeSpec("light_groups_extras", R"({"light_groups": "extras"})")).options.light_groups.from_extras);
+  EXPECT_FALSE(readJobSpecFile(writeSpec("no_light_groups", "{}")).options.light_groups.enabled());
+}
+
+TEST(JobSpec, BadLightGroupsAreNamed) {
+  EXPECT_NE(errorOf("lg_string", R"({"light_groups": "all"})").find("light_groups: expected \"extras\""), std::string::npos);
+  EXPECT_NE(errorOf("lg_empty", R"({"light_groups": {}})").find("light_groups: expected \"extras\" or a non-empty object"),
+            std::string::npos);
+  EXPECT_NE(errorOf("lg_name", R"({"light_groups": {"../up": ["a"]}})").find("light_groups.../up: a group name is 1 to 64"),
+            std::string::npos);
+  EXPECT_NE(errorOf("lg_members", R"({"light_groups": {"a": []}})").find("light_groups.a: expected a non-empty list"),
+            std::string::npos);
+  EXPECT_NE(errorOf("lg_member", R"({"light_groups": {"a": ["x", 3]}})").find("light_groups.a: a member must be a non-empty string, got 3"),
+            std::string::npos);
+}
+
 TEST(OptionChecks, LightAssignmentIsNodeEqualsPhotometricFile) {
   const LightFile l = parseLightAssignment("Lamp=a=b.ldt");
   EXPECT_EQ(l.node, "Lamp");

@@ -1,0 +1,26 @@
+#pragma once
+// What a bake with light groups writes for each group besides its lightmap pages: its element
+// store (groups/<name>/store.bin, read by `radiosity illuminance DIR --mix`) and its entry in
+// report.json's "light_groups".
+#include "engine/groups/light_group_solve.h"
+#include "engine/output/exr_pages.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace rad {
+
+// "groups/<name>/store.bin", relative to the bake folder.
+std::string groupStoreUri(const std::string& group);
+
+void writeGroupStores(const std::filesystem::path& out_dir, const std::vector<GroupAnswer>& groups);
+
+// One entry per group: its members and sources, its solve, its files and `lighting[g]` (the
+// grids' statistics it gives, engine/lighting/lighting_report.h).
+nlohmann::json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<LightmapGroupPages>& pages,
+                               const std::vector<nlohmann::json>& lighting);
+
+}  // namespace rad

@@ -1,0 +1,22 @@
+#pragma once
+// The job spec's "light_groups" (engine/scene/light_groups.h resolves them against a scene):
+//   "light_groups": {"NAME": ["MEMBER", ...], ...}   or   "light_groups": "extras"
+// A member is a light's name or its node's, an emissive material's name, or "sky"; "extras"
+// takes the groups the nodes' extras.radiosity.group name. Unset, no group is solved.
+#include <string>
+#include <vector>
+
+namespace rad {
+
+struct LightGroupSpec {
+  std::string name;
+  std::vector<std::string> members;
+};
+
+struct LightGroupOptions {
+  bool from_extras = false;
+  std::vector<LightGroupSpec> groups;  // by name
+  bool enabled() const { return from_extras || !groups.empty(); }
+};
+
+}  // namespace rad

@@ -1,0 +1,220 @@
+// Light groups through a whole bake of the classroom, its four luminaires split into two rows
+// (materials row_a and row_b): the rows' answers add up to the all-on bake at the 400 work-plane
+// points of the Radiance reference and in the grids' statistics, the lightmap pages add up, and the mix
+// 0.3 A + 1.0 B equals a bake of the scene with row A dimmed to 30%.
+#include "engine/bake.h"
+#include "engine/output/exr_pages.h"
+#include "tests/test_paths.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+
+namespace rad {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The classroom with its one emissive primitive (material mgf_5, four panels) cut into the rows
+// z < 0 (row_a, its emission × dim_a) and z > 0 (row_b).
+fs::path classroomInRows(const fs::path& out, double dim_a) {
+  tinygltf::TinyGLTF gltf;
+  tinygltf::Model m;
+  std::string err, warn;
+  if (!gltf.LoadBinaryFromFile(&m, &err, &warn, (test::testData() / "scenes/classroom.glb").string()))
+    throw std::runtime_error(err);
+  const auto source = std::find_if(m.materials.begin(), m.materials.end(), [](const auto& x) { return x.name == "mgf_5"; });
+  const int emissive = static_cast<int>(source - m.materials.begin());
+  auto& primitives = m.meshes.at(0).primitives;
+  const auto lit = std::find_if(primitives.begin(), primitives.end(), [&](const auto& p) { return p.material == emissive; });
+  const tinygltf::Primitive panel = *lit;
+  const auto bytesOf = [&](int accessor) {
+    const auto& a = m.accessors.at(accessor);
+    const auto& v = m.bufferViews.at(a.bufferView);
+    return m.buffers.at(v.buffer).data.data() + v.byteOffset + a.byteOffset;
+  };
+  const auto* positions = reinterpret_cast<const float*>(bytesOf(panel.attributes.at("POSITION")));
+  const auto* indices = reinterpret_cast<const uint32_t*>(bytesOf(panel.indices));
+  std::array<std::vector<uint32_t>, 2> rows;
+  for (size_t t = 0; t < m.accessors.at(panel.indices).count / 3; ++t) {
+    double z = 0.0;
+    for (int k = 0; k < 3; ++k) z += positions[3 * indices[3 * t + k] + 2];
+    for (int k = 0; k < 3; ++k) rows[z < 0.0 ? 0 : 1].push_back(indices[3 * t + k]);
+  }
+  primitives.erase(lit);
+  for (int r = 0; r < 2; ++r) {
+    tinygltf::Material material = *source;
+    material.name = r == 0 ? "row_a" : "row_b";
+    const double strength = source->extensions.at("KHR_materials_emissive_strength").Get("emissiveStrength").GetNumberAsDouble();
+    material.extensions["KHR_materials_emissive_strength"] =
+        tinygltf::Value(tinygltf::Value::Object{{"emissiveStrength", tinygltf::Value(strength * (r == 0 ? dim_a : 1.0))}});
+    m.materials.push_back(material);
+    auto& data = m.buffers[0].data;
+    while (data.size() % 4) data.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = data.size();
+    view.byteLength = rows[r].size() * 4;
+    view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+    const auto* raw = reinterpret_cast<const unsigned char*>(rows[r].data());
+    data.insert(data.end(), raw, raw + view.byteLength);
+    m.bufferViews.push_back(view);
+    tinygltf::Accessor accessor;
+    accessor.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
+    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    accessor.count = rows[r].size();
+    accessor.type = TINYGLTF_TYPE_SCALAR;
+    m.accessors.push_back(accessor);
+    tinygltf::Primitive p = panel;
+    p.indices = static_cast<int>(m.accessors.size()) - 1;
+    p.material = static_cast<int>(m.materials.size()) - 1;
+    primitives.push_back(p);
+  }
+  if (!gltf.WriteGltfSceneToFile(&m, out.string(), false, true, false, true)) throw std::runtime_error("cannot write " + out.string());
+  return out;
+}
+
+std::vector<IlluminancePoint> radiancePoints() {
+  std::ifstream in(test::testData() / "references/classroom_work_plane_radiance_ab6.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<IlluminancePoint> points;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream row(line);
+    IlluminancePoint p;
+    row >> p.position.x >> p.position.y >> p.position.z >> p.normal.x >> p.normal.y >> p.normal.z;
+    if (row) points.push_back(p);
+  }
+  return points;
+}
+
+struct Difference {
+  double mean = 0.0, median = 0.0, worst = 0.0;
+};
+
+// ours / reference − 1 over the values where the reference is above `floor` × its maximum.
+Difference differenceOf(const std::vector<double>& ours, const std::vector<double>& reference, double floor = 0.0) {
+  const double top = *std::max_element(reference.begin(), reference.end());
+  std::vector<double> d;
+  double sum = 0.0;
+  for (size_t i = 0; i < ours.size(); ++i) {
+    if (!(reference[i] > floor * top)) continue;
+    d.push_back(std::abs(ours[i] / reference[i] - 1.0));
+    sum += ours[i] / reference[i] - 1.0;
+  }
+  std::sort(d.begin(), d.end());
+  return {sum / static_cast<double>(d.size()), d[d.size() / 2], d.back()};
+}
+
+std::vector<double> greenOf(const fs::path& exr) {
+  const LightmapImage image = readExr(exr);
+  std::vector<double> g;
+  for (size_t i = 1; i < image.rgb.size(); i += 3) g.push_back(image.rgb[i]);
+  return g;
+}
+
+const json& groupNamed(const json& groups, const std::string& name) {
+  for (const json& g : groups)
+    if (g.at("name") == name) return g;
+  throw std::runtime_error("no light group " + name);
+}
+
+TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
+  const fs::path dir = test::freshTempDir("light_groups_bake");
+  const std::vector<IlluminancePoint> points = radiancePoints();
+  ASSERT_EQ(points.size(), 400u);
+  BakeOptions grouped;
+  grouped.light_groups.groups = {{"A", {"row_a"}}, {"B", {"row_b"}}};
+  bake(classroomInRows(dir / "rows.glb", 1.0), dir / "rows", grouped, points);
+  bake(classroomInRows(dir / "dimmed.glb", 0.3), dir / "dimmed", BakeOptions{}, points);
+
+  const auto all = illuminanceFromBake(dir / "rows", points);
+  const auto a = illuminanceFromBake(dir / "rows", points, QueryScope::seen, {{"A", 1.0}});
+  const auto b = illuminanceFromBake(dir / "rows", points, QueryScope::seen, {{"B", 1.0}});
+  const auto sum = illuminanceFromBake(dir / "rows", points, QueryScope::seen, {{"A", 1.0}, {"B", 1.0}});
+  const auto mix = illuminanceFromBake(dir / "rows", points, QueryScope::seen, {{"A", 0.3}, {"B", 1.0}});
+  const auto dimmed = illuminanceFromBake(dir / "dimmed", points);
+  // Each row alone gives about half the room's light: the all-on store is the all-on bake's.
+  for (const auto* row : {&a, &b}) {
+    const double share = std::accumulate(row->begin(), row->end(), 0.0) / std::accumulate(all.begin(), all.end(), 0.0);
+    EXPECT_GT(share, 0.35);
+    EXPECT_LT(share, 0.65);
+  }
+  // Measured: A + B against all-on mean +0.04%, median 0.03%, worst 0.17%; the mix against the
+  // dimmed bake (its own mesh) +0.05%, 0.05%, 0.83%.
+  const Difference linear = differenceOf(sum, all), dimming = differenceOf(mix, dimmed);
+  std::cout << "[ light groups ] A + B / all-on - 1: mean " << linear.mean << ", median |d| " << linear.median
+            << ", worst " << linear.worst << "; 0.3 A + B / dimmed bake - 1: mean " << dimming.mean << ", median |d| "
+            << dimming.median << ", worst " << dimming.worst << "\n";
+  EXPECT_LT(std::abs(linear.mean), 5e-3);
+  EXPECT_LT(linear.median, 5e-3);
+  EXPECT_LT(linear.worst, 1e-2);
+  EXPECT_LT(std::abs(dimming.mean), 5e-3);
+  EXPECT_LT(dimming.median, 5e-3);
+  EXPECT_LT(dimming.worst, 2e-2);
+
+  // The rows' lightmap pages, on the all-on atlas, add up to its page: a mix with both weights 1
+  // in an engine is the all-on lightmap.
+  const fs::path rows = dir / "rows";
+  const auto page_a = greenOf(rows / lightmapPageUri(0, "A")), page_b = greenOf(rows / lightmapPageUri(0, "B"));
+  const auto page = greenOf(rows / lightmapPageUri(0));
+  ASSERT_EQ(page_a.size(), page.size());
+  double worst_texel = 0.0;
+  for (size_t i = 0; i < page.size(); ++i)
+    worst_texel = std::max(worst_texel, std::abs(page_a[i] + page_b[i] - page[i]) / std::max(page[i], 1e-3));
+  EXPECT_LT(worst_texel, 1e-5);
+  // Each row's page carries its own light: A's texels are not B's.
+  const double lit_a = std::accumulate(page_a.begin(), page_a.end(), 0.0), lit_b = std::accumulate(page_b.begin(), page_b.end(), 0.0);
+  EXPECT_GT(lit_a, 0.3 * (lit_a + lit_b));
+  EXPECT_GT(lit_b, 0.3 * (lit_a + lit_b));
+
+  // report.json: each group's grids; the rows' work-plane means add up to the all-on one.
+  json report;
+  std::ifstream(rows / "report.json") >> report;
+  const json& groups = report.at("light_groups");
+  ASSERT_EQ(groups.size(), 2u);
+  const auto mean_of = [](const json& lighting) { return lighting.at("grids").at(0).at("stats").at("E_mean").get<double>(); };
+  const double e_all = mean_of(report.at("lighting"));
+  const double e_rows = mean_of(groupNamed(groups, "A").at("lighting")) + mean_of(groupNamed(groups, "B").at("lighting"));
+  EXPECT_NEAR(e_rows / e_all, 1.0, 5e-3);
+  EXPECT_EQ(groupNamed(groups, "A").at("members"), json::array({"row_a"}));
+  EXPECT_EQ(groupNamed(groups, "A").at("emissive_polygons"), 2);
+  EXPECT_TRUE(fs::exists(rows / groupNamed(groups, "B").at("store").get<std::string>()));
+
+  // scene.glb names each group's pages in RADIOSITY_lightmap, as textures a loader finds.
+  tinygltf::TinyGLTF gltf;
+  tinygltf::Model model;
+  std::string err, warn;
+  ASSERT_TRUE(gltf.LoadBinaryFromFile(&model, &err, &warn, (rows / "scene.glb").string())) << err;
+  const tinygltf::Value& ext = model.extensions.at("RADIOSITY_lightmap");
+  ASSERT_TRUE(ext.Has("groups"));
+  const tinygltf::Value& listed = ext.Get("groups");
+  ASSERT_EQ(listed.ArrayLen(), 2u);
+  for (size_t g = 0; g < 2; ++g) {
+    const std::string name = listed.Get(int(g)).Get("name").Get<std::string>();
+    const tinygltf::Value& first = listed.Get(int(g)).Get("pages").Get(0);
+    EXPECT_EQ(first.Get("hdr").Get<std::string>(), lightmapPageUri(0, name));
+    const int texture = first.Get("encoded").Get("texture").GetNumberAsInt();
+    ASSERT_LT(static_cast<size_t>(texture), model.textures.size());
+    EXPECT_TRUE(fs::exists(rows / model.images.at(model.textures[texture].source).uri));
+  }
+
+  // A group the bake does not have is named, with the ones it has.
+  try {
+    illuminanceFromBake(rows, points, QueryScope::seen, {{"C", 1.0}});
+    FAIL() << "C is not a group of the bake";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no light group 'C' (the bake's groups: A, B)"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace rad

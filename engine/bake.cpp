@@ -164,7 +164,11 @@ Solved solve(const std::string& scene_name, const PreparedScene& p, const Plan& 
 // names nothing is an error now, not after the solve.
 std::vector<LightGroup> lightGroupsOf(const PreparedScene& p, const Plan& plan, const BakeOptions& options,
                                       const std::string& scene_name) {
-  if (!options.light_groups.enabled()) return {};
+  if (!options.light_groups.enabled()) {
+    if (!options.light_groups.scenes.empty())
+      throw InputError(scene_name + ": light_scenes mix light groups, and the spec defines none (light_groups)");
+    return {};
+  }
   if (plan.spectral_solve)
     throw InputError(scene_name + ": light_groups: a spectral bake solves its channels in groups of its own; "
                      "bake the light groups with --spectral rgb");
@@ -306,7 +310,10 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   summarize(run, t0, summary);
   nlohmann::json report = reportJson(run, summary);
   report["lighting"] = lighting;
-  if (!groups.empty()) report["light_groups"] = lightGroupsJson(groups, lightmaps.groups, group_lighting);
+  if (!groups.empty()) {
+    report["light_groups"] = lightGroupsJson(groups, lightmaps.groups, group_lighting);
+    report["light_scenes"] = lightScenesJson(options.light_groups.scenes, report["light_groups"]);
+  }
   writeJson(out_dir / "report.json", report);
   writeReportPicturesAndHtml(run, *texels, report, out_dir);
   return summary;

@@ -84,6 +84,7 @@ class SpecReader {
     if (key == "limits") return readLimits(value);
     if (key == "lightmap_checker") return readLightmapChecker(value);
     if (key == "light_groups") return readLightGroups(value);
+    if (key == "light_scenes") return readLightScenes(value);
     if (isLightingKey(key)) {
       try {
         return readLightingKey(key, value, spec_.options.lighting);
@@ -98,7 +99,7 @@ class SpecReader {
     std::vector<std::string_view> keys{"version"};
     for (const auto kind : componentKinds()) keys.push_back(kind);
     for (const auto key : numberOptionKeys()) keys.push_back(key);
-    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "light_groups",
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "light_groups", "light_scenes",
                            "maintenance_factor", "automatic_grids", "grids"})
       keys.push_back(key);
     return joinedNames(keys);
@@ -192,6 +193,27 @@ class SpecReader {
         if (!member.is_string() || member.get<std::string>().empty())
           fail(key, "a member must be a non-empty string, got " + member.dump());
         group.members.push_back(member.get<std::string>());
+      }
+    }
+  }
+
+  // {"NAME": {"GROUP": WEIGHT, ...}, ...}: the groups are checked against the scene's when it is
+  // read (engine/scene/light_groups.cpp).
+  void readLightScenes(const json& value) {
+    if (!value.is_object() || value.empty())
+      fail("light_scenes", "expected a non-empty object {\"NAME\": {\"GROUP\": WEIGHT, ...}}, got " +
+                               (value.is_object() ? std::string("{}") : typeName(value)));
+    for (const auto& [name, weights] : value.items()) {
+      const std::string key = "light_scenes." + name;
+      if (name.empty()) fail("light_scenes", "a light scene's name is empty");
+      if (!weights.is_object() || weights.empty())
+        fail(key, "expected a non-empty object {\"GROUP\": WEIGHT, ...}, got " +
+                      (weights.is_object() ? std::string("{}") : typeName(weights)));
+      LightScene& scene = spec_.options.light_groups.scenes.emplace_back(LightScene{name, {}});
+      for (const auto& [group, weight] : weights.items()) {
+        if (!weight.is_number() || !std::isfinite(weight.get<double>()) || weight.get<double>() < 0.0)
+          fail(key + "." + group, "expected a finite weight of at least 0, got " + weight.dump());
+        scene.weights.emplace_back(group, weight.get<double>());
       }
     }
   }

@@ -1,5 +1,6 @@
 #include "engine/groups/group_outputs.h"
 
+#include "engine/lighting/lighting_report.h"
 #include "engine/mesh/hierarchy.h"
 #include "storage/memory_store.h"
 #include "storage/snapshot.h"
@@ -44,6 +45,24 @@ json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<L
                   {"store", groupStoreUri(g.group.name)},
                   {"lightmaps", uris}};
     if (i < lighting.size()) entry["lighting"] = lighting[i];
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+json lightScenesJson(const std::vector<LightScene>& scenes, const json& groups_json) {
+  json out = json::array();
+  for (const LightScene& scene : scenes) {
+    std::vector<std::pair<const json*, double>> weighted;
+    json weights = json::object();
+    for (const auto& [name, w] : scene.weights) {
+      weights[name] = w;
+      for (const json& g : groups_json)
+        if (g.at("name") == name && g.contains("lighting")) weighted.emplace_back(&g.at("lighting"), w);
+    }
+    json entry = lightSceneLighting(weighted);
+    entry["name"] = scene.name;
+    entry["weights"] = weights;
     out.push_back(std::move(entry));
   }
   return out;

@@ -23,4 +23,8 @@ void writeGroupStores(const std::filesystem::path& out_dir, const std::vector<Gr
 nlohmann::json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<LightmapGroupPages>& pages,
                                const std::vector<nlohmann::json>& lighting);
 
+// One entry per light scene: its weights and its grids' statistics (from `groups_json`, the
+// entries lightGroupsJson made).
+nlohmann::json lightScenesJson(const std::vector<LightScene>& scenes, const nlohmann::json& groups_json);
+
 }  // namespace rad

@@ -203,7 +203,7 @@ json groupLightingResults(const Scene& scene, const std::vector<Polygon>& polygo
   json grids = json::array();
   for (const CalcGrid& g : layout.grids) {
     const GridResult r = computeGrid(g, scene, polygons, vis, solution, mf, daylight);
-    json entry = {{"name", g.name}, {"stats", statsJson(r.stats)}};
+    json entry = {{"name", g.name}, {"lux", pointValues(g, r.lux)}, {"stats", statsJson(r.stats)}};
     if (daylight) entry["daylight_factor"] = daylightJson(g, r, false);
     grids.push_back(std::move(entry));
   }
@@ -213,6 +213,25 @@ json groupLightingResults(const Scene& scene, const std::vector<Polygon>& polygo
     room_list.push_back({{"name", r["name"]}, {"wall_mean_lux", r["wall_mean_lux"]}, {"ceiling_mean_lux", r["ceiling_mean_lux"]}});
   }
   return {{"grids", grids}, {"rooms", room_list}, {"daylight", daylight}};
+}
+
+json lightSceneLighting(const std::vector<std::pair<const json*, double>>& weighted) {
+  json grids = json::array();
+  if (weighted.empty()) return {{"grids", grids}};
+  const json& first = weighted.front().first->at("grids");
+  for (size_t j = 0; j < first.size(); ++j) {
+    const size_t n = first[j].at("lux").size();
+    std::vector<double> lux(n, 0.0);
+    std::vector<char> inside(n, 1);
+    for (const auto& [lighting, w] : weighted) {
+      const json& values = lighting->at("grids").at(j).at("lux");
+      for (size_t k = 0; k < n; ++k)
+        if (values.at(k).is_number()) lux[k] += w * values[k].get<double>();
+        else inside[k] = 0;
+    }
+    grids.push_back({{"name", first[j].at("name")}, {"stats", statsJson(gridStats(lux, inside))}});
+  }
+  return {{"grids", grids}};
 }
 
 }  // namespace rad

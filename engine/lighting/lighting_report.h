@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 namespace rad {
@@ -22,9 +23,14 @@ nlohmann::json lightingResults(const Scene& scene, const std::vector<Polygon>& p
                                const std::filesystem::path& out_dir);
 
 // The same grids and rooms lit by one light group's scene and solution (maintained Ē, Emin, U0 per
-// grid; the rooms' wall and ceiling means; the daylight factor where the group is the sky alone),
+// grid and its points' maintained lux; the rooms' wall and ceiling means; the daylight factor
+// where the group is the sky alone),
 // for report.json's "light_groups": no file written.
 nlohmann::json groupLightingResults(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
                                     const Solution& solution, const LightingOptions& options);
+
+// A light scene's grid statistics from its groups' groupLightingResults (each grid's maintained
+// "lux", null outside) and weights: light adds up, so each point is the weighted sum.
+nlohmann::json lightSceneLighting(const std::vector<std::pair<const nlohmann::json*, double>>& weighted);
 
 }  // namespace rad

@@ -296,6 +296,66 @@ void lightingSection(Html& h, const json& r) {
   h.raw("</section>");
 }
 
+// Rows of one group's or light scene's grids: Ē, Emin, Emax, U0 (maintained).
+void groupGridRows(Html& h, const std::string& label, const json& grids, const std::string& base) {
+  for (size_t j = 0; j < grids.size(); ++j) {
+    const json& stats = grids[j].value("stats", json::object());
+    const std::string at = base + "/grids/" + std::to_string(j) + "/stats";
+    h.raw("<tr>");
+    h.cell(label);
+    h.cell(str(grids[j], "name"));
+    h.number(stats.value("E_mean", json()), at + "/E_mean", 1);
+    h.number(stats.value("E_min", json()), at + "/E_min", 1);
+    h.number(stats.value("E_max", json()), at + "/E_max", 1);
+    h.number(stats.value("U0", json()), at + "/U0", 2);
+    h.raw("</tr>");
+  }
+}
+
+void lightGroupsSection(Html& h, const json& r) {
+  const json groups = r.value("light_groups", json::array());
+  if (groups.empty()) return;
+  const json scenes = r.value("light_scenes", json::array());
+  h.raw("<section id=\"light-groups\"><h2>Light groups and light scenes</h2><p>Each group solved on its own "
+        "with only its sources lit, on the bake's mesh; light adds up, so a light scene is the weighted sum of its "
+        "groups, point by point.</p><table class=\"groups\">");
+  h.headerRow({{"group", false}, {"members", false}, {"lights", true}, {"emissive surfaces", true}, {"sky", false},
+               {"shots", true}, {"solve s", true}});
+  h.raw("<tbody>");
+  for (size_t i = 0; i < groups.size(); ++i) {
+    const json& g = groups[i];
+    const std::string base = "/light_groups/" + std::to_string(i);
+    std::string members;
+    for (const json& m : g.value("members", json::array())) members += (members.empty() ? "" : ", ") + m.get<std::string>();
+    h.raw("<tr>");
+    h.cell(str(g, "name"));
+    h.cell(members.empty() ? "(every source no other group names)" : members);
+    h.number(g.value("lights", json()), base + "/lights", 0);
+    h.number(g.value("emissive_polygons", json()), base + "/emissive_polygons", 0);
+    h.cell(g.value("sky", false) ? "yes" : "no");
+    h.number(g.value("shots", json()), base + "/shots", 0);
+    h.number(g.value("solve_s", json()), base + "/solve_s", 1);
+    h.raw("</tr>");
+  }
+  h.raw("</tbody></table><h3>Grids by group and light scene</h3><table class=\"grids\">");
+  h.headerRow({{"group or light scene", false}, {"grid", false}, {"Ē lx", true}, {"Emin lx", true}, {"Emax lx", true}, {"U0", true}});
+  h.raw("<tbody>");
+  for (size_t i = 0; i < groups.size(); ++i)
+    groupGridRows(h, "group " + str(groups[i], "name"), groups[i].value("lighting", json::object()).value("grids", json::array()),
+                  "/light_groups/" + std::to_string(i) + "/lighting");
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    std::string label = "scene " + str(scenes[i], "name") + " (";
+    bool first = true;
+    const json weights = scenes[i].value("weights", json::object());
+    for (const auto& [name, w] : weights.items()) {
+      label += (first ? "" : ", ") + name + " × " + fixed(w.get<double>(), 2);
+      first = false;
+    }
+    groupGridRows(h, label + ")", scenes[i].value("grids", json::array()), "/light_scenes/" + std::to_string(i));
+  }
+  h.raw("</tbody></table></section>");
+}
+
 // The scale in words; its range where known (a picture's legend always shows it).
 std::string scaleWords(const LuxScale& s) {
   const std::string kind = std::string(s.log ? "logarithmic" : "linear") + " lux scale";
@@ -420,6 +480,7 @@ std::string reportHtml(const json& report, const ReportPictures& pictures) {
   h.raw("</style></head><body>\n");
   summarySection(h, report);
   lightingSection(h, report);
+  lightGroupsSection(h, report);
   picturesSection(h, report, pictures);
   planSection(h, report);
   convergenceSection(h, report);

@@ -3,7 +3,10 @@
 //   "light_groups": {"NAME": ["MEMBER", ...], ...}   or   "light_groups": "extras"
 // A member is a light's name or its node's, an emissive material's name, or "sky"; "extras"
 // takes the groups the nodes' extras.radiosity.group name. Unset, no group is solved.
+//   "light_scenes": {"NAME": {"GROUP": WEIGHT, ...}, ...}
+// A light scene is a weighted mix of groups whose grid statistics the report gives.
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rad {
@@ -13,9 +16,15 @@ struct LightGroupSpec {
   std::vector<std::string> members;
 };
 
+struct LightScene {
+  std::string name;
+  std::vector<std::pair<std::string, double>> weights;  // group → weight (≥ 0), by group name
+};
+
 struct LightGroupOptions {
   bool from_extras = false;
   std::vector<LightGroupSpec> groups;  // by name
+  std::vector<LightScene> scenes;      // by name
   bool enabled() const { return from_extras || !groups.empty(); }
 };
 

@@ -111,6 +111,14 @@ std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector
                          (member == "sky" ? " (and the bake has no sky)" : ""));
   }
   assignment.collect(groups);
+  for (const LightScene& light_scene : options.scenes)
+    for (const auto& [name, weight] : light_scene.weights)
+      if (std::none_of(groups.begin(), groups.end(), [&](const LightGroup& g) { return g.name == name; })) {
+        std::string names;
+        for (const LightGroup& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+        throw InputError(scene_name + ": light_scenes." + light_scene.name + ": no light group '" + name +
+                         "' (the groups: " + names + ")");
+      }
   return groups;
 }
 

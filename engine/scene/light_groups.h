@@ -27,7 +27,8 @@ struct LightGroup {
 };
 
 // Every source in exactly one group; the rest in "default" (only when it has any). Throws
-// InputError naming the scene and the group where a member names nothing or a source is in two.
+// InputError naming the scene and the group where a member names nothing or a source is in two,
+// or the light scene whose weight names no group.
 std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector<Polygon>& polygons,
                                            const LightGroupOptions& options, const std::string& scene_name);
 

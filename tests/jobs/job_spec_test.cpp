@@ -100,6 +100,19 @@ TEST(JobSpec, BadLightGroupsAreNamed) {
             std::string::npos);
 }
 
+TEST(JobSpec, ReadsLightScenesAndNamesBadOnes) {
+  const JobSpec spec = readJobSpecFile(writeSpec(
+      "light_scenes", R"({"light_groups": {"a": ["x"]}, "light_scenes": {"evening": {"a": 0.3, "default": 1}}})"));
+  ASSERT_EQ(spec.options.light_groups.scenes.size(), 1u);
+  EXPECT_EQ(spec.options.light_groups.scenes[0].name, "evening");
+  EXPECT_EQ(spec.options.light_groups.scenes[0].weights,
+            (std::vector<std::pair<std::string, double>>{{"a", 0.3}, {"default", 1.0}}));
+  EXPECT_NE(errorOf("ls_weight", R"({"light_scenes": {"evening": {"a": -1}}})").find("light_scenes.evening.a: expected a finite weight of at least 0, got -1"),
+            std::string::npos);
+  EXPECT_NE(errorOf("ls_empty", R"({"light_scenes": {"evening": {}}})").find("light_scenes.evening: expected a non-empty object"),
+            std::string::npos);
+}
+
 TEST(OptionChecks, LightAssignmentIsNodeEqualsPhotometricFile) {
   const LightFile l = parseLightAssignment("Lamp=a=b.ldt");
   EXPECT_EQ(l.node, "Lamp");

@@ -133,6 +133,7 @@ TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
   ASSERT_EQ(points.size(), 400u);
   BakeOptions grouped;
   grouped.light_groups.groups = {{"A", {"row_a"}}, {"B", {"row_b"}}};
+  grouped.light_groups.scenes = {{"evening", {{"A", 0.3}, {"B", 1.0}}}};
   bake(classroomInRows(dir / "rows.glb", 1.0), dir / "rows", grouped, points);
   bake(classroomInRows(dir / "dimmed.glb", 0.3), dir / "dimmed", BakeOptions{}, points);
 
@@ -185,6 +186,16 @@ TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
   const double e_all = mean_of(report.at("lighting"));
   const double e_rows = mean_of(groupNamed(groups, "A").at("lighting")) + mean_of(groupNamed(groups, "B").at("lighting"));
   EXPECT_NEAR(e_rows / e_all, 1.0, 5e-3);
+  // The light scene's grid reads as the bake with row A dimmed (its own mesh and solve), and its
+  // U0 too (a per-point mix, not a mix of the statistics).
+  json dimmed_report;
+  std::ifstream(dir / "dimmed" / "report.json") >> dimmed_report;
+  const json& evening = report.at("light_scenes").at(0);
+  EXPECT_EQ(evening.at("name"), "evening");
+  const json& evening_stats = evening.at("grids").at(0).at("stats");
+  const json& dimmed_stats = dimmed_report.at("lighting").at("grids").at(0).at("stats");
+  EXPECT_NEAR(evening_stats.at("E_mean").get<double>() / dimmed_stats.at("E_mean").get<double>(), 1.0, 5e-3);
+  EXPECT_NEAR(evening_stats.at("U0").get<double>(), dimmed_stats.at("U0").get<double>(), 5e-3);
   EXPECT_EQ(groupNamed(groups, "A").at("members"), json::array({"row_a"}));
   EXPECT_EQ(groupNamed(groups, "A").at("emissive_polygons"), 2);
   EXPECT_TRUE(fs::exists(rows / groupNamed(groups, "B").at("store").get<std::string>()));

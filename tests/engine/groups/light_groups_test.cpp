@@ -147,6 +147,21 @@ TEST(LightGroups, AGroupSceneLightsOnlyItsSourcesOnTheSamePolygons) {
   EXPECT_GT(luminance(lit.scene.materials[r.polygons[a[0]].material].luminance), 0.0);
 }
 
+TEST(LightGroups, ALightSceneNamingNoGroupIsRefused) {
+  const GroupedRoom r = groupedRoom();
+  LightGroupOptions o;
+  o.groups = {{"front", {"lamp_1"}}};
+  o.scenes = {{"evening", {{"front", 0.3}, {"default", 1.0}}}};
+  EXPECT_NO_THROW(resolveLightGroups(r.scene, r.polygons, o, "room.gltf")) << "default takes the rest";
+  o.scenes = {{"evening", {{"back", 1.0}}}};
+  try {
+    resolveLightGroups(r.scene, r.polygons, o, "room.gltf");
+    FAIL() << "back is no group";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "room.gltf: light_scenes.evening: no light group 'back' (the groups: front, default)");
+  }
+}
+
 TEST(LightGroups, NamesAreFileNames) {
   EXPECT_TRUE(isLightGroupName("perimeter_row-2.dimmed"));
   for (const char* bad : {"", ".hidden", "../up", "a/b", "with space", "é"}) EXPECT_FALSE(isLightGroupName(bad)) << bad;

@@ -117,6 +117,37 @@ TEST(ReportHtml, EveryTableNumberIsReportJsons) {
   EXPECT_EQ(seen["/result/unshot_fraction"], 1);
 }
 
+TEST(ReportHtml, LightGroupsAndScenesAreTabledFromReportJson) {
+  json report = hostileReport(true);
+  const json stats = {{"E_mean", 273.4}, {"E_min", 66.5}, {"E_max", 523.8}, {"U0", 0.243}, {"Emin_Emax", 0.127}};
+  const json lighting = {{"grids", json::array({{{"name", kHostile}, {"stats", stats}}})}};
+  report["light_groups"] = json::array({{{"name", "A"}, {"members", json::array({kHostile})}, {"lights", 2},
+                                         {"emissive_polygons", 0}, {"sky", false}, {"shots", 352}, {"solve_s", 9.72},
+                                         {"lighting", lighting}},
+                                        {{"name", "default"}, {"members", json::array()}, {"lights", 0},
+                                         {"emissive_polygons", 4}, {"sky", true}, {"shots", 114}, {"solve_s", 5.29},
+                                         {"lighting", lighting}}});
+  report["light_scenes"] = json::array({{{"name", "presentation"}, {"weights", {{"A", 0.3}, {"default", 1.0}}},
+                                         {"grids", lighting["grids"]}}});
+  const std::string html = reportHtml(report, picturesOf(report));
+  EXPECT_NE(html.find("<section id=\"light-groups\">"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_NE(html.find("(every source no other group names)"), std::string::npos);
+  EXPECT_NE(html.find("scene presentation (A × 0.30, default × 1.00)"), std::string::npos);
+  const std::regex cell(R"re(data-pointer="([^"]*)" data-value="([^"]*)")re");
+  std::map<std::string, int> seen;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator(); ++it) {
+    EXPECT_EQ(report.at(json::json_pointer((*it)[1])).dump(), (*it)[2]) << (*it)[1];
+    ++seen[(*it)[1]];
+  }
+  EXPECT_EQ(seen["/light_groups/0/shots"], 1);
+  EXPECT_EQ(seen["/light_groups/1/emissive_polygons"], 1);
+  EXPECT_EQ(seen["/light_groups/1/lighting/grids/0/stats/E_mean"], 1);
+  EXPECT_EQ(seen["/light_scenes/0/grids/0/stats/U0"], 1);
+  // A bake without groups has no such section.
+  EXPECT_EQ(reportHtml(hostileReport(true), picturesOf(report)).find("light-groups"), std::string::npos);
+}
+
 TEST(ReportHtml, WithoutLightingSaysSo) {
   const json report = hostileReport(false);
   const std::string html = reportHtml(report, picturesOf(report));

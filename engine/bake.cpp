@@ -188,7 +188,7 @@ GroupTexels groupTexels(const std::vector<GroupAnswer>& groups, const BakeOption
   GroupTexels t;
   for (const GroupAnswer& g : groups) {
     t.methods.push_back(makeTexelIrradiance(options.lightmap_texels, g.lit->scene, g.lit->polygons, g.solution, vis));
-    t.sources.push_back({g.group.name, &g.solution, t.methods.back().get()});
+    t.sources.push_back({g.group.name, g.group.folder, &g.solution, t.methods.back().get()});
   }
   return t;
 }
@@ -367,7 +367,7 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
       throw InputError(bake_dir.string() + ": no light group '" + name + "' (the bake's groups: " + groupNames(groups) + ")");
     const GroupScene lit = groupScene(p.scene, p.polygons, *g);
     const std::vector<double> lux = illuminanceFromStore(lit.scene, lit.polygons, *p.visibility,
-                                                         bake_dir / groupStoreUri(name), record.solutionOptions(), points, scope);
+                                                         bake_dir / groupStoreUri(g->folder), record.solutionOptions(), points, scope);
     for (size_t i = 0; i < sum.size(); ++i) sum[i] += weight * lux[i];
   }
   return sum;

@@ -1,6 +1,7 @@
 // The viewer of one bake (docs/outputs.md): scene.glb lit by its lightmaps alone, seen first as
 // preview.png saw it (report.json's "preview": camera and exposure), an exposure slider, a
-// false-colour view of the lux, and the bake's preview and convergence plot beside it.
+// false-colour view of the lux, and the bake's preview and convergence plot beside it. A bake
+// with light groups gets a slider per group, mixing the groups' lightmaps live (GroupMix).
 //
 // The page's URL decides where the bake's files are: "artifacts/" beside it, that is
 // /artifacts/ under `radiosity view` and /v1/jobs/{id}/artifacts/ on the job endpoint. The
@@ -65,18 +66,22 @@ function lightmapRef(mesh, parser) {
 
 // Page `ref.page` as { texture, rgbmRange, luminances }: the EXR named by the extension (or by
 // the extras), or, with #lightmap=rgbm or without an EXR, the extension's RGBM texture.
-async function loadPage(ref, parser) {
-  const root = parser.json.extensions?.[EXTENSION];
-  const page = root?.pages?.[ref.page];
-  const hdr = page?.hdr ?? ref.uri;
+function loadPage(ref, parser) {
+  const page = parser.json.extensions?.[EXTENSION]?.pages?.[ref.page];
+  return loadPageFile(page, page?.hdr ?? ref.uri, `lightmap page ${ref.page}`, parser);
+}
+
+// One entry of the extension's "pages" (or of a group's), its EXR `hdr` or its RGBM texture as
+// loadPage says; `luminances: false` leaves the texels' luminances out (null).
+async function loadPageFile(page, hdr, what, parser, { luminances = true } = {}) {
   if (page?.encoded && (fragment.get('lightmap') === 'rgbm' || !hdr)) {
-    if (page.encoded.encoding !== 'RGBM') throw new Error(`lightmap page ${ref.page}: unknown encoding '${page.encoded.encoding}'`);
+    if (page.encoded.encoding !== 'RGBM') throw new Error(`${what}: unknown encoding '${page.encoded.encoding}'`);
     const texture = await parser.getDependency('texture', page.encoded.texture);
     texture.colorSpace = THREE.NoColorSpace;  // RGBM holds linear values: no sRGB decoding
     // Its texels are not read back here: the legend spans up to the encoding's range.
     return { texture, rgbmRange: page.encoded.range, luminances: new Float32Array([page.encoded.range]) };
   }
-  if (!hdr) throw new Error(`lightmap page ${ref.page} has no file named in scene.glb`);
+  if (!hdr) throw new Error(`${what} has no file named in scene.glb`);
   const data = new EXRLoader().parse(await fetchArtifact(hdr));
   const texture = new THREE.DataTexture(data.data, data.width, data.height, THREE.RGBAFormat, data.type);
   // EXRLoader puts the file's last row first (OpenGL's order); glTF's v = 0 is the first row.
@@ -84,7 +89,7 @@ async function loadPage(ref, parser) {
   texture.colorSpace = THREE.LinearSRGBColorSpace;
   texture.magFilter = texture.minFilter = THREE.LinearFilter;
   texture.needsUpdate = true;
-  return { texture, rgbmRange: 0, luminances: pageLuminances(data) };
+  return { texture, rgbmRange: 0, luminances: luminances ? pageLuminances(data) : null };
 }
 
 function pageLuminances(data) {
@@ -123,9 +128,168 @@ function decodeRgbm(material, range) {
   material.customProgramCacheKey = () => 'rgbm';
 }
 
+// ---- light groups ---------------------------------------------------------------------------
+
+// The extension's "groups" (a bake with light groups): each group's pages on the same atlas as
+// the root's, which are their sum. Light adds linearly, so a mix of the groups is
+// Σ weight_g × page_g texel by texel: per page, that sum is drawn into a half-float texture
+// (one additive full-screen pass per group) whenever a weight changes, and the page's lit and
+// false-colour materials read that texture as they would the page itself. The root pages still
+// give the legend's scale (the all-on lux). An emissive material that a group names as a member
+// (report.json's "light_groups") glows at its group's weight too; other emission stays as it is.
+class GroupMix {
+  constructor(groups, members) {
+    this.groups = groups.map((group) => ({ name: group.name, pages: group.pages, weight: { value: 1 } }));
+    // Material name → its group's index, for the names in one group's members.
+    this.memberOf = new Map();
+    for (const [g, group] of this.groups.entries())
+      for (const name of members.get(group.name) ?? [])
+        this.memberOf.set(name, this.memberOf.has(name) && this.memberOf.get(name) !== g ? null : g);
+    this.emitters = [];  // { material, intensity, g }
+    this.pages = new Map();  // page index → a promise of { target, scene }
+    this.made = [];          // those made, for draw()
+    this.camera = new THREE.Camera();  // unused by the passes' shaders; render() wants one
+    this.quad = new THREE.PlaneGeometry(2, 2);
+    this.dirty = true;
+  }
+
+  // The mixed texture of page `index`, made at the first call; its texels are drawn by draw().
+  async page(index, parser) {
+    if (!this.pages.has(index)) this.pages.set(index, this.makePage(index, parser));
+    return this.pages.get(index);
+  }
+
+  async makePage(index, parser) {
+    const files = await Promise.all(this.groups.map((group) => {
+      const page = group.pages?.[index];
+      if (!page) throw new Error(`light group '${group.name}' has no lightmap page ${index} in scene.glb`);
+      return loadPageFile(page, page.hdr, `light group '${group.name}', lightmap page ${index}`, parser, { luminances: false });
+    }));
+    const size = (file) => [file.texture.image.width, file.texture.image.height];
+    const [width, height] = size(files[0]);
+    for (const [g, file] of files.entries())
+      if (size(file).join() !== `${width},${height}`)
+        throw new Error(`light group '${this.groups[g].name}': lightmap page ${index} is ${size(file).join('×')}, not ${width}×${height}`);
+    const target = new THREE.WebGLRenderTarget(width, height, {
+      type: THREE.HalfFloatType, format: THREE.RGBAFormat, colorSpace: THREE.NoColorSpace,
+      minFilter: THREE.LinearFilter, magFilter: THREE.LinearFilter, generateMipmaps: false, depthBuffer: false,
+    });
+    const scene = new THREE.Scene();
+    files.forEach((file, g) => {
+      const quad = new THREE.Mesh(this.quad, mixPassMaterial(file, this.groups[g].weight));
+      quad.frustumCulled = false;
+      quad.userData.group = g;
+      scene.add(quad);
+    });
+    this.made.push({ target, scene });
+    this.dirty = true;
+    return { target, scene };
+  }
+
+  // `material` (lit, from glTF material `name`) follows its group's weight when it is a member.
+  addEmitter(material, name) {
+    const g = this.memberOf.get(name);
+    if (g === undefined || g === null || material.emissive.equals(new THREE.Color(0))) return;
+    this.emitters.push({ material, intensity: material.emissiveIntensity, g });
+    material.emissiveIntensity *= this.groups[g].weight.value;
+  }
+
+  setWeight(g, weight) {
+    this.groups[g].weight.value = weight;
+    for (const e of this.emitters) if (e.g === g) e.material.emissiveIntensity = e.intensity * weight;
+    this.dirty = true;
+  }
+
+  // Draws every page's mix at the current weights (a group at weight 0 is skipped).
+  draw(renderer) {
+    const previous = renderer.getRenderTarget();
+    for (const { target, scene } of this.made) {
+      for (const quad of scene.children) quad.visible = this.groups[quad.userData.group].weight.value !== 0;
+      renderer.setRenderTarget(target);
+      renderer.render(scene, this.camera);  // cleared to 0 first (the renderer's autoClear)
+    }
+    renderer.setRenderTarget(previous);
+    this.dirty = false;
+  }
+}
+
+// One group's pass: weight × the page's irradiance (decoded from RGBM when it is), added to
+// what the target holds. Both are the same size, so each target texel reads one texel centre.
+function mixPassMaterial(file, weight) {
+  return new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3,
+    uniforms: { page: { value: file.texture }, rgbmRange: { value: file.rgbmRange }, weight },
+    vertexShader: `
+      in vec3 position;
+      in vec2 uv;
+      out vec2 vUv;
+      void main() {
+        vUv = uv;
+        gl_Position = vec4(position.xy, 0.0, 1.0);
+      }`,
+    fragmentShader: `
+      precision highp float;
+      uniform sampler2D page;
+      uniform float rgbmRange, weight;
+      in vec2 vUv;
+      out vec4 colour;
+      void main() {
+        vec4 texel = texture(page, vUv);
+        vec3 e = rgbmRange > 0.0 ? texel.rgb * texel.a * rgbmRange : texel.rgb;
+        colour = vec4(weight * e, 0.0);
+      }`,
+    blending: THREE.CustomBlending, blendEquation: THREE.AddEquation,
+    blendSrc: THREE.OneFactor, blendDst: THREE.OneFactor,
+    depthTest: false, depthWrite: false,
+  });
+}
+
+// A GroupMix when scene.glb has light groups; null when it has none, or when this browser
+// cannot draw into half-float textures (a warning says so, and the all-on pages are shown).
+function groupMix(parser, renderer, report) {
+  const groups = parser.json.extensions?.[EXTENSION]?.groups;
+  if (!Array.isArray(groups) || groups.length === 0) return null;
+  const ext = renderer.extensions;
+  if (!ext.has('EXT_color_buffer_float') && !ext.has('EXT_color_buffer_half_float')) {
+    console.warn('this browser cannot draw into half-float textures: the light groups are shown all on, without sliders');
+    return null;
+  }
+  const members = new Map((report.light_groups ?? []).map((g) => [g.name, g.members ?? []]));
+  return new GroupMix(groups, members);
+}
+
+// One slider per group (0 to 2, default 1) into #groups; `changed(g, weight)` on each move.
+function groupSliders(mix, changed) {
+  const rows = mix.groups.map((group, g) => {
+    const row = document.createElement('div');
+    row.className = 'group';
+    const label = document.createElement('label');
+    label.htmlFor = `group-${g}`;
+    label.textContent = group.name;
+    const input = Object.assign(document.createElement('input'),
+      { type: 'range', id: `group-${g}`, min: 0, max: 2, step: 0.05, value: 1 });
+    input.dataset.group = group.name;
+    const output = document.createElement('output');
+    output.id = `group-${g}-value`;
+    output.htmlFor = input.id;
+    const show = () => { output.textContent = `×${Number(input.value).toFixed(2)}`; };
+    input.addEventListener('input', () => { show(); changed(g, Number(input.value)); });
+    show();
+    row.append(label, input, output);
+    return { row, input, show };
+  });
+  $('group-sliders').replaceChildren(...rows.map((r) => r.row));
+  $('groups-reset').addEventListener('click', () => {
+    rows.forEach((r, g) => { r.input.value = 1; r.show(); mix.setWeight(g, 1); });
+    changed(null, 1);
+  });
+  $('groups').hidden = false;
+}
+
 // Gives every mesh its lit and its false-colour material (mesh.userData.{lit, lux}); returns
-// the texels' luminances, for the legend's scale.
-async function applyLightmaps(gltf, uniforms) {
+// the texels' luminances, for the legend's scale. With `mix` (light groups) the materials read
+// its mixed pages instead of the all-on ones.
+async function applyLightmaps(gltf, uniforms, mix = null) {
   const parser = gltf.parser;
   const meshes = [];
   gltf.scene.traverse((o) => o.isMesh && meshes.push(o));
@@ -136,18 +300,22 @@ async function applyLightmaps(gltf, uniforms) {
     const source = mesh.material;
     if (!ref) {
       mesh.userData.lit = litMaterial(source, null);
+      mix?.addEmitter(mesh.userData.lit, source.name);
       mesh.userData.lux = new THREE.MeshBasicMaterial({ color: 0x000000, side: source.side });
       continue;
     }
     if (!pages.has(ref.page)) pages.set(ref.page, loadPage(ref, parser));
-    const page = await pages.get(ref.page);
-    page.texture.channel = ref.texCoord;
+    const [page, mixed] = await Promise.all([pages.get(ref.page), mix?.page(ref.page, parser)]);
+    const shown = mixed ? { texture: mixed.target.texture, rgbmRange: 0 } : page;
+    shown.texture.channel = ref.texCoord;
     const key = `${source.uuid}/${ref.page}`;
-    if (!materials.has(key))
+    if (!materials.has(key)) {
       materials.set(key, {
-        lit: litMaterial(source, page.texture, page.rgbmRange),
-        lux: falseColourMaterial(page.texture, uniforms, { rgbmRange: page.rgbmRange, side: source.side }),
+        lit: litMaterial(source, shown.texture, shown.rgbmRange),
+        lux: falseColourMaterial(shown.texture, uniforms, { rgbmRange: shown.rgbmRange, side: source.side }),
       });
+      mix?.addEmitter(materials.get(key).lit, source.name);
+    }
     Object.assign(mesh.userData, materials.get(key), { lightmapPage: ref.page });
   }
   const luminances = await Promise.all([...pages.values()].map(async (page) => (await page).luminances));
@@ -215,8 +383,10 @@ async function main() {
   // The images scene.glb names (the extension's RGBM pages) come from the artifacts too.
   if (token) loader.setRequestHeader({ Authorization: `Bearer ${token}` });
   const gltf = await loader.parseAsync(await fetchArtifact('scene.glb'), artifactsBase.href);
+  const renderer = makeRenderer($('view'), view.exposure);
+  const mix = groupMix(gltf.parser, renderer, report);
   const uniforms = falseColourUniforms();
-  const { meshes, luminances } = await applyLightmaps(gltf, uniforms);
+  const { meshes, luminances } = await applyLightmaps(gltf, uniforms, mix);
   const scales = luxScales(luminances);
   // The lightmaps hold the lights' effect already: KHR_lights_punctual's lights would count twice.
   const lights = [];
@@ -226,7 +396,6 @@ async function main() {
   scene.add(gltf.scene);
   scene.updateMatrixWorld(true);
 
-  const renderer = makeRenderer($('view'), view.exposure);
   const start = previewCamera(view, scene, view.width / view.height);
   const camera = start.camera;
   const controls = new OrbitControls(camera, renderer.domElement);
@@ -234,7 +403,9 @@ async function main() {
   controls.update();
 
   const state = { mode: 'lit', scale: 'log', frames: 0 };
+  // The light groups' mix is drawn (when a weight moved) before the frame that shows it.
   const render = () => {
+    if (mix?.dirty) mix.draw(renderer);
     for (const mesh of meshes) mesh.material = state.mode === 'lux' ? mesh.userData.lux : mesh.userData.lit;
     renderer.render(scene, camera);
     state.frames += 1;
@@ -273,6 +444,8 @@ async function main() {
     render();
   });
 
+  if (mix) groupSliders(mix, (g, weight) => { if (g !== null) mix.setWeight(g, weight); render(); });
+
   fitCanvas(renderer, camera, view);
   showExposure();
   showScale();
@@ -292,7 +465,8 @@ async function main() {
                page: hit.object.userData.lightmapPage ?? null };
     },
   };
-  setStatus(`${meshes.length} meshes, ${report.lightmaps.pages.length} lightmap page(s); drag to orbit`);
+  const groups = mix ? `, ${mix.groups.length} light group(s)` : '';
+  setStatus(`${meshes.length} meshes, ${report.lightmaps.pages.length} lightmap page(s)${groups}; drag to orbit`);
   document.body.dataset.state = 'ready';
 }
 

@@ -9,14 +9,14 @@ namespace rad {
 
 using nlohmann::json;
 
-std::string groupStoreUri(const std::string& group) { return "groups/" + group + "/store.bin"; }
+std::string groupStoreUri(const std::string& folder) { return "groups/" + folder + "/store.bin"; }
 
 void writeGroupStores(const std::filesystem::path& out_dir, const std::vector<GroupAnswer>& groups) {
   for (const GroupAnswer& g : groups) {
     storage::MemoryStore store;
     for (uint32_t s = 0; s < g.solution.hierarchies.size(); ++s)
       putHierarchy(store, {storage::RecordKind::hierarchy, s}, g.solution.hierarchies[s]);
-    const std::filesystem::path file = out_dir / groupStoreUri(g.group.name);
+    const std::filesystem::path file = out_dir / groupStoreUri(g.group.folder);
     std::filesystem::create_directories(file.parent_path());
     storage::saveSnapshot(store, file);
   }
@@ -42,7 +42,7 @@ json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<L
                   {"converged", g.stats.converged},
                   {"unshot_fraction", unshot},
                   {"solve_s", g.solve_s},
-                  {"store", groupStoreUri(g.group.name)},
+                  {"store", groupStoreUri(g.group.folder)},
                   {"lightmaps", uris}};
     if (i < lighting.size()) entry["lighting"] = lighting[i];
     out.push_back(std::move(entry));

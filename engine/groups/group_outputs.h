@@ -13,8 +13,8 @@
 
 namespace rad {
 
-// "groups/<name>/store.bin", relative to the bake folder.
-std::string groupStoreUri(const std::string& group);
+// "groups/<folder>/store.bin", relative to the bake folder (LightGroup::folder).
+std::string groupStoreUri(const std::string& folder);
 
 void writeGroupStores(const std::filesystem::path& out_dir, const std::vector<GroupAnswer>& groups);
 

@@ -299,7 +299,7 @@ GroupedPages writeGroupedLightmapPages(const std::vector<Polygon>& polygons, con
       const LightmapImage image = renderLightmapPage(polygons, *groups[g].solution, atlas, p, *groups[g].texels);
       // Summed as the stored floats, so the sum page is the sum of the group pages' texels.
       for (size_t i = 0; i < sum.rgb.size(); ++i) sum.rgb[i] += image.rgb[i];
-      out.groups[g].pages.push_back(writePage(out_dir, image, p, groups[g].name));
+      out.groups[g].pages.push_back(writePage(out_dir, image, p, groups[g].folder));
     }
     out.sum.push_back(writePage(out_dir, sum, p, ""));
   }

@@ -76,6 +76,7 @@ struct LightmapGroupPages {
 // A light group's texels: its solution on the bake's mesh, and its texel method over it.
 struct GroupTexelSource {
   std::string name;
+  std::string folder;  // under lightmaps/
   const Solution* solution = nullptr;
   const TexelIrradiance* texels = nullptr;
 };

@@ -15,6 +15,13 @@ std::string nodeName(const Scene& scene, const PunctualLight& light) {
   return light.node >= 0 && static_cast<size_t>(light.node) < scene.nodes.size() ? scene.nodes[light.node].name : "";
 }
 
+LightGroup emptyGroup(const std::string& name, std::vector<std::string> members) {
+  LightGroup g;
+  g.name = name;
+  g.members = std::move(members);
+  return g;
+}
+
 // Each source's group, by index; "sky" is the one source that is neither a light nor a polygon.
 class Assignment {
  public:
@@ -40,7 +47,7 @@ class Assignment {
     const auto index = [&](const std::string& name) {
       for (size_t g = 0; g < groups.size(); ++g)
         if (groups[g].name == name) return g;
-      groups.push_back({name, {name}, {}, {}, false});
+      groups.push_back(emptyGroup(name, {name}));
       names_[groups.size() - 1] = name;
       return groups.size() - 1;
     };
@@ -60,7 +67,7 @@ class Assignment {
       if (!rest) {
         const auto named = std::find_if(groups.begin(), groups.end(), [](const LightGroup& g) { return g.name == kDefaultLightGroup; });
         rest = named != groups.end() ? size_t(named - groups.begin()) : groups.size();
-        if (*rest == groups.size()) groups.push_back({kDefaultLightGroup, {}, {}, {}, false});
+        if (*rest == groups.size()) groups.push_back(emptyGroup(kDefaultLightGroup, {}));
       }
       return *rest;
     };
@@ -88,6 +95,24 @@ class Assignment {
   std::map<size_t, std::string> names_;
 };
 
+std::string folderFor(const std::string& name) {
+  std::string f;
+  for (const char c : name.substr(0, 64))
+    f += isLightGroupName(std::string(1, c)) ? c : '_';
+  if (f.empty() || f.front() == '.') f = "group" + f;
+  return f;
+}
+
+void nameFolders(std::vector<LightGroup>& groups) {
+  std::vector<std::string> taken;
+  for (LightGroup& g : groups) {
+    const std::string base = isLightGroupName(g.name) ? g.name : folderFor(g.name);
+    g.folder = base;
+    for (int k = 2; std::find(taken.begin(), taken.end(), g.folder) != taken.end(); ++k) g.folder = base + "_" + std::to_string(k);
+    taken.push_back(g.folder);
+  }
+}
+
 }  // namespace
 
 bool isLightGroupName(const std::string& name) {
@@ -103,7 +128,7 @@ std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector
   Assignment assignment(scene, polygons, scene_name);
   if (options.from_extras) assignment.assignFromExtras(groups);
   for (const LightGroupSpec& spec : options.groups) {
-    groups.push_back({spec.name, spec.members, {}, {}, false});
+    groups.push_back(emptyGroup(spec.name, spec.members));
     for (const std::string& member : spec.members)
       if (!assignment.assign(groups.size() - 1, spec.name, member))
         throw InputError(scene_name + ": light_groups." + spec.name + ": '" + member +
@@ -111,6 +136,7 @@ std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector
                          (member == "sky" ? " (and the bake has no sky)" : ""));
   }
   assignment.collect(groups);
+  nameFolders(groups);
   for (const LightScene& light_scene : options.scenes)
     for (const auto& [name, weight] : light_scene.weights)
       if (std::none_of(groups.begin(), groups.end(), [&](const LightGroup& g) { return g.name == name; })) {

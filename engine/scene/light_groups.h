@@ -19,6 +19,7 @@ inline constexpr const char* kDefaultLightGroup = "default";
 // A group resolved against a scene: the indices of its sources.
 struct LightGroup {
   std::string name;
+  std::string folder;                // its files' folder name: the name, or made one (isLightGroupName)
   std::vector<std::string> members;  // as given (from_extras: the group's name)
   std::vector<uint32_t> lights;      // into Scene::lights
   std::vector<uint32_t> polygons;    // the emissive polygons, into the merged polygons
@@ -41,8 +42,9 @@ struct GroupScene {
 };
 GroupScene groupScene(const Scene& scene, const std::vector<Polygon>& polygons, const LightGroup& group);
 
-// A group name is a file name under the bake folder (lightmaps/<name>/): letters, digits, '_',
-// '-', '.', 1 to 64 of them, not starting with '.'.
+// A spec's group name is a file name under the bake folder (lightmaps/<name>/): letters, digits,
+// '_', '-', '.', 1 to 64 of them, not starting with '.'. An extras group named otherwise
+// ("circuit A") gets a folder of such characters ("circuit_A"), numbered where two meet.
 bool isLightGroupName(const std::string& name);
 
 }  // namespace rad

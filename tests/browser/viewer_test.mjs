@@ -11,7 +11,11 @@
 //      TEXCOORD_1 in glTF's convention: an upside-down lightmap fails), and, looser, the lux that
 //      `radiosity illuminance` computes afresh at the surface point under them.
 // Once, the same page from a job server (GET /v1/jobs/{id}/view, bearer token in the fragment)
-// against that job's preview.png. Screenshots are left in SCRATCH_DIR.
+// against that job's preview.png. And once, a bake with light groups (the Cornell box's light as
+// the one group "ceiling"): one slider per group; at weight 1 the canvas against preview.png (the
+// all-on bake) as in 1., at 0.5 mid-tone pixels' linear value halves, false colour reads back
+// half the group's texels as in 3., at 0 the lit pixels go black, and back at 1 the first frame
+// again, all without reloading the page. Screenshots are left in SCRATCH_DIR.
 import { spawn, spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
@@ -37,6 +41,7 @@ const TEXEL_MEDIAN = 0.02;   // |log(lux_view / lux_texel)|, median over the sam
 const TEXEL_P90 = 0.05;      // and its 90th percentile
 const QUERY_MEDIAN = 0.1;    // |log(lux_view / lux_query)|, median (Haar's flat elements against a point's fresh gather)
 const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const BLACK = 2;             // of 255: a pixel "black" at a group weight of 0 has no channel above this
 
 const scenes = [
   { name: 'cornell_box', file: 'tests/data/scenes/cornell_box.gltf', args: [] },
@@ -152,23 +157,34 @@ async function checkPreview(page, previewFile, name, bound) {
   return shot;
 }
 
-// +1 stop: pixels between 2 % and 40 % linear (no channel clipped after doubling) double.
-async function checkExposure(page, name, base) {
-  await frame(page, () => {
-    const slider = document.getElementById('exposure');
-    slider.value = 1;
+// A range input moved to `value`, as a drag would (an input event), after the next frame.
+async function setSlider(page, id, value) {
+  await frame(page, `(() => {
+    const slider = document.getElementById(${JSON.stringify(id)});
+    slider.value = ${JSON.stringify(String(value))};
     slider.dispatchEvent(new Event('input'));
-  });
-  const brighter = await canvasShot(page, path.join(scratch, `${name}_plus1.png`));
+  })()`);
+}
+
+// The mid-tone pixels of `base` (green between 2 % and 40 % linear: none clipped after doubling,
+// none lost in 8 bits after halving): the median of their linear value in `other` over `base`.
+function midToneRatio(base, other) {
   const ratios = [];
   for (let i = 0; i < base.width * base.height; ++i) {
-    const y0 = toLinear(base.data[4 * i + 1]), y1 = toLinear(brighter.data[4 * i + 1]);
+    const y0 = toLinear(base.data[4 * i + 1]), y1 = toLinear(other.data[4 * i + 1]);
     if (y0 > 0.02 && y0 < 0.4) ratios.push(y1 / y0);
   }
   ratios.sort((a, b) => a - b);
-  const median = ratios[Math.floor(ratios.length / 2)];
-  console.log(`${name}: exposure +1 stop: median linear ratio ${median?.toFixed(4)} over ${ratios.length} mid-tone pixels`);
-  if (!(ratios.length > 1000 && Math.abs(median - 2) < 0.05)) fail(`${name}: +1 stop gave a median ratio ${median} (want 2 ± 0.05)`);
+  return { median: ratios[Math.floor(ratios.length / 2)], count: ratios.length };
+}
+
+// +1 stop: the mid-tone pixels double.
+async function checkExposure(page, name, base) {
+  await setSlider(page, 'exposure', 1);
+  const brighter = await canvasShot(page, path.join(scratch, `${name}_plus1.png`));
+  const { median, count } = midToneRatio(base, brighter);
+  console.log(`${name}: exposure +1 stop: median linear ratio ${median?.toFixed(4)} over ${count} mid-tone pixels`);
+  if (!(count > 1000 && Math.abs(median - 2) < 0.05)) fail(`${name}: +1 stop gave a median ratio ${median} (want 2 ± 0.05)`);
   await frame(page, () => document.getElementById('reset').click());
 }
 
@@ -191,11 +207,12 @@ function luxOfColour(legend, rgb) {
   return { lux: legend.scale === 'log' ? min * Math.pow(max / min, t) : min + t * (max - min), t, distance: Math.sqrt(bestDistance) };
 }
 
-// The luminance of page `p` at TEXCOORD_1 (u, v), bilinear between texel centres. glTF puts
-// v = 0 at the image's first row; EXRLoader returns the rows last first.
+// The luminance of page `p` in the folder `lightmaps` (a bake's lightmaps/, or a light group's
+// lightmaps/NAME/) at TEXCOORD_1 (u, v), bilinear between texel centres. glTF puts v = 0 at the
+// image's first row; EXRLoader returns the rows last first.
 const pages = new Map();
-function texelLux(dir, p, [u, v]) {
-  const file = path.join(dir, 'lightmaps', `page_${String(p).padStart(3, '0')}.exr`);
+function texelLux(lightmaps, p, [u, v]) {
+  const file = path.join(lightmaps, `page_${String(p).padStart(3, '0')}.exr`);
   if (!pages.has(file)) {
     const buffer = fs.readFileSync(file);
     pages.set(file, new EXRLoader().setDataType(three.FloatType).parse(buffer.buffer.slice(buffer.byteOffset, buffer.byteOffset + buffer.length)));
@@ -212,7 +229,9 @@ function texelLux(dir, p, [u, v]) {
 const percentile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 const logErrors = (pairs) => pairs.map(([a, b]) => Math.abs(Math.log(a / b))).sort((a, b) => a - b);
 
-async function checkFalseColour(page, dir, name) {
+// False colour against the lux `texel(hit)` says (the bake's lightmap texels unless told) and,
+// with `query`, against `radiosity illuminance` at the same points.
+async function checkFalseColour(page, dir, name, { texel: texelOf = (hit) => texelLux(path.join(dir, 'lightmaps'), hit.page, hit.uv1), query: withQuery = true } = {}) {
   await frame(page, () => document.querySelector('input[name=mode][value=lux]').click());
   const legend = await readLegend(page);
   const shot = await canvasShot(page, path.join(scratch, `${name}_lux.png`));
@@ -225,22 +244,25 @@ async function checkFalseColour(page, dir, name) {
       if (!hit || hit.page === null) continue;
       const i = 4 * (y * shot.width + x);
       const read = luxOfColour(legend, [shot.data[i], shot.data[i + 1], shot.data[i + 2]]);
-      if (read.distance < 6 && read.t > 0.01 && read.t < 0.99) samples.push({ ...hit, view: read.lux, texel: texelLux(dir, hit.page, hit.uv1) });
+      if (read.distance < 6 && read.t > 0.01 && read.t < 0.99) samples.push({ ...hit, view: read.lux, texel: texelOf(hit) });
     }
-  const csv = path.join(scratch, `${name}_points.csv`);
-  // The point moved 1 mm off the surface, along its normal, so that it is not inside it.
-  fs.writeFileSync(csv, 'x,y,z,nx,ny,nz\n' + samples.map((s) =>
-    [...s.point.map((p, k) => p + 1e-3 * s.normal[k]), ...s.normal].join(',')).join('\n') + '\n');
-  const rows = run(['illuminance', dir, '--points', csv]).stdout.trim().split('\n').slice(1);
   const texel = logErrors(samples.map((s) => [s.view, s.texel]));
-  const query = logErrors(rows.map((row, k) => [samples[k].view, Number(row.split(',')[6])]));
+  let query = null;
+  if (withQuery) {
+    const csv = path.join(scratch, `${name}_points.csv`);
+    // The point moved 1 mm off the surface, along its normal, so that it is not inside it.
+    fs.writeFileSync(csv, 'x,y,z,nx,ny,nz\n' + samples.map((s) =>
+      [...s.point.map((p, k) => p + 1e-3 * s.normal[k]), ...s.normal].join(',')).join('\n') + '\n');
+    const rows = run(['illuminance', dir, '--points', csv]).stdout.trim().split('\n').slice(1);
+    query = logErrors(rows.map((row, k) => [samples[k].view, Number(row.split(',')[6])]));
+  }
   console.log(`${name}: false colour (${legend.scale}, ${Number(legend.min).toPrecision(3)}–${Number(legend.max).toPrecision(3)} lx) at ${samples.length} pixels, ` +
-              `|log(lux read back / lux)|: against the texels median ${percentile(texel, 0.5)?.toFixed(4)}, 90th percentile ${percentile(texel, 0.9)?.toFixed(4)}; ` +
-              `against radiosity illuminance median ${percentile(query, 0.5)?.toFixed(4)}, 90th percentile ${percentile(query, 0.9)?.toFixed(4)}`);
+              `|log(lux read back / lux)|: against the texels median ${percentile(texel, 0.5)?.toFixed(4)}, 90th percentile ${percentile(texel, 0.9)?.toFixed(4)}` +
+              (query ? `; against radiosity illuminance median ${percentile(query, 0.5)?.toFixed(4)}, 90th percentile ${percentile(query, 0.9)?.toFixed(4)}` : ''));
   if (!(samples.length >= 20)) fail(`${name}: only ${samples.length} false-colour pixels could be compared`);
   if (!(percentile(texel, 0.5) <= TEXEL_MEDIAN && percentile(texel, 0.9) <= TEXEL_P90))
     fail(`${name}: false colour against the lightmap texels: median ${percentile(texel, 0.5)}, 90th percentile ${percentile(texel, 0.9)} (bounds ${TEXEL_MEDIAN}, ${TEXEL_P90})`);
-  if (!(percentile(query, 0.5) <= QUERY_MEDIAN))
+  if (query && !(percentile(query, 0.5) <= QUERY_MEDIAN))
     fail(`${name}: false colour against radiosity illuminance: median ${percentile(query, 0.5)} (bound ${QUERY_MEDIAN})`);
   await page.screenshot({ path: path.join(scratch, `${name}_lux_page.png`) });
   await frame(page, () => document.querySelector('input[name=mode][value=lit]').click());
@@ -254,14 +276,14 @@ function glbJson(file) {
 
 // The RADIOSITY_lightmap extension's RGBM pages, shown with #lightmap=rgbm, against the preview
 // too: 8 bits a channel and a shared multiplier, so the same bounds.
-async function checkRgbm(browser, server, dir, name, problems) {
+async function checkRgbm(browser, server, dir, name, problems, bound = BOUNDS[name]) {
   const pages = glbJson(path.join(dir, 'scene.glb')).extensions?.RADIOSITY_lightmap?.pages ?? [];
   if (!pages.some((p) => p.encoded)) {
     console.log(`${name}: scene.glb has no RGBM pages (RADIOSITY_lightmap): the RGBM path is not checked`);
     return;
   }
   const page = await openPage(browser, `${server.url}/#size=preview&lightmap=rgbm`, problems);
-  await checkPreview(page, path.join(dir, 'preview.png'), `${name}_rgbm`, BOUNDS[name]);
+  await checkPreview(page, path.join(dir, 'preview.png'), `${name}_rgbm`, bound);
   await page.close();
 }
 
@@ -312,6 +334,82 @@ async function checkJobPage(browser) {
   }
 }
 
+// Light groups: the Cornell box baked with its light (the emissive material "light" of
+// cornell_box.gltf) as the group "ceiling", so that the mix at weight w is w × the all-on bake.
+const GROUPS = { name: 'cornell_box_groups', file: 'tests/data/scenes/cornell_box.gltf', groups: { ceiling: ['light'] } };
+
+async function checkLightGroups(browser) {
+  const { name } = GROUPS;
+  const dir = path.join(scratch, name);
+  fs.rmSync(dir, { recursive: true, force: true });
+  const spec = path.join(scratch, `${name}.json`);
+  fs.writeFileSync(spec, JSON.stringify({ light_groups: GROUPS.groups }) + '\n');
+  const baked = run(['bake', path.join(sourceDir, GROUPS.file), '--config', spec, '--out', dir]);
+  const groups = glbJson(path.join(dir, 'scene.glb')).extensions?.RADIOSITY_lightmap?.groups ?? [];
+  console.log(`${name}: baked in ${baked.seconds.toFixed(1)} s, scene.glb's groups: ${groups.map((g) => g.name).join(', ')}`);
+  if (groups.map((g) => g.name).join() !== Object.keys(GROUPS.groups).join()) {
+    fail(`${name}: scene.glb's RADIOSITY_lightmap has the groups [${groups.map((g) => g.name)}], not [${Object.keys(GROUPS.groups)}]`);
+    return;
+  }
+  const server = await startServer(['view', dir, '--port', '0']);
+  try {
+    const problems = [];
+    const page = await openPage(browser, `${server.url}/#size=preview`, problems);
+    // Set once: a reload of the page would lose it.
+    await page.evaluate(() => { window.loadedOnce = true; });
+    const sliders = await page.$$eval('#groups input[type=range]', (inputs) => inputs.map((input) => ({
+      id: input.id, min: input.min, max: input.max, step: input.step, value: input.value,
+      label: document.querySelector(`label[for="${input.id}"]`)?.textContent,
+      shown: document.getElementById(`${input.id}-value`)?.textContent, visible: input.offsetParent !== null })));
+    console.log(`${name}: sliders ${JSON.stringify(sliders)}`);
+    const want = JSON.stringify([{ id: 'group-0', min: '0', max: '2', step: '0.05', value: '1', label: 'ceiling' }]);
+    if (JSON.stringify(sliders.map(({ id, min, max, step, value, label }) => ({ id, min, max, step, value, label }))) !== want)
+      fail(`${name}: the light-group sliders are ${JSON.stringify(sliders)}, want ${want}`);
+    if (!sliders.every((s) => s.visible)) fail(`${name}: a light-group slider is not shown`);
+
+    // Weight 1 (as loaded): the all-on bake.
+    const base = await checkPreview(page, path.join(dir, 'preview.png'), `${name}_w1`, BOUNDS.cornell_box);
+
+    await setSlider(page, 'group-0', 0.5);
+    const shown = await page.$eval('#group-0-value', (e) => e.textContent);
+    if (!shown.includes('0.50')) fail(`${name}: at weight 0.5 the slider shows '${shown}'`);
+    const half = await canvasShot(page, path.join(scratch, `${name}_w0.5.png`));
+    const { median, count } = midToneRatio(base, half);
+    console.log(`${name}: group weight 0.5 (shown '${shown}'): median linear ratio ${median?.toFixed(4)} over ${count} mid-tone pixels`);
+    if (!(count > 1000 && Math.abs(median - 0.5) < 0.0125)) fail(`${name}: weight 0.5 gave a median ratio ${median} (want 0.5 ± 0.0125)`);
+    // False colour follows the mix: half the group's texels (the legend keeps the all-on scale).
+    const lightmaps = path.join(dir, 'lightmaps', 'ceiling');
+    await checkFalseColour(page, dir, `${name}_w0.5`, { texel: (hit) => 0.5 * texelLux(lightmaps, hit.page, hit.uv1), query: false });
+
+    await setSlider(page, 'group-0', 0);
+    const dark = await canvasShot(page, path.join(scratch, `${name}_w0.png`));
+    let lit = 0, stillLit = 0, brightest = 0;
+    for (let i = 0; i < base.width * base.height; ++i) {
+      const before = Math.max(...[0, 1, 2].map((c) => base.data[4 * i + c]));
+      const after = Math.max(...[0, 1, 2].map((c) => dark.data[4 * i + c]));
+      if (before <= BLACK) continue;
+      lit += 1;
+      stillLit += after > BLACK;
+      brightest = Math.max(brightest, after);
+    }
+    console.log(`${name}: group weight 0: of ${lit} lit pixels, ${stillLit} above ${BLACK} of 255 (the brightest ${brightest})`);
+    if (!(lit > 1000 && stillLit === 0)) fail(`${name}: at weight 0, ${stillLit} of ${lit} lit pixels stay above ${BLACK} of 255 (the brightest ${brightest})`);
+
+    await setSlider(page, 'group-0', 1);
+    const again = compareImages(base, await canvasShot(page, path.join(scratch, `${name}_w1_again.png`)));
+    console.log(`${name}: back at weight 1: mean |ΔsRGB| ${again.mad.toFixed(4)} against the first frame`);
+    if (!(again.mad <= 0.05 && again.offShare === 0)) fail(`${name}: back at weight 1 the canvas differs from the first frame (mean |ΔsRGB| ${again.mad})`);
+    if (!(await page.evaluate(() => window.loadedOnce))) fail(`${name}: the page was reloaded`);
+    await page.screenshot({ path: path.join(scratch, `${name}_page.png`) });
+    await page.close();
+    // The groups' RGBM pages (#lightmap=rgbm), mixed at weight 1, against the preview too.
+    await checkRgbm(browser, server, dir, name, problems, BOUNDS.cornell_box);
+    for (const p of problems) fail(`${name}: ${p}`);
+  } finally {
+    stop(server);
+  }
+}
+
 async function main() {
   if (!fs.existsSync(CHROMIUM)) throw new Error(`${CHROMIUM} is missing: apt-get install chromium (scripts/install-deps.sh)`);
   fs.mkdirSync(scratch, { recursive: true });
@@ -323,6 +421,7 @@ async function main() {
   });
   try {
     for (const scene of scenes) await checkScene(browser, scene);
+    await checkLightGroups(browser);
     await checkJobPage(browser);
   } finally {
     await browser.close();

@@ -305,6 +305,56 @@ TEST(Cli, BakesLuminairesFromTheSpecAndTheCommandLineAndTheSky) {
   EXPECT_NEAR(std::stod(linesOf(b.out).at(1).substr(linesOf(b.out)[1].rfind(',') + 1)) / (800.0 + 1000.0), 1.0, 0.01) << b.out;
 }
 
+// The same lamp and sky as two light groups: each group's illuminance, any mix of them, and the
+// daylight factor that only the sky's group can have; bad --group/--mix usage is refused.
+TEST(Cli, LightGroupsAnswerAloneAndMixed) {
+  const fs::path dir = test::freshTempDir("cli_light_groups");
+  const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());
+  writeFile(dir / "iso100.ies", isotropicIes(100.0));
+  const fs::path spec = writeFile(dir / "job.json", R"({"lights": {"lamp": "iso100.ies"},
+      "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 1000},
+      "light_groups": {"desk": ["lamp"], "daylight": ["sky"]},
+      "light_scenes": {"dusk": {"desk": 1, "daylight": 0.1}}})");
+  const fs::path points = writeFile(dir / "p.csv", "x,y,z,nx,ny,nz\n0.5,1.5,-0.5,0,1,0\n");
+  const fs::path out = dir / "a";
+  const CliResult bake = runCli({"bake", scene.string(), "--out", out.string(), "--config", spec.string()}, dir);
+  ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  const auto luxOf = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"illuminance", out.string(), "--points", points.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliResult r = runCli(args, dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string row = linesOf(r.out).at(1);
+    return std::stod(row.substr(row.rfind(',') + 1));
+  };
+  EXPECT_NEAR(luxOf({}) / 1400.0, 1.0, 0.01);
+  EXPECT_NEAR(luxOf({"--group", "desk"}) / 400.0, 1.0, 0.01);
+  EXPECT_NEAR(luxOf({"--group", "daylight"}) / 1000.0, 1.0, 0.01);
+  EXPECT_NEAR(luxOf({"--mix", "desk=0.5,daylight=1"}) / 1200.0, 1.0, 0.01);
+  const nlohmann::json report = nlohmann::json::parse(readText(out / "report.json"));
+  ASSERT_EQ(report["light_groups"].size(), 2u);
+  for (const auto& g : report["light_groups"]) {
+    EXPECT_EQ(g["sky"], g["name"] == "daylight") << g.dump();
+    EXPECT_EQ(g["lights"], g["name"] == "desk" ? 1 : 0) << g.dump();
+    EXPECT_TRUE(g["lighting"]["daylight"] == (g["name"] == "daylight")) << "a daylight factor for the sky's group only";
+    EXPECT_TRUE(fs::exists(out / g["store"].get<std::string>()));
+  }
+  EXPECT_EQ(report["light_scenes"][0]["name"], "dusk");
+
+  EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--group", "desk", "--mix", "desk=1"}, dir).exit_code, 2);
+  EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--mix", "desk"}, dir).exit_code, 2);
+  EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--mix", "desk=x"}, dir).exit_code, 2);
+  EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--mix", "desk=1,desk=2"}, dir).exit_code, 2);
+  const CliResult unknown = runCli({"illuminance", out.string(), "--points", points.string(), "--group", "hall"}, dir);
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_TRUE(contains(unknown.err, "no light group 'hall' (the bake's groups: daylight, desk)")) << unknown.err;
+  const fs::path bad_spec = writeFile(dir / "bad.json", R"({"lights": {"lamp": "iso100.ies"}, "light_groups": {"desk": ["lamp", "hall"]}})");
+  const CliResult refused = runCli({"bake", scene.string(), "--out", (dir / "b").string(), "--config", bad_spec.string()}, dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_TRUE(contains(refused.err, "scene.gltf: light_groups.desk: 'hall' names no light, light node or emissive material of the scene"))
+      << refused.err;
+}
+
 TEST(Cli, BadLightFlagsAreRefused) {
   const fs::path dir = test::freshTempDir("cli_light_flags");
   const fs::path scene = writeFile(dir / "scene.gltf", blackQuadsWithALampNode());

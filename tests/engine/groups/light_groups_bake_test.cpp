@@ -4,6 +4,7 @@
 // 0.3 A + 1.0 B equals a bake of the scene with row A dimmed to 30%.
 #include "engine/bake.h"
 #include "engine/output/exr_pages.h"
+#include "tests/engine/gltf_validator.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -216,6 +217,15 @@ TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
     const int texture = first.Get("encoded").Get("texture").GetNumberAsInt();
     ASSERT_LT(static_cast<size_t>(texture), model.textures.size());
     EXPECT_TRUE(fs::exists(rows / model.images.at(model.textures[texture].source).uri));
+  }
+
+  // The glb with the groups' pages stays valid (0 errors, 0 warnings): the validator, where the
+  // tests' npm tools are installed (CI installs them).
+  if (test::validatorNodePath() || test::onCi()) {
+    const json validation = test::validate(rows / "scene.glb");
+    ASSERT_TRUE(validation.is_object());
+    EXPECT_EQ(validation["issues"]["numErrors"], 0) << validation["issues"]["messages"].dump(2);
+    EXPECT_EQ(validation["issues"]["numWarnings"], 0) << validation["issues"]["messages"].dump(2);
   }
 
   // A group the bake does not have is named, with the ones it has.

@@ -122,6 +122,19 @@ TEST(LightGroups, ExtrasGroupsTakeTheNodesCircuits) {
   EXPECT_EQ(named(groups, "circuit_2").lights, std::vector<uint32_t>{1});
   EXPECT_EQ(named(groups, kDefaultLightGroup).polygons.size(), 3u);  // the panels and the sky
   EXPECT_TRUE(named(groups, kDefaultLightGroup).sky);
+  EXPECT_EQ(named(groups, "circuit_1").folder, "circuit_1");
+}
+
+TEST(LightGroups, AnExtrasGroupNamedLikeNoFileGetsAFolderThatIs) {
+  GroupedRoom r = groupedRoom();
+  r.scene.lights[0].group = "circuit A";
+  r.scene.lights[1].group = "circuit/A";
+  LightGroupOptions o;
+  o.from_extras = true;
+  const auto groups = resolveLightGroups(r.scene, r.polygons, o, "room.gltf");
+  EXPECT_EQ(named(groups, "circuit A").folder, "circuit_A");
+  EXPECT_EQ(named(groups, "circuit/A").folder, "circuit_A_2");
+  for (const LightGroup& g : groups) EXPECT_TRUE(isLightGroupName(g.folder)) << g.folder;
 }
 
 TEST(LightGroups, AGroupSceneLightsOnlyItsSourcesOnTheSamePolygons) {

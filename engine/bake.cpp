@@ -335,12 +335,6 @@ std::vector<double> illuminanceFromStore(const Scene& scene, const std::vector<P
   return illuminanceAt(scene, polygons, vis, mesh.solution, points, scope);
 }
 
-std::string groupNames(const std::vector<LightGroup>& groups) {
-  std::string names;
-  for (const LightGroup& g : groups) names += (names.empty() ? "" : ", ") + g.name;
-  return names.empty() ? "none: the bake had no light_groups" : names;
-}
-
 }  // namespace
 
 std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
@@ -364,7 +358,8 @@ std::vector<double> illuminanceFromBake(const std::filesystem::path& bake_dir,
   for (const auto& [name, weight] : mix) {
     const auto g = std::find_if(groups.begin(), groups.end(), [&](const LightGroup& x) { return x.name == name; });
     if (g == groups.end())
-      throw InputError(bake_dir.string() + ": no light group '" + name + "' (the bake's groups: " + groupNames(groups) + ")");
+      throw InputError(bake_dir.string() + ": no light group '" + name + "' (the bake's groups: " +
+                       (groups.empty() ? "none: the bake had no light_groups" : lightGroupNames(groups)) + ")");
     const GroupScene lit = groupScene(p.scene, p.polygons, *g);
     const std::vector<double> lux = illuminanceFromStore(lit.scene, lit.polygons, *p.visibility,
                                                          bake_dir / groupStoreUri(g->folder), record.solutionOptions(), points, scope);

@@ -115,6 +115,12 @@ void nameFolders(std::vector<LightGroup>& groups) {
 
 }  // namespace
 
+std::string lightGroupNames(const std::vector<LightGroup>& groups) {
+  std::string names;
+  for (const LightGroup& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+  return names;
+}
+
 bool isLightGroupName(const std::string& name) {
   if (name.empty() || name.size() > 64 || name.front() == '.') return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -139,12 +145,9 @@ std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector
   nameFolders(groups);
   for (const LightScene& light_scene : options.scenes)
     for (const auto& [name, weight] : light_scene.weights)
-      if (std::none_of(groups.begin(), groups.end(), [&](const LightGroup& g) { return g.name == name; })) {
-        std::string names;
-        for (const LightGroup& g : groups) names += (names.empty() ? "" : ", ") + g.name;
+      if (std::none_of(groups.begin(), groups.end(), [&](const LightGroup& g) { return g.name == name; }))
         throw InputError(scene_name + ": light_scenes." + light_scene.name + ": no light group '" + name +
-                         "' (the groups: " + names + ")");
-      }
+                         "' (the groups: " + lightGroupNames(groups) + ")");
   return groups;
 }
 

@@ -33,6 +33,9 @@ struct LightGroup {
 std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector<Polygon>& polygons,
                                            const LightGroupOptions& options, const std::string& scene_name);
 
+// "A, B, default": the groups' names, for messages.
+std::string lightGroupNames(const std::vector<LightGroup>& groups);
+
 // The scene with only `group`'s sources: other lights at zero intensity, other emissive polygons
 // on a dark copy of their material (same reflectance), no sky unless the group has it. The
 // polygons keep their order and shape, so the frozen mesh fits them.

@@ -1,0 +1,93 @@
+// What light groups cost: the generated office building (RADIOSITY_BENCH_TRIANGLES triangles,
+// default 10,000: 44 IES luminaires in 22 lit rooms) baked with default options and its rooms'
+// luminaires dealt round-robin into N circuits, a room's luminaires in one, N = 0 (no groups), 1,
+// 2, 4, 8. Prints the wall time, the all-on
+// solve's, the groups' and the lightmaps' phases, the groups' shots and the peak RSS (the
+// process's: run one argument at a time with --benchmark_filter for each one's own peak).
+// Target: N groups cost much less than N bakes (a group solves on the frozen mesh, with its links
+// stored). Numbers are printed, not asserted.
+#include "engine/bake.h"
+#include "tests/scenes/building_generator.h"
+
+#include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path& buildingScene() {
+  static const fs::path scene = [] {
+    rad::scenes::BuildingSpec spec;
+    if (const char* t = std::getenv("RADIOSITY_BENCH_TRIANGLES")) spec.target_triangles = std::strtoull(t, nullptr, 10);
+    const fs::path out = fs::temp_directory_path() / ("radiosity-groups-bench-" + std::to_string(::getpid()) + ".glb");
+    rad::scenes::writeBuildingGlb(rad::scenes::planBuilding(spec), out);
+    return out;
+  }();
+  return scene;
+}
+
+// The glb's luminaire node names, in node order.
+std::vector<std::string> luminaireNodes(const fs::path& glb) {
+  std::ifstream in(glb, std::ios::binary);
+  char header[20];
+  in.read(header, sizeof(header));
+  uint32_t length = 0;
+  std::memcpy(&length, header + 12, 4);
+  std::string text(length, '\0');
+  in.read(text.data(), length);
+  std::vector<std::string> names;
+  for (const json& node : json::parse(text)["nodes"])
+    if (node.value("name", std::string()).find("luminaire") != std::string::npos) names.push_back(node["name"]);
+  return names;
+}
+
+void BM_LightGroups(benchmark::State& state) {
+  const int groups = static_cast<int>(state.range(0));
+  rad::BakeOptions options;
+  const std::vector<std::string> luminaires = luminaireNodes(buildingScene());
+  std::map<std::string, size_t> room_index;  // "room f0 x1 z0" of "room f0 x1 z0 luminaire 1"
+  for (int g = 0; g < groups; ++g) options.light_groups.groups.push_back({"g" + std::to_string(g), {}});
+  for (const std::string& name : luminaires) {
+    const std::string room = name.substr(0, name.find(" luminaire"));
+    const size_t r = room_index.emplace(room, room_index.size()).first->second;
+    if (groups > 0) options.light_groups.groups[r % static_cast<size_t>(groups)].members.push_back(name);
+  }
+  const fs::path out = fs::temp_directory_path() / ("radiosity-groups-bench-" + std::to_string(::getpid()));
+  rad::BakeSummary summary;
+  for (auto _ : state) {
+    summary = rad::bake(buildingScene(), out, options);
+    benchmark::DoNotOptimize(summary);
+  }
+  const json report = json::parse(std::ifstream(out / "report.json"));
+  std::map<std::string, double> wall;
+  for (const json& phase : report["timings"]) wall[phase["phase"].get<std::string>()] = phase["wall_s"].get<double>();
+  double group_shots = 0.0;
+  for (const json& g : report.value("light_groups", json::array())) group_shots += g["shots"].get<double>();
+  fs::remove_all(out);
+  state.counters["luminaires"] = static_cast<double>(luminaires.size());
+  state.counters["wall_s"] = summary.wall_s;
+  state.counters["solve_s"] = wall["solve"];
+  state.counters["groups_s"] = wall["light_groups"];
+  state.counters["lightmaps_s"] = wall["lightmaps"];
+  state.counters["lighting_s"] = wall["lighting"];
+  state.counters["shots"] = static_cast<double>(report["result"]["shots"].get<size_t>());
+  state.counters["group_shots"] = group_shots;
+  state.counters["elements"] = static_cast<double>(summary.elements);
+  state.counters["peak_rss_MiB"] = static_cast<double>(summary.peak_rss_bytes) / (1024.0 * 1024.0);
+}
+
+BENCHMARK(BM_LightGroups)->ArgName("groups")->Arg(0)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -3,7 +3,7 @@
 #include "jobs/json_guard.h"
 
 #include "engine/core/types.h"
-#include "engine/scene/light_groups.h"
+#include "engine/scene/light_group_options.h"
 
 #include <nlohmann/json.hpp>
 

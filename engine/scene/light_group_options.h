@@ -5,11 +5,21 @@
 // takes the groups the nodes' extras.radiosity.group name. Unset, no group is solved.
 //   "light_scenes": {"NAME": {"GROUP": WEIGHT, ...}, ...}
 // A light scene is a weighted mix of groups whose grid statistics the report gives.
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace rad {
+
+// A spec's group name is a file name under the bake folder (lightmaps/<name>/): letters, digits,
+// '_', '-', '.', 1 to 64 of them, not starting with '.'.
+inline bool isLightGroupName(const std::string& name) {
+  if (name.empty() || name.size() > 64 || name.front() == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+  });
+}
 
 struct LightGroupSpec {
   std::string name;

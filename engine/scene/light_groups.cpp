@@ -121,13 +121,6 @@ std::string lightGroupNames(const std::vector<LightGroup>& groups) {
   return names;
 }
 
-bool isLightGroupName(const std::string& name) {
-  if (name.empty() || name.size() > 64 || name.front() == '.') return false;
-  return std::all_of(name.begin(), name.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
-  });
-}
-
 std::vector<LightGroup> resolveLightGroups(const Scene& scene, const std::vector<Polygon>& polygons,
                                            const LightGroupOptions& options, const std::string& scene_name) {
   std::vector<LightGroup> groups;

@@ -17,6 +17,8 @@ namespace rad {
 inline constexpr const char* kDefaultLightGroup = "default";
 
 // A group resolved against a scene: the indices of its sources.
+// An extras group named like no file (isLightGroupName: "circuit A") gets a folder of such
+// characters ("circuit_A"), numbered where two meet.
 struct LightGroup {
   std::string name;
   std::string folder;                // its files' folder name: the name, or made one (isLightGroupName)
@@ -45,9 +47,5 @@ struct GroupScene {
 };
 GroupScene groupScene(const Scene& scene, const std::vector<Polygon>& polygons, const LightGroup& group);
 
-// A spec's group name is a file name under the bake folder (lightmaps/<name>/): letters, digits,
-// '_', '-', '.', 1 to 64 of them, not starting with '.'. An extras group named otherwise
-// ("circuit A") gets a folder of such characters ("circuit_A"), numbered where two meet.
-bool isLightGroupName(const std::string& name);
 
 }  // namespace rad

@@ -21,6 +21,10 @@ namespace fs = std::filesystem;
 
 constexpr uint64_t kMaxUpload = 1 << 20;
 
+// Whether this input itself holds the server's folder: a refusal may quote the client's own
+// bytes (a file name), and the fuzzer learns the folder's name from the comparisons it sees.
+bool input_names_root = false;
+
 void check(bool ok, const char* what) {
   if (ok) return;
   std::fprintf(stderr, "http_upload_fuzz: check failed: %s\n", what);
@@ -50,7 +54,8 @@ std::unique_ptr<rad::fuzz::InProcessServer> makeServer(const fs::path& root) {
       check(onlyUnder(root, staging), "a file written outside the staging folder");
       if (refusal) {
         check(refusal->status >= 400 && refusal->status < 600, "a refusal that is not an error status");
-        check(refusal->message.find(root.string()) == std::string::npos, "a server path in a refusal");
+        check(input_names_root || refusal->message.find(root.string()) == std::string::npos,
+              "a server path in a refusal");
         res.status = refusal->status;
       } else {
         check(upload.scene().has_value(), "an upload accepted without a scene");
@@ -71,6 +76,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string head =
       "POST /v1/jobs HTTP/1.1\r\nHost: fuzz\r\nContent-Type: multipart/form-data; boundary=fuzzboundary\r\n"
       "Content-Length: " + std::to_string(size) + "\r\n\r\n";
-  server->answer(head + std::string(reinterpret_cast<const char*>(data), size));
+  const std::string body(reinterpret_cast<const char*>(data), size);
+  input_names_root = body.find(root.path().string()) != std::string::npos;
+  server->answer(head + body);
   return 0;
 }

@@ -45,8 +45,9 @@ std::vector<std::string> luminaireNodes(const fs::path& glb) {
   std::memcpy(&length, header + 12, 4);
   std::string text(length, '\0');
   in.read(text.data(), length);
+  const json doc = json::parse(text);  // held: a range over a temporary's member would dangle
   std::vector<std::string> names;
-  for (const json& node : json::parse(text)["nodes"])
+  for (const json& node : doc["nodes"])
     if (node.value("name", std::string()).find("luminaire") != std::string::npos) names.push_back(node["name"]);
   return names;
 }

@@ -163,6 +163,18 @@ struct BakeOptions {
 // visits every leaf of the scene, so it costs points × leaves.
 enum class QueryScope { seen, facing };
 
+// The options of a further solve on a mesh another solve refined (a spectral channel group, a
+// light group): no refinement, one pass (a second would repeat the first), and no state of its
+// own: resumed, a further solve took the stored answer for its own, and its checkpoints wrote
+// over the first solve's. Killed among them, a bake resumes at the first.
+inline BakeOptions frozenMeshOptions(BakeOptions o) {
+  o.refine_mesh = false;
+  o.passes = 1;
+  o.resume = false;
+  o.checkpoint_interval_s = 0.0;
+  return o;
+}
+
 // The residual a bake stops at: the option, else 0.05 for shooting whose unshot remainder is
 // estimated (unshot_light: ambient), and 0.01 for gathering, whose last sweep's change is its
 // error's measure, or when the remainder is ignored. On the classroom, shooting at 0.05 reads

@@ -17,12 +17,7 @@ std::vector<GroupAnswer> solveLightGroups(const Scene& scene, const std::vector<
     throw InputError("light_groups: the bake paged its mesh out to the store (a memory budget or mesh cache); "
                      "light groups need it in memory: bake without them, or with a larger budget");
   const auto t0 = Clock::now();
-  BakeOptions group_options = options;
-  group_options.refine_mesh = false;
-  group_options.passes = 1;  // the mesh cannot change, so a second pass would repeat the first
-  // A group starts from its emission and keeps no state of its own.
-  group_options.resume = false;
-  group_options.checkpoint_interval_s = 0.0;
+  BakeOptions group_options = frozenMeshOptions(options);
   group_options.mesh_cache_mib = 0.0;
   group_options.points_series = false;
   std::vector<GroupAnswer> answers;

@@ -121,15 +121,9 @@ ChannelSolveStats solveChannels(const Scene& scene, const std::vector<Polygon>& 
   std::vector<SurfaceHierarchy> sum = zeroedCopy(solution);
   ChannelSolveStats stats;
   stats.total.converged = true;
-  BakeOptions group_options = options;
-  group_options.refine_mesh = false;
-  group_options.passes = 1;  // the mesh cannot change, so a second pass would repeat the first
-  // A group starts from the emission every time and records no state of its own: with the bake's
-  // checkpoints it wrote its state over the luminance solve's, and resumed, it took the stored
-  // answer for its own and added it up once per group (a finished bake resumed to a fifth of its
-  // light). Killed among the groups, a bake resumes at the first group.
-  group_options.resume = false;
-  group_options.checkpoint_interval_s = 0.0;
+  // Resumed with its own state, a group added the stored answer up once per group (a finished
+  // bake resumed to a fifth of its light): frozenMeshOptions keeps none.
+  BakeOptions group_options = frozenMeshOptions(options);
   for (size_t first = 0; first < spectral.basis.channels(); first += kSlots) {
     if (!groupHasLight(scale, first)) {
       ++stats.groups_skipped;

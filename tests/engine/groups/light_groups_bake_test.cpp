@@ -101,13 +101,11 @@ struct Difference {
   double mean = 0.0, median = 0.0, worst = 0.0;
 };
 
-// ours / reference − 1 over the values where the reference is above `floor` × its maximum.
-Difference differenceOf(const std::vector<double>& ours, const std::vector<double>& reference, double floor = 0.0) {
-  const double top = *std::max_element(reference.begin(), reference.end());
+// ours / reference − 1, point by point.
+Difference differenceOf(const std::vector<double>& ours, const std::vector<double>& reference) {
   std::vector<double> d;
   double sum = 0.0;
   for (size_t i = 0; i < ours.size(); ++i) {
-    if (!(reference[i] > floor * top)) continue;
     d.push_back(std::abs(ours[i] / reference[i] - 1.0));
     sum += ours[i] / reference[i] - 1.0;
   }

@@ -4,8 +4,9 @@ find_package(GTest REQUIRED)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-stringop-overflow -Wno-restrict)
 endif()
-# tests/scenes: generated scenes for the scale and leak tests (a library and its command).
-add_library(building_generator STATIC scenes/building_generator.cpp)
+# tests/scenes: generated scenes for the scale, leak and light-group tests (a library and the
+# building's command).
+add_library(building_generator STATIC scenes/building_generator.cpp scenes/classroom_circuits.cpp)
 target_include_directories(building_generator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(building_generator PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF)
 target_compile_definitions(building_generator PRIVATE RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")

@@ -23,5 +23,5 @@ foreach(driver experiments error_vs_time)
   target_compile_definitions(${driver} PRIVATE RADIOSITY_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
   add_dependencies(${driver} radiosity)
 endforeach()
-# The light groups' cost is measured on the generated building.
+# The light groups' cost is measured on the classroom's circuits and the generated building.
 target_link_libraries(light_groups_bench PRIVATE building_generator)

@@ -1,10 +1,11 @@
 // Light groups through a whole bake of the classroom, its four luminaires split into two rows
-// (materials row_a and row_b): the rows' answers add up to the all-on bake at the 400 work-plane
+// (materials circuit_0 and circuit_1, tests/scenes/classroom_circuits.h): the rows' answers add up to the all-on bake at the 400 work-plane
 // points of the Radiance reference and in the grids' statistics, the lightmap pages add up, and the mix
 // 0.3 A + 1.0 B equals a bake of the scene with row A dimmed to 30%.
 #include "engine/bake.h"
 #include "engine/output/exr_pages.h"
 #include "tests/engine/gltf_validator.h"
+#include "tests/scenes/classroom_circuits.h"
 #include "tests/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -22,65 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The classroom with its one emissive primitive (material mgf_5, four panels) cut into the rows
-// z < 0 (row_a, its emission × dim_a) and z > 0 (row_b).
-fs::path classroomInRows(const fs::path& out, double dim_a) {
-  tinygltf::TinyGLTF gltf;
-  tinygltf::Model m;
-  std::string err, warn;
-  if (!gltf.LoadBinaryFromFile(&m, &err, &warn, (test::testData() / "scenes/classroom.glb").string()))
-    throw std::runtime_error(err);
-  const auto source = std::find_if(m.materials.begin(), m.materials.end(), [](const auto& x) { return x.name == "mgf_5"; });
-  const int emissive = static_cast<int>(source - m.materials.begin());
-  auto& primitives = m.meshes.at(0).primitives;
-  const auto lit = std::find_if(primitives.begin(), primitives.end(), [&](const auto& p) { return p.material == emissive; });
-  const tinygltf::Primitive panel = *lit;
-  const auto bytesOf = [&](int accessor) {
-    const auto& a = m.accessors.at(accessor);
-    const auto& v = m.bufferViews.at(a.bufferView);
-    return m.buffers.at(v.buffer).data.data() + v.byteOffset + a.byteOffset;
-  };
-  const auto* positions = reinterpret_cast<const float*>(bytesOf(panel.attributes.at("POSITION")));
-  const auto* indices = reinterpret_cast<const uint32_t*>(bytesOf(panel.indices));
-  std::array<std::vector<uint32_t>, 2> rows;
-  for (size_t t = 0; t < m.accessors.at(panel.indices).count / 3; ++t) {
-    double z = 0.0;
-    for (int k = 0; k < 3; ++k) z += positions[3 * indices[3 * t + k] + 2];
-    for (int k = 0; k < 3; ++k) rows[z < 0.0 ? 0 : 1].push_back(indices[3 * t + k]);
-  }
-  primitives.erase(lit);
-  for (int r = 0; r < 2; ++r) {
-    tinygltf::Material material = *source;
-    material.name = r == 0 ? "row_a" : "row_b";
-    const double strength = source->extensions.at("KHR_materials_emissive_strength").Get("emissiveStrength").GetNumberAsDouble();
-    material.extensions["KHR_materials_emissive_strength"] =
-        tinygltf::Value(tinygltf::Value::Object{{"emissiveStrength", tinygltf::Value(strength * (r == 0 ? dim_a : 1.0))}});
-    m.materials.push_back(material);
-    auto& data = m.buffers[0].data;
-    while (data.size() % 4) data.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = data.size();
-    view.byteLength = rows[r].size() * 4;
-    view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-    const auto* raw = reinterpret_cast<const unsigned char*>(rows[r].data());
-    data.insert(data.end(), raw, raw + view.byteLength);
-    m.bufferViews.push_back(view);
-    tinygltf::Accessor accessor;
-    accessor.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
-    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    accessor.count = rows[r].size();
-    accessor.type = TINYGLTF_TYPE_SCALAR;
-    m.accessors.push_back(accessor);
-    tinygltf::Primitive p = panel;
-    p.indices = static_cast<int>(m.accessors.size()) - 1;
-    p.material = static_cast<int>(m.materials.size()) - 1;
-    primitives.push_back(p);
-  }
-  if (!gltf.WriteGltfSceneToFile(&m, out.string(), false, true, false, true)) throw std::runtime_error("cannot write " + out.string());
-  return out;
-}
 
 std::vector<IlluminancePoint> radiancePoints() {
   std::ifstream in(test::testData() / "references/classroom_work_plane_radiance_ab6.csv");
@@ -131,10 +73,10 @@ TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
   const std::vector<IlluminancePoint> points = radiancePoints();
   ASSERT_EQ(points.size(), 400u);
   BakeOptions grouped;
-  grouped.light_groups.groups = {{"A", {"row_a"}}, {"B", {"row_b"}}};
+  grouped.light_groups.groups = {{"A", {scenes::classroomCircuit(0)}}, {"B", {scenes::classroomCircuit(1)}}};
   grouped.light_groups.scenes = {{"evening", {{"A", 0.3}, {"B", 1.0}}}};
-  bake(classroomInRows(dir / "rows.glb", 1.0), dir / "rows", grouped, points);
-  bake(classroomInRows(dir / "dimmed.glb", 0.3), dir / "dimmed", BakeOptions{}, points);
+  bake(scenes::writeClassroomCircuits(dir / "rows.glb", {1.0, 1.0}), dir / "rows", grouped, points);
+  bake(scenes::writeClassroomCircuits(dir / "dimmed.glb", {0.3, 1.0}), dir / "dimmed", BakeOptions{}, points);
 
   const auto all = illuminanceFromBake(dir / "rows", points);
   const auto a = illuminanceFromBake(dir / "rows", points, QueryScope::seen, {{"A", 1.0}});
@@ -195,7 +137,7 @@ TEST(LightGroupsBake, RowsAddUpToTheAllOnBakeAndAMixEqualsADimmedBake) {
   const json& dimmed_stats = dimmed_report.at("lighting").at("grids").at(0).at("stats");
   EXPECT_NEAR(evening_stats.at("E_mean").get<double>() / dimmed_stats.at("E_mean").get<double>(), 1.0, 5e-3);
   EXPECT_NEAR(evening_stats.at("U0").get<double>(), dimmed_stats.at("U0").get<double>(), 5e-3);
-  EXPECT_EQ(groupNamed(groups, "A").at("members"), json::array({"row_a"}));
+  EXPECT_EQ(groupNamed(groups, "A").at("members"), json::array({scenes::classroomCircuit(0)}));
   EXPECT_EQ(groupNamed(groups, "A").at("emissive_polygons"), 2);
   EXPECT_TRUE(fs::exists(rows / groupNamed(groups, "B").at("store").get<std::string>()));
 

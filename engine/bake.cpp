@@ -260,13 +260,14 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   clock.stop();
 
   std::vector<GroupAnswer> groups;
+  GroupLinksRecord group_links;
   if (!light_groups.empty()) {
     clock.start("light_groups");
     const double offset = stats.convergence.empty() ? 0.0 : stats.convergence.back().t_s;
     groups = solveLightGroups(p.scene, p.polygons, *p.visibility, store, plan.solve_options, light_groups, solution,
-                              offset, [&](const ConvergencePoint& c, size_t shots) {
+                              stats, offset, [&](const ConvergencePoint& c, size_t shots) {
                                 if (progress) progress({"light_groups", c.t_s, c.unshot_fraction, c.elements, shots});
-                              });
+                              }, &group_links);
     clock.stop();
   }
 
@@ -313,6 +314,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (!groups.empty()) {
     report["light_groups"] = lightGroupsJson(groups, lightmaps.groups, group_lighting);
     report["light_scenes"] = lightScenesJson(options.light_groups.scenes, report["light_groups"]);
+    if (group_links.shots > 0) report["light_group_links"] = groupLinksJson(group_links);
   }
   writeJson(out_dir / "report.json", report);
   writeReportPicturesAndHtml(run, *texels, report, out_dir);

@@ -50,6 +50,14 @@ json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<L
   return out;
 }
 
+json groupLinksJson(const GroupLinksRecord& r) {
+  return {{"how", "one frozen all-on solve kept its refined interactions (links: all); the groups' shots deposit through them"},
+          {"shots", r.shots},
+          {"stored_links", r.stored_links},
+          {"stored_link_bytes", r.stored_link_bytes},
+          {"solve_s", r.solve_s}};
+}
+
 json lightScenesJson(const std::vector<LightScene>& scenes, const json& groups_json) {
   json out = json::array();
   for (const LightScene& scene : scenes) {

@@ -23,6 +23,9 @@ void writeGroupStores(const std::filesystem::path& out_dir, const std::vector<Gr
 nlohmann::json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<LightmapGroupPages>& pages,
                                const std::vector<nlohmann::json>& lighting);
 
+// report.json's "light_group_links": the frozen all-on solve whose kept links the groups share.
+nlohmann::json groupLinksJson(const GroupLinksRecord& record);
+
 // One entry per light scene: its weights and its grids' statistics (from `groups_json`, the
 // entries lightGroupsJson made).
 nlohmann::json lightScenesJson(const std::vector<LightScene>& scenes, const nlohmann::json& groups_json);

@@ -3,9 +3,12 @@
 // of the scene with only its sources lit, whose links come from the store (no group casts link
 // rays again). Every element value is linear in the emission, so the groups add up to the
 // all-on answer within the solvers' residuals, and a weighted mix is the weighted sum.
-// Cost: one frozen-mesh solve per group (no refinement, no link discovery); memory: one copy of
-// the element values per group, held until the outputs are written. The bake's store is only
-// read: what a group's solve puts goes to an overlay in memory (storage/overlay_store.h).
+// Cost: with every surface in Haar, one more frozen all-on solve that keeps its refined
+// interactions (--links all), through which the groups' shots deposit without rays or oracle;
+// otherwise one frozen-mesh solve per group. None when one group holds every source (the all-on
+// answer is its answer). Memory: the kept interactions, and one copy of the element values per
+// group, held until the outputs are written. The bake's store is only read: what a solve puts
+// goes to an overlay in memory (storage/overlay_store.h).
 #include "engine/options.h"
 #include "engine/scene/light_groups.h"
 #include "engine/solver/shooting_solver.h"
@@ -26,11 +29,20 @@ struct GroupAnswer {
   double solve_s = 0.0;
 };
 
+// The shared links' solve, for the report.
+struct GroupLinksRecord {
+  size_t shots = 0;
+  size_t stored_links = 0;
+  size_t stored_link_bytes = 0;
+  double solve_s = 0.0;
+};
+
 // Throws InputError when the all-on bake paged its hierarchies out (a group needs the mesh in memory).
 std::vector<GroupAnswer> solveLightGroups(const Scene& scene, const std::vector<Polygon>& polygons, const Visibility& vis,
                                           const storage::ElementStore& store, const BakeOptions& options,
                                           const std::vector<LightGroup>& groups, const Solution& all_on,
-                                          double elapsed_s,
-                                          const std::function<void(const ConvergencePoint&, size_t shots)>& progress = {});
+                                          const SolveStats& all_on_stats, double elapsed_s,
+                                          const std::function<void(const ConvergencePoint&, size_t shots)>& progress = {},
+                                          GroupLinksRecord* links_record = nullptr);
 
 }  // namespace rad

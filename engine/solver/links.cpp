@@ -11,6 +11,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace rad {
 namespace {
@@ -171,6 +172,25 @@ void KeptLinks::clear() {
   known_.assign(n, false);
   count_ = 0;
   mesh_.kept_link_bytes = 0;
+}
+
+KeptLinkTable KeptLinks::release() {
+  KeptLinkTable table{std::move(kept_), std::move(known_)};
+  clear();
+  return table;
+}
+
+void KeptLinks::adopt(KeptLinkTable table) {
+  if (table.kept.size() != kept_.size() || table.known.size() != known_.size())
+    throw std::logic_error("kept links of another mesh");
+  kept_ = std::move(table.kept);
+  known_ = std::move(table.known);
+  count_ = 0;
+  mesh_.kept_link_bytes = 0;
+  for (const auto& links : kept_) {
+    count_ += linkCount(links);
+    mesh_.kept_link_bytes += linkBytes(links);
+  }
 }
 
 void KeptLinks::keep(uint32_t shooter, std::vector<ReceiverLinks> links, SolveStats& stats) {

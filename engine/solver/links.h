@@ -73,12 +73,22 @@ class LinkSet {
 // 238 of the 1,046 surfaces a classroom's luminaire lights: 6% of its light fell on none.
 int linkRays(const BakeOptions& options, double shot_lm, double injected_lm);
 
+// Kept links taken out of one solve for another on the same frozen mesh (light groups).
+struct KeptLinkTable {
+  std::vector<std::vector<ReceiverLinks>> kept;  // per shooter surface
+  std::vector<bool> known;
+};
+
 // --links all: each surface's refined interactions, kept after its first shot of a pass. Their
 // bytes count in the mesh's (SolverMesh::kept_link_bytes).
 class KeptLinks {
  public:
   explicit KeptLinks(SolverMesh& mesh) : mesh_(mesh) { clear(); }
   void clear();
+  // Hands the kept links over (this is left empty) or takes over another solve's; the mesh
+  // must be the same one, frozen.
+  KeptLinkTable release();
+  void adopt(KeptLinkTable table);
   bool known(uint32_t shooter) const { return known_[shooter]; }
   const std::vector<ReceiverLinks>& of(uint32_t shooter) const { return kept_[shooter]; }
   // Keeps a shooter's links (those that reached something) and records the largest set held.

@@ -52,6 +52,10 @@ SolveStats ShootingSolver::solve(const Progress& progress) {
       mesh_.resetToEmission();
       // Kept interactions are chosen again on the mesh the last pass refined.
       kept_.clear();
+      if (seed_) {
+        kept_.adopt(std::move(*seed_));
+        seed_.reset();
+      }
       loop_.mesh_before = mesh_.meshElements();
     }
     solvePass(stats, t0, progress, resumed);

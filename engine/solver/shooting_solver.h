@@ -27,6 +27,11 @@ class ShootingSolver final : public Solver {
   // Resumes the store's checkpoint when options.resume.
   SolveStats solve(const Progress& progress = {}) override;
 
+  // With --links all on a frozen mesh: the solve starts from another solve's kept links (its
+  // shooters deposit through them, casting no ray), and hands its own on when it has ended.
+  void seedKeptLinks(KeptLinkTable table) { seed_ = std::move(table); }
+  KeptLinkTable takeKeptLinks() { return kept_.release(); }
+
  private:
   // `resumed`: the pass continues from a checkpoint (its direct light is in the hierarchies).
   void solvePass(SolveStats& stats, std::chrono::steady_clock::time_point t0, const Progress& progress, bool resumed);
@@ -39,6 +44,7 @@ class ShootingSolver final : public Solver {
 
   LinkSet links_;
   KeptLinks kept_;
+  std::optional<KeptLinkTable> seed_;
   Refiner refiner_;
   DirectPass direct_;
   ShooterQueue queue_;

@@ -341,6 +341,21 @@ TEST(Cli, LightGroupsAnswerAloneAndMixed) {
   }
   EXPECT_EQ(report["light_scenes"][0]["name"], "dusk");
 
+  // One group that holds every source answers as the all-on bake, from its own solve's record.
+  const fs::path one_spec = writeFile(dir / "one.json", R"({"lights": {"lamp": "iso100.ies"},
+      "sky": {"type": "cie_overcast", "horizontal_illuminance_lux": 1000}, "light_groups": {"all": ["lamp", "sky"]}})");
+  const fs::path one = dir / "one";
+  ASSERT_EQ(runCli({"bake", scene.string(), "--out", one.string(), "--config", one_spec.string()}, dir).exit_code, 0);
+  const auto oneLux = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"illuminance", one.string(), "--points", points.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return linesOf(runCli(args, dir).out).at(1);
+  };
+  EXPECT_EQ(oneLux({"--group", "all"}), oneLux({}));
+  const nlohmann::json one_report = nlohmann::json::parse(readText(one / "report.json"));
+  ASSERT_EQ(one_report["light_groups"].size(), 1u);
+  EXPECT_EQ(one_report["light_groups"][0]["shots"], one_report["result"]["shots"]);
+
   EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--group", "desk", "--mix", "desk=1"}, dir).exit_code, 2);
   EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--mix", "desk"}, dir).exit_code, 2);
   EXPECT_EQ(runCli({"illuminance", out.string(), "--points", points.string(), "--mix", "desk=x"}, dir).exit_code, 2);

@@ -2,6 +2,7 @@
 // with the uninterrupted bake's answer, and its checkpoint file is readable after every kill.
 #include "jobs/process.h"
 #include "storage/sqlite_store.h"
+#include "tests/scenes/classroom_circuits.h"
 #include "tests/scenes/work_plane.h"
 #include "tests/test_paths.h"
 
@@ -220,6 +221,70 @@ TEST(Resume, AMovedBakeFolderGoesOnWhereItIsNow) {
   std::ifstream(dir / "moved/report.json") >> report;
   ASSERT_TRUE(report.contains("result")) << "no report.json in the folder resumed";
   EXPECT_TRUE(report["result"]["resumed_from_checkpoint"].get<bool>());
+}
+
+// Killed while it solves its light groups (the all-on solve finished and checkpointed), a bake
+// resumes from the all-on mesh and solves every group again: each group's answer, and the all-on
+// one, are the uninterrupted bake's.
+TEST(Resume, ABakeKilledInItsLightGroupsResumesToTheUninterruptedAnswer) {
+  const fs::path dir = test::freshTempDir("resume_light_groups");
+  const fs::path scene = scenes::writeClassroomCircuits(dir / "rows.glb", {1.0, 1.0});
+  {
+    std::ofstream spec(dir / "spec.json");
+    spec << nlohmann::json{{"light_groups", {{"A", {scenes::classroomCircuit(0)}}, {"B", {scenes::classroomCircuit(1)}}}}};
+    std::ofstream points(dir / "points.csv");
+    points << "x,y,z,nx,ny,nz\n";
+    for (const auto& p : test::workPlanePoints(scene, 0.8, 5, 5, 0.5))
+      points << p.position.x << ',' << p.position.y << ',' << p.position.z << ",0,1,0\n";
+  }
+  const auto bakeInto = [&](const fs::path& out) {
+    return std::vector<std::string>{RADIOSITY_CLI, "bake", scene.string(), "--out", out.string(), "--config",
+                                    (dir / "spec.json").string(), "--residual", "0.2", "--checkpoint-interval", "0.1"};
+  };
+  const auto luxOf = [&](const fs::path& out, const std::string& group) {
+    std::vector<std::string> args{RADIOSITY_CLI, "illuminance", out.string(), "--points", (dir / "points.csv").string()};
+    if (!group.empty()) args.insert(args.end(), {"--group", group});
+    const auto r = jobs::runCommand(args, std::chrono::seconds(120));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const fs::path csv = dir / ("lux_" + out.filename().string() + group + ".csv");
+    std::ofstream(csv) << r.output;
+    return test::readLuxColumn(csv);
+  };
+  const auto whole = jobs::runCommand(bakeInto(dir / "whole"), std::chrono::seconds(300));
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+
+  // Killed once its stderr shows a group's shots under way.
+  const fs::path killed = dir / "killed", log = dir / "killed.log";
+  {
+    jobs::ChildProcess child(bakeInto(killed), fs::current_path(), log);
+    bool in_groups = false;
+    const auto t0 = Clock::now();
+    while (!in_groups && Clock::now() - t0 < std::chrono::seconds(300)) {
+      ASSERT_FALSE(child.wait()) << "the bake ended before its light groups were seen";
+      std::ifstream in(log);
+      std::string line;
+      while (std::getline(in, line))
+        if (line.starts_with("radiosity: light group") && line.find(" shots 0") == std::string::npos) in_groups = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(in_groups);
+    child.kill(SIGKILL);
+    child.wait(true);
+  }
+  ASSERT_FALSE(fs::exists(killed / "report.json")) << "killed after its outputs";
+  const auto resumed = jobs::runCommand({RADIOSITY_CLI, "resume", killed.string()}, std::chrono::seconds(300));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  nlohmann::json report;
+  std::ifstream(killed / "report.json") >> report;
+  EXPECT_TRUE(report["result"]["resumed_from_checkpoint"].get<bool>());
+  ASSERT_EQ(report["light_groups"].size(), 2u);
+  for (const std::string group : {"", "A", "B"}) {
+    const std::vector<double> reference = luxOf(dir / "whole", group), lux = luxOf(killed, group);
+    ASSERT_EQ(lux.size(), 25u);
+    ASSERT_EQ(lux.size(), reference.size());
+    for (size_t i = 0; i < lux.size(); ++i)
+      EXPECT_NEAR(lux[i], reference[i], 1e-6 * reference[i]) << "group '" << group << "', point " << i;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The job service end to end: the real `radiosity serve` on loopback, driven over HTTP and by the
 // `radiosity` client, with real scenes from tests/data and the bundled example.
+#include "tests/scenes/classroom_circuits.h"
 #include "tests/server_process.h"
 #include "tests/test_paths.h"
 
@@ -248,6 +249,37 @@ TEST(Service, SubmitSendsTheFilesTheSpecNames) {
   const std::string plan = json::parse(report->body)["plan"].dump();
   EXPECT_NE(plan.find("reflectance.csv"), std::string::npos) << plan;
   EXPECT_NE(plan.find("light.csv"), std::string::npos) << plan;
+}
+
+// Light groups through the endpoint: the classroom's two rows as groups A and B; each group's
+// store and lightmap pages are artifacts, and the rows' work-plane means add up to the all-on one.
+TEST(Service, ALightGroupJobServesEachGroupsResults) {
+  const fs::path dir = test::freshTempDir("service_light_groups");
+  Server server(dir / "data", 1);
+  const fs::path scene = scenes::writeClassroomCircuits(dir / "rows.glb", {1.0, 1.0});
+  const json spec = {{"light_groups", {{"A", {scenes::classroomCircuit(0)}}, {"B", {scenes::classroomCircuit(1)}}}},
+                     {"residual", 0.2}};
+  std::ofstream(dir / "spec.json") << spec;
+  const fs::path log = dir / "client.log";
+  ASSERT_EQ(runClient({"submit", scene.string(), "--spec", (dir / "spec.json").string(), "--server", server.url(),
+                       "--token-file", server.tokenFile().string(), "--wait"}, log), 0) << readText(log);
+  const std::string id = readText(log).substr(0, 32);
+  auto c = server.client();
+  const auto report = c.Get("/v1/jobs/" + id + "/artifacts/report.json");
+  ASSERT_TRUE(report && report->status == 200);
+  const json r = json::parse(report->body);
+  ASSERT_EQ(r["light_groups"].size(), 2u) << r.dump();
+  double e_groups = 0.0;
+  for (const json& g : r["light_groups"]) {
+    for (const std::string& artifact : {g["store"].get<std::string>(), g["lightmaps"][0].get<std::string>()}) {
+      const auto res = c.Get("/v1/jobs/" + id + "/artifacts/" + artifact);
+      ASSERT_TRUE(res);
+      EXPECT_EQ(res->status, 200) << artifact;
+      EXPECT_GT(res->body.size(), 1000u) << artifact;
+    }
+    e_groups += g["lighting"]["grids"][0]["stats"]["E_mean"].get<double>();
+  }
+  EXPECT_NEAR(e_groups / r["lighting"]["grids"][0]["stats"]["E_mean"].get<double>(), 1.0, 0.01);
 }
 
 TEST(Service, HostileUploadsGetAClearErrorAndTheServerKeepsServing) {

@@ -13,6 +13,7 @@ namespace rad::service {
 
 namespace {
 constexpr std::string_view kAssetPrefix = "/v1/viewer/";
+constexpr std::string_view kConsolePage = "/v1/console";
 const std::regex kViewPage(R"(/v1/jobs/[^/]+/view)");
 
 void sendError(httplib::Response& res, int status, const std::string& message) {
@@ -31,10 +32,16 @@ void sendViewerFile(const std::string& name, httplib::Response& res) {
 }  // namespace
 
 bool isViewerPath(std::string_view path) {
-  return path.starts_with(kAssetPrefix) || std::regex_match(path.begin(), path.end(), kViewPage);
+  return path == "/" || path == kConsolePage || path.starts_with(kAssetPrefix) ||
+         std::regex_match(path.begin(), path.end(), kViewPage);
 }
 
 void routeViewer(httplib::Server& server) {
+  // The job console; the server's root leads to it (relative, as behind a proxy's prefix).
+  server.Get("/", [](const httplib::Request&, httplib::Response& res) { res.set_redirect("v1/console", 302); });
+  server.Get(std::string(kConsolePage), [](const httplib::Request&, httplib::Response& res) {
+    sendViewerFile("console.html", res);
+  });
   server.Get(R"(/v1/jobs/([^/]+)/view)", [](const httplib::Request&, httplib::Response& res) {
     sendViewerFile("index.html", res);
   });

@@ -161,6 +161,12 @@ add_test(NAME browser_report
   COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/report_test.mjs $<TARGET_FILE:radiosity>
           $<TARGET_FILE:render_report> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_report)
 set_tests_properties(browser_report PROPERTIES LABELS browser TIMEOUT 600)
+# The job console (viewer/console.*) against a job server with a token: sign in, submit, follow,
+# artifacts, report, cancel, purge.
+add_test(NAME browser_console
+  COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/console_test.mjs $<TARGET_FILE:radiosity>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_console)
+set_tests_properties(browser_console PROPERTIES LABELS browser TIMEOUT 600)
 add_test(NAME browser_viewer
   COMMAND ${NODE_PROGRAM} ${PROJECT_SOURCE_DIR}/tests/browser/viewer_test.mjs $<TARGET_FILE:radiosity>
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser_viewer)

@@ -8,7 +8,7 @@ if(NOT EXISTS ${three_dir}/build/three.module.js)
 endif()
 
 set(viewer_out ${PROJECT_BINARY_DIR}/share/radiosity/viewer)
-set(viewer_sources index.html viewer.js viewer.css false_colour.js)
+set(viewer_sources index.html viewer.js viewer.css false_colour.js console.html console.js console.css)
 # The three.js files by their place under viewer/ → under share/radiosity/viewer/three/.
 set(three_files
   build/three.module.js build/three.core.js LICENSE

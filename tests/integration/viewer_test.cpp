@@ -194,8 +194,24 @@ TEST(ServeViewer, ThePageNeedsNoTokenTheArtifactsDo) {
   EXPECT_EQ(script->status, 200);
   EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
 
+  // The job console too; the server's root leads to it.
+  const auto console = client.Get("/v1/console");
+  ASSERT_TRUE(console);
+  EXPECT_EQ(console->status, 200);
+  EXPECT_NE(console->body.find("viewer/console.js"), std::string::npos);
+  for (const char* file : {"/v1/viewer/console.js", "/v1/viewer/console.css"}) {
+    const auto res = client.Get(file);
+    ASSERT_TRUE(res) << file;
+    EXPECT_EQ(res->status, 200) << file;
+  }
+  const auto root_page = client.Get("/");
+  ASSERT_TRUE(root_page);
+  EXPECT_EQ(root_page->status, 302);
+  EXPECT_EQ(root_page->get_header_value("Location"), "v1/console");
+
   for (const std::string& guarded : {"/v1/jobs/" + id + "/artifacts", "/v1/jobs/" + id + "/artifacts/report.json",
-                                     "/v1/jobs/" + id, "/v1/jobs/" + id + "/view/x"}) {
+                                     "/v1/jobs/" + id, "/v1/jobs/" + id + "/view/x", std::string("/v1/jobs"),
+                                     std::string("/v1/console/x")}) {
     const auto res = client.Get(guarded);
     ASSERT_TRUE(res) << guarded;
     EXPECT_EQ(res->status, 401) << guarded;

@@ -54,11 +54,11 @@ std::vector<GroupAnswer> solveLightGroups(const Scene& scene, const std::vector<
   std::optional<KeptLinkTable> shared;
   if (everySurfaceHaar(all_on)) {
     group_options.links = LinkPolicy::all;
+    group_options.time_limit_s = remaining_s(elapsed_s);
     const auto start = Clock::now();
     storage::OverlayStore overlay(store);
     ShootingSolver solver(scene, polygons, vis, overlay, group_options);
     solver.loadHierarchies();
-    group_options.time_limit_s = remaining_s(elapsed_s);
     const SolveStats stats = solver.solve(shifted(elapsed_s));
     shared = solver.takeKeptLinks();
     if (links_record) {

@@ -73,6 +73,9 @@ TaskPlugin=task/none
 MpiDefault=none
 SwitchType=switch/none
 SchedulerType=sched/backfill
+# Pending jobs are tried every 2 s (defaults: 60 s main loop, 30 s backfill), so a job that waits
+# for a cancelled one's memory does not wait out a test's deadline.
+SchedulerParameters=sched_interval=2,bf_interval=2
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core_Memory
 # A job without --mem gets 1 GiB per CPU, not the whole node, so jobs run side by side.

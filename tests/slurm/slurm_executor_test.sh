@@ -19,6 +19,7 @@ trap cleanup EXIT
 
 fail() {
   echo "FAIL: $*" >&2
+  echo "--- squeue" >&2; squeue -a -o "%i %T %r %M %m" >&2 || true
   echo "--- server log" >&2; tail -n 30 "$work/server.err" >&2 || true
   echo "--- slurmctld log" >&2; tail -n 20 "$work/cluster/log/slurmctld.log" >&2 || true
   exit 1
@@ -32,11 +33,15 @@ if ((status == 77)); then exit 77; fi
 ((status == 0)) || fail "the Slurm cluster did not start"
 export "$conf_line"
 
+# A command of this script that fails outside a condition (a status call in an assignment) says so,
+# with the logs (no errtrace: a failed poll inside a $(...) only leaves the value empty).
+trap 'fail "line $LINENO: \"$BASH_COMMAND\" exited $?"' ERR
+
 head -c 32 /dev/urandom | base64 > "$work/token"
 "$radiosity" serve --data "$work/data" --listen 127.0.0.1:0 --token-file "$work/token" --executor slurm \
   > "$work/server.out" 2> "$work/server.err" &
 server_pid=$!
-for _ in $(seq 1 50); do grep -q "^listening on " "$work/server.out" 2>/dev/null && break; sleep 0.1; done
+for _ in $(seq 1 300); do grep -q "^listening on " "$work/server.out" 2>/dev/null && break; sleep 0.1; done
 url="$(sed -n 's/^listening on //p' "$work/server.out")"
 [[ -n "$url" ]] || fail "the server did not start"
 client=(--server "$url" --token-file "$work/token")
@@ -65,19 +70,19 @@ done
 echo "== a fourth bake cancelled with scancel"
 echo '{"oracle_tolerance": 1e-5, "residual": 0.001}' > "$work/slow.json"
 slow="$("$radiosity" submit "$cornell" --spec "$work/slow.json" "${client[@]}")"
-for _ in $(seq 1 300); do [[ "$(job_field "$slow" state)" == "running" ]] && break; sleep 0.2; done
+for _ in $(seq 1 600); do [[ "$(job_field "$slow" state)" == "running" ]] && break; sleep 0.2; done
 [[ "$(job_field "$slow" state)" == "running" ]] ||
   fail "the slow bake never ran: $("$radiosity" status "$slow" --json "${client[@]}"); squeue: $(squeue 2>&1)"
 slurm_id="$(job_field "$slow" executor_ref)"
 "$radiosity" cancel "$slow" "${client[@]}" > /dev/null
-for _ in $(seq 1 100); do [[ "$(job_field "$slow" state)" == "cancelled" ]] && break; sleep 0.2; done
+for _ in $(seq 1 300); do [[ "$(job_field "$slow" state)" == "cancelled" ]] && break; sleep 0.2; done
 [[ "$(job_field "$slow" state)" == "cancelled" ]] || fail "cancel did not end the job: $(job_field "$slow" state)"
 [[ -z "$(squeue -h -j "$slurm_id" -o %T 2>/dev/null | grep -E 'RUNNING|PENDING')" ]] || fail "Slurm job $slurm_id still runs"
 echo "cancelled: job $slow (Slurm job $slurm_id) is gone from the queue"
 
 echo "== a server restart keeps a job that runs in Slurm"
 restart="$("$radiosity" submit "$cornell" "${client[@]}")"
-for _ in $(seq 1 100); do [[ -n "$(job_field "$restart" executor_ref)" ]] && break; sleep 0.2; done
+for _ in $(seq 1 300); do [[ -n "$(job_field "$restart" executor_ref)" ]] && break; sleep 0.2; done
 restart_ref="$(job_field "$restart" executor_ref)"
 [[ -n "$restart_ref" ]] || fail "the job was never handed to Slurm"
 kill -9 "$server_pid"
@@ -85,11 +90,12 @@ wait "$server_pid" 2>/dev/null || true
 "$radiosity" serve --data "$work/data" --listen 127.0.0.1:0 --token-file "$work/token" --executor slurm \
   > "$work/server.out" 2>> "$work/server.err" &
 server_pid=$!
-for _ in $(seq 1 50); do grep -q "^listening on " "$work/server.out" 2>/dev/null && break; sleep 0.1; done
+for _ in $(seq 1 300); do grep -q "^listening on " "$work/server.out" 2>/dev/null && break; sleep 0.1; done
 url="$(sed -n 's/^listening on //p' "$work/server.out")"
 client=(--server "$url" --token-file "$work/token")
-for _ in $(seq 1 300); do [[ "$(job_field "$restart" state)" == "succeeded" ]] && break; sleep 0.2; done
-[[ "$(job_field "$restart" state)" == "succeeded" ]] || fail "after the restart the job is $(job_field "$restart" state)"
+for _ in $(seq 1 600); do [[ "$(job_field "$restart" state)" == "succeeded" ]] && break; sleep 0.2; done
+[[ "$(job_field "$restart" state)" == "succeeded" ]] ||
+  fail "after the restart the job is $("$radiosity" status "$restart" --json "${client[@]}")"
 [[ "$(job_field "$restart" executor_ref)" == "$restart_ref" && "$(job_field "$restart" attempts)" == "1" ]] ||
   fail "the restarted server submitted the job again ($(job_field "$restart" executor_ref), attempts $(job_field "$restart" attempts))"
 echo "restart: job $restart kept Slurm job $restart_ref through a server SIGKILL and succeeded on its first attempt"

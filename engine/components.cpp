@@ -166,7 +166,8 @@ constexpr std::array kInputGeometries{Named<InputGeometry>{"polygons", InputGeom
                                       Named<InputGeometry>{"triangles", InputGeometry::triangles}};
 constexpr std::array kTexelMethods{Named<TexelMethod>{"gathered", TexelMethod::gathered},
                                    Named<TexelMethod>{"element", TexelMethod::element}};
-constexpr std::array kUnshotLights{Named<UnshotLight>{"ambient", UnshotLight::ambient},
+constexpr std::array kUnshotLights{Named<UnshotLight>{"geometric_tail", UnshotLight::geometric_tail},
+                                   Named<UnshotLight>{"ambient", UnshotLight::ambient},
                                    Named<UnshotLight>{"ignored", UnshotLight::ignored}};
 constexpr std::array kOracles{Named<OracleKind>{"transfer_error", OracleKind::transfer_error, kOracleParameters}};
 constexpr std::array kSpectral{Named<SpectralChoice>{"auto", SpectralChoice::automatic, kBandParameters},

@@ -46,9 +46,12 @@ enum class InputGeometry { polygons, triangles };
 // What a lightmap texel holds (output/texel_irradiance.h): the light gathered at the texel, or
 // the element function evaluated there.
 enum class TexelMethod { gathered, element };
-// What a shooting solve does with the light still unshot when it stops (solver/unshot_light.h):
-// adds its estimated further bounces as an ambient term, or leaves it out.
-enum class UnshotLight { ambient, ignored };
+// What a shooting solve does with the light still unshot when it stops: where rounds keep most
+// of it, sweeps and the series extrapolated (solver/geometric_tail.h), and else, as `ambient`, its
+// estimated further bounces added as an ambient term (solver/unshot_light.h); or leaves it out.
+enum class UnshotLight { geometric_tail, ambient, ignored };
+// Whether the light left unshot is accounted for (not left out).
+inline bool estimatesUnshotLight(UnshotLight u) { return u != UnshotLight::ignored; }
 
 struct BakeOptions {
   InputGeometry input_geometry = InputGeometry::polygons;
@@ -116,7 +119,7 @@ struct BakeOptions {
   // false: the direct pass only, no shooting. The plan (engine/plan/bake_plan.h) sets it when nothing
   // reflects and nothing emits, so there is no interreflection phase to run.
   bool interreflection = true;
-  UnshotLight unshot_light = UnshotLight::ambient;
+  UnshotLight unshot_light = UnshotLight::geometric_tail;
 
   // Spectra (engine/spectral): input spectra for materials and lights, and the representation
   // light is carried in (automatic: rgb without spectra, else chosen by projection error).
@@ -182,7 +185,7 @@ inline BakeOptions frozenMeshOptions(BakeOptions o) {
 // 416 shots against 3,643.
 inline double residualOf(const BakeOptions& o) {
   if (o.residual) return *o.residual;
-  const bool estimated = o.solver == SolverKind::shooting && o.unshot_light == UnshotLight::ambient;
+  const bool estimated = o.solver == SolverKind::shooting && estimatesUnshotLight(o.unshot_light);
   return estimated ? 0.05 : 0.01;
 }
 

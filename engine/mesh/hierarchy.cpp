@@ -63,19 +63,19 @@ void pullFromChildren(SurfaceHierarchy& h, int32_t index) {
   e.unshot = unshot / total;
 }
 
-void pushPullAt(SurfaceHierarchy& h, int32_t index, const Rgb& inherited, const Rgb& rho) {
+void pushPullAt(SurfaceHierarchy& h, int32_t index, const Rgb& inherited, const Rgb& rho, const Rgb& rho_unshot) {
   const Rgb total = inherited + h.elements[index].gathered;
   h.elements[index].gathered = Rgb(0.0);
   if (h.elements[index].isLeaf()) {
     Element& e = h.elements[index];
     e.irradiance += total;
     e.radiosity += rho * total;
-    e.unshot += rho * total;
+    e.unshot += rho_unshot * total;
     return;
   }
   const int32_t first = h.elements[index].first_child;
   const int32_t count = h.elements[index].child_count;
-  for (int32_t c = 0; c < count; ++c) pushPullAt(h, first + c, total, rho);
+  for (int32_t c = 0; c < count; ++c) pushPullAt(h, first + c, total, rho, rho_unshot);
   pullFromChildren(h, index);
 }
 
@@ -101,13 +101,14 @@ Coeffs zeroCoeffs() {
 
 // The polynomial path of pushPull: the gathered function of each level is pushed onto the
 // children's bases, and each parent becomes the projection of its children.
-void pushPullPolynomial(SurfaceHierarchy& h, int32_t index, const Coeffs& inherited, const Rgb& rho) {
+void pushPullPolynomial(SurfaceHierarchy& h, int32_t index, const Coeffs& inherited, const Rgb& rho,
+                        const Rgb& rho_unshot) {
   const Coeffs total = sum(inherited, h.coeffs(index, Field::gathered));
   h.setCoeffs(index, Field::gathered, zeroCoeffs());
   if (h.elements[index].isLeaf()) {
     h.addCoeffs(index, Field::irradiance, total);
     h.addCoeffs(index, Field::radiosity, scaled(rho, total));
-    h.addCoeffs(index, Field::unshot, scaled(rho, total));
+    h.addCoeffs(index, Field::unshot, scaled(rho_unshot, total));
     return;
   }
   const int32_t first = h.elements[index].first_child;
@@ -117,7 +118,7 @@ void pushPullPolynomial(SurfaceHierarchy& h, int32_t index, const Coeffs& inheri
   pulled.fill(zeroCoeffs());
   for (int32_t c = 0; c < count; ++c) {
     const Transfer transfer(h.basis, parent, rectOf(h.elements[first + c]));
-    pushPullPolynomial(h, first + c, transfer.push(total), rho);
+    pushPullPolynomial(h, first + c, transfer.push(total), rho, rho_unshot);
     for (size_t f = 0; f < std::size(kSolvedFields); ++f)
       transfer.pullAdd(h.coeffs(first + c, kSolvedFields[f]), pulled[f]);
   }
@@ -310,9 +311,9 @@ std::vector<Pieces> childPieces(const SurfaceHierarchy& h, int32_t index, const 
   return out;
 }
 
-void pushPull(SurfaceHierarchy& h, const Rgb& reflectance) {
-  if (h.basis == BasisKind::haar) return pushPullAt(h, 0, Rgb(0.0), reflectance);
-  pushPullPolynomial(h, 0, zeroCoeffs(), reflectance);
+void pushPull(SurfaceHierarchy& h, const Rgb& reflectance, const Rgb& unshot_reflectance) {
+  if (h.basis == BasisKind::haar) return pushPullAt(h, 0, Rgb(0.0), reflectance, unshot_reflectance);
+  pushPullPolynomial(h, 0, zeroCoeffs(), reflectance, unshot_reflectance);
 }
 
 namespace {
@@ -340,19 +341,20 @@ Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f) {
   return flux;
 }
 
-void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance) {
+void addIrradianceShaped(SurfaceHierarchy& h, Field shape, const Rgb& factor, const Rgb& reflectance) {
   const int n = h.functions();
   for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e) {
     if (n == 1) {
       Element& el = h.elements[e];
-      const Rgb added = share * el.irradiance;
+      const Rgb added = factor * fieldOf(el, shape);
       el.irradiance += added;
       el.radiosity += reflectance * added;
       continue;
     }
+    const Coeffs source = h.coeffs(e, shape);
     Coeffs irradiance = h.coeffs(e, Field::irradiance), radiosity = h.coeffs(e, Field::radiosity);
     for (int k = 0; k < n; ++k) {
-      const Rgb added = share * irradiance[k];
+      const Rgb added = factor * source[k];
       irradiance[k] += added;
       radiosity[k] += reflectance * added;
     }
@@ -390,7 +392,7 @@ void clearUnshot(SurfaceHierarchy& h) {
   for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e) h.setCoeffs(e, Field::unshot, zeroCoeffs());
 }
 
-void scaleGathered(SurfaceHierarchy& h, double scale) {
+void scaleGathered(SurfaceHierarchy& h, const Rgb& scale) {
   for (Element& e : h.elements) e.gathered *= scale;
   if (h.basis == BasisKind::haar) return;
   const size_t n = static_cast<size_t>(h.functions()) - 1;

@@ -61,22 +61,30 @@ std::vector<Pieces> childPieces(const SurfaceHierarchy& h, int32_t index, const 
 // radiosity and unshot radiosity), then recomputes every inner node from its children: for
 // Haar the average weighted by the area inside the polygon, for M2/M3 the L2 projection of
 // the children's polynomials over the rectangle (the function extended over the frame).
-void pushPull(SurfaceHierarchy& h, const Rgb& reflectance);
+// `unshot_reflectance` in place of ρ for the unshot radiosity: 0 where what is gathered is light
+// already accounted for (the geometric tail's last sweep, solver/geometric_tail.h).
+void pushPull(SurfaceHierarchy& h, const Rgb& reflectance, const Rgb& unshot_reflectance);
+inline void pushPull(SurfaceHierarchy& h, const Rgb& reflectance) { pushPull(h, reflectance, reflectance); }
 
 // A field's flux (lm, RGB) over the whole surface: on the real polygon only.
 Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f);
 inline Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) { return fieldFlux(h, frame, Field::unshot); }
-// Adds `share` (per channel) of the irradiance the surface has, everywhere, and ρ times that to
-// its radiosity (not to its unshot radiosity). The projections are linear, so every level and
-// coefficient is scaled alike.
-void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance);
+// Adds `factor` (per channel) times the field `shape` to the irradiance, everywhere, and ρ times
+// that to the radiosity (not to the unshot radiosity). The projections are linear, so every level
+// and coefficient is scaled alike.
+void addIrradianceShaped(SurfaceHierarchy& h, Field shape, const Rgb& factor, const Rgb& reflectance);
+// `share` (per channel) of the irradiance the surface has.
+inline void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance) {
+  addIrradianceShaped(h, Field::irradiance, share, reflectance);
+}
 // For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
 // shooter node built on it must emit.
 std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame);
 // Flux (lm, luminance) gathered during the current shot, over every level, on the polygon.
 double gatheredFlux(const SurfaceHierarchy& h, const Frame& frame);
 void clearUnshot(SurfaceHierarchy& h);
-void scaleGathered(SurfaceHierarchy& h, double scale);
+void scaleGathered(SurfaceHierarchy& h, const Rgb& scale);
+inline void scaleGathered(SurfaceHierarchy& h, double scale) { scaleGathered(h, Rgb(scale)); }
 // Every element back to the emission alone: radiosity and unshot the (constant) exitance.
 void resetToEmission(SurfaceHierarchy& h, const Rgb& exitance);
 

@@ -71,11 +71,14 @@ size_t discardedInteractions(const BakeOptions& o, const SolveStats& stats) {
 // What the solve did with the light still unshot when it stopped (solver/unshot_light.h).
 json unshotLightJson(const BakeOptions& o, const SolveStats& stats) {
   if (o.solver != SolverKind::shooting) return {{"method", "not applicable (gathering solves to its residual)"}};
-  return {{"method", stats.ambient_applied ? "ambient" : "ignored"},
+  const char* method = stats.tail_extrapolated ? "geometric tail" : stats.ambient_applied ? "ambient" : "ignored";
+  return {{"method", method},
           {"unshot_at_stop_lm", stats.unshot_at_stop_lm},
           {"unshot_share_of_injected", stats.injected_flux_lm > 0.0 ? stats.unshot_at_stop_lm / stats.injected_flux_lm : 0.0},
           {"ambient_flux_lm", stats.ambient_flux_lm},
-          {"ambient_share_of_interreflected", stats.ambient_scale}};
+          {"ambient_share_of_interreflected", stats.ambient_scale},
+          {"tail_sweeps", stats.tail_sweeps},
+          {"tail_change", stats.tail_change}};
 }
 
 // The plan's basis, kernel, visibility, solver and links entries with what the solve did: the

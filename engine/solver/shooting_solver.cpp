@@ -23,7 +23,7 @@ ShootingSolver::ShootingSolver(const Scene& scene, const std::vector<Polygon>& p
                                storage::ElementStore& store, const BakeOptions& options)
     : Solver(scene, polygons, visibility, store, options),
       links_(mesh_), kept_(mesh_), refiner_(mesh_), direct_(mesh_), queue_(mesh_, links_), checkpoint_(mesh_),
-      unshot_light_(mesh_) {}
+      unshot_light_(mesh_), tail_(mesh_) {}
 
 SolveStats ShootingSolver::solve(const Progress& progress) {
   SolveStats stats;
@@ -66,7 +66,9 @@ SolveStats ShootingSolver::solve(const Progress& progress) {
   }
   stats.top_level_links = links_.total();
   stats.refined_interactions = refiner_.refinedInteractions();
-  if (mesh_.options.interreflection) unshot_light_.apply(stats);
+  // After an extrapolated tail only the light too small to sweep is unshot: the ambient term
+  // would spread it as the sweeps' whole series.
+  if (mesh_.options.interreflection) unshot_light_.apply(stats, !stats.tail_extrapolated);
   mesh_.recordMeshBudget(stats);
   std::fill(mesh_.dirty.begin(), mesh_.dirty.end(), 1);
   mesh_.pageOutForOutputs();
@@ -107,6 +109,7 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     return;
   }
   mesh_.tallies.start(mesh_.solution.surfaces.size());
+  tail_.start(queue_.totalUnshot());
   // Thrown out of the loop, the tallies stop unchecked: later code need not mark its changes.
   struct StopTallies {
     SurfaceTallies& tallies;
@@ -118,10 +121,13 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     if (stats.shots > 0)
       stats.max_power_created_lm = std::max(stats.max_power_created_lm, unshot - unshot_before_shot);
     const double fraction = loop_.injected > 0.0 ? unshot / loop_.injected : 0.0;
-    const bool last = shooter < 0 || fraction <= residualOf(mesh_.options) || secondsSince(t0) > mesh_.options.time_limit_s;
-    record(unshot, last);
     if (!std::isfinite(fraction)) throw std::runtime_error("solver: the unshot power is not finite");
-    if (shooter < 0 || fraction <= residualOf(mesh_.options)) {
+    const int32_t next =
+        fraction <= residualOf(mesh_.options) && !tail_.inLastSweep() ? -1 : tail_.choose(shooter, unshot);
+    const bool reached = next < 0;
+    const bool last = reached || secondsSince(t0) > mesh_.options.time_limit_s;
+    record(unshot, last);
+    if (reached) {
       stats.converged = true;
       break;
     }
@@ -131,15 +137,20 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     }
     unshot_before_shot = unshot;
     mesh_.freezeMeshOverLimit();
-    shoot(static_cast<uint32_t>(shooter), loop_.injected, stats);
+    const double shot_lm = mesh_.tallies.unshotLumens()[static_cast<uint32_t>(next)];
+    shoot(static_cast<uint32_t>(next), loop_.injected, stats);
+    tail_.shot(shot_lm);
     ++stats.shots;
-    if (mesh_.options.checkpoint_interval_s > 0.0 && checkpoint_.secondsSinceLast() >= mesh_.options.checkpoint_interval_s) {
+    // Not within the tail's last sweep: resumed from there, its scaled deposits would count again.
+    if (mesh_.options.checkpoint_interval_s > 0.0 && !tail_.inLastSweep() &&
+        checkpoint_.secondsSinceLast() >= mesh_.options.checkpoint_interval_s) {
       SolveStats so_far = stats;
       so_far.shooting_s += secondsSince(t_shoot);
       saveCheckpoint(so_far, secondsSince(t0), false);
     }
   }
   mesh_.tallies.stop(true);
+  tail_.record(stats);
   stats.shooting_s += secondsSince(t_shoot);
 }
 
@@ -167,10 +178,18 @@ void ShootingSolver::shoot(uint32_t shooter, double injected_flux, SolveStats& s
   std::vector<ReceiverLinks> keep;
   const double scale = refiner_.transfer(shooter, receivers, blocks, enclosed, injected_flux,
                                 reuse ? &kept_.of(shooter) : nullptr, keep_all && !reuse ? &keep : nullptr, stats);
+  const std::optional<Rgb>& tail_scale = tail_.lastSweepScale();
   mesh_.forReceiverBlocks(shooter, receivers, blocks, [&](size_t li) {
     SurfaceHierarchy& h = mesh_.solution.hierarchies[receivers[li]];
-    if (scale != 1.0) scaleGathered(h, scale);
-    pushPull(h, mesh_.solution.surfaces[receivers[li]].reflectance);
+    const Rgb& reflectance = mesh_.solution.surfaces[receivers[li]].reflectance;
+    if (tail_scale) {
+      // The last sweep brings what every sweep to come would; its unshot light is a sweep's.
+      scaleGathered(h, scale * *tail_scale);
+      pushPull(h, reflectance, reflectance / *tail_scale);
+    } else {
+      if (scale != 1.0) scaleGathered(h, scale);
+      pushPull(h, reflectance);
+    }
     mesh_.markDirty(receivers[li]);
   });
   clearUnshot(mesh_.solution.hierarchies[shooter]);

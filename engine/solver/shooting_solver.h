@@ -5,6 +5,7 @@
 // mesh the last one refined. The link policy (--links) says what a surface keeps between its
 // shots: nothing, the surfaces it sees (top), or every refined interaction (all, Haar only).
 #include "engine/solver/direct_pass.h"
+#include "engine/solver/geometric_tail.h"
 #include "engine/solver/links.h"
 #include "engine/solver/refinement.h"
 #include "engine/solver/shooter_queue.h"
@@ -51,6 +52,7 @@ class ShootingSolver final : public Solver {
   SolverCheckpoint checkpoint_;
   LoopState loop_;
   UnshotLightEstimate unshot_light_;
+  GeometricTail tail_;
 };
 
 }  // namespace rad

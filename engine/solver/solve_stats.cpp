@@ -31,6 +31,9 @@ void accumulateStats(SolveStats& total, const SolveStats& part, double t_offset,
   total.ambient_flux_lm += part.ambient_flux_lm;
   total.ambient_scale = std::max(total.ambient_scale, part.ambient_scale);
   total.ambient_applied = total.ambient_applied || part.ambient_applied;
+  total.tail_sweeps += part.tail_sweeps;
+  total.tail_extrapolated = total.tail_extrapolated || part.tail_extrapolated;
+  total.tail_change = std::max(total.tail_change, part.tail_change);
   for (ConvergencePoint c : part.convergence) {
     c.t_s += t_offset;
     c.pass += pass_offset;

@@ -56,6 +56,12 @@ struct SolveStats {
   double ambient_flux_lm = 0.0;
   double ambient_scale = 0.0;
   bool ambient_applied = false;
+  // Where the rounds kept most of the unshot light (solver/geometric_tail.h): the sweeps run,
+  // whether the last one extrapolated the tail (its scale in ambient_scale), and the change of
+  // the sweeps' distribution before it.
+  size_t tail_sweeps = 0;
+  bool tail_extrapolated = false;
+  double tail_change = 0.0;
   // An enclosed shooter (every link-discovery ray hit a receiving surface) sends all its light
   // somewhere, so its raw sum is 1 up to quadrature. The largest 1 − raw sum of an enclosed
   // shot, whatever its size (enclosed_shots counts them); the shooting solver restores deficits

@@ -72,6 +72,9 @@ void SolverCheckpoint::save(const LoopState& loop, const SolveStats& stats, doub
                    {"ambient_flux_lm", stats.ambient_flux_lm},
                    {"ambient_scale", stats.ambient_scale},
                    {"ambient_applied", stats.ambient_applied},
+                   {"tail_sweeps", stats.tail_sweeps},
+                   {"tail_extrapolated", stats.tail_extrapolated},
+                   {"tail_change", stats.tail_change},
                    {"top_level_links", stats.top_level_links},
                    {"refined_interactions", stats.refined_interactions},
                    {"convergence", convergenceToJson(stats.convergence)}}}};
@@ -124,6 +127,9 @@ std::optional<SolverCheckpoint::Resumed> SolverCheckpoint::load(LoopState& loop,
     stats.ambient_flux_lm = j.value("ambient_flux_lm", 0.0);
     stats.ambient_scale = j.value("ambient_scale", 0.0);
     stats.ambient_applied = j.value("ambient_applied", false);
+    stats.tail_sweeps = j.value("tail_sweeps", size_t{0});
+    stats.tail_extrapolated = j.value("tail_extrapolated", false);
+    stats.tail_change = j.value("tail_change", 0.0);
     stats.top_level_links = j.at("top_level_links").get<size_t>();
     stats.refined_interactions = j.at("refined_interactions").get<size_t>();
     stats.convergence = convergenceFromJson(j.at("convergence"));

@@ -23,7 +23,7 @@ double channelScale(double unshot, double direct_unshot) {
 
 void UnshotLightEstimate::recordDirectPass() {
   // Left out, only the light still unshot is reported (apply), which needs no record.
-  if (mesh_.options.unshot_light != UnshotLight::ambient) return;
+  if (!estimatesUnshotLight(mesh_.options.unshot_light)) return;
   const size_t n = mesh_.solution.surfaces.size();
   direct_flux_.assign(n, Rgb(0.0));  // the size it has: no allocation
   direct_unshot_ = Rgb(0.0);
@@ -38,7 +38,7 @@ void UnshotLightEstimate::recordDirectPass() {
   changed_ = true;
 }
 
-void UnshotLightEstimate::apply(SolveStats& stats) {
+void UnshotLightEstimate::apply(SolveStats& stats, bool add) {
   const size_t n = mesh_.solution.surfaces.size();
   // Per surface, the interreflected share of its irradiance flux, w_r / E_r (0 where it has none).
   std::vector<Rgb>& share = reached_;
@@ -58,7 +58,7 @@ void UnshotLightEstimate::apply(SolveStats& stats) {
     mesh_.pager.release();
   }
   stats.unshot_at_stop_lm = luminance(unshot);
-  if (mesh_.options.unshot_light != UnshotLight::ambient || !recorded_) return;
+  if (!estimatesUnshotLight(mesh_.options.unshot_light) || !recorded_ || !add) return;
   const Rgb scale{channelScale(unshot.r, direct_unshot_.r), channelScale(unshot.g, direct_unshot_.g),
                   channelScale(unshot.b, direct_unshot_.b)};
   if (!(std::isfinite(scale.r) && std::isfinite(scale.g) && std::isfinite(scale.b)))

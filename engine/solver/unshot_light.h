@@ -26,8 +26,8 @@ class UnshotLightEstimate {
   // After a direct pass: every surface's irradiance flux and the scene's unshot flux (P0).
   void recordDirectPass();
   // At the end of the solve: adds the ambient term to every surface the interreflection reached
-  // and records it in `stats` (with UnshotLight::ignored, only what is left unshot).
-  void apply(SolveStats& stats);
+  // and records it in `stats` (with UnshotLight::ignored or not `add`, only what is left unshot).
+  void apply(SolveStats& stats, bool add = true);
 
   // Into the store (committed with the checkpoint that follows) when recorded since last put,
   // and back; false when the store holds none.

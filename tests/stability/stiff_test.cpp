@@ -8,9 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 
 namespace rad {
@@ -39,23 +42,26 @@ double directLux(const Vec3& x, const Vec3& n) {
 
 // The mean is a global balance that neither the mesh nor the order effect changes (see
 // FluxBalance in tests/engine/solver/shooting_solver_test.cpp), so a coarse mesh (2 m elements at the
-// finest, a loose oracle) and one pass answer it: at ρ = 0.999 the room needs ~15 000 shots,
-// 30 s at this mesh and several minutes at the default one. `residual`: the unshot fraction left
-// leaves a deficit of about residual × ρ of the mean (that power would still bounce 1/(1 − ρ)
-// times), so it is set well inside the tolerance.
-std::unique_ptr<test::SolvedScene> solveStiffRoom(double rho, double residual) {
-  BakeOptions options;
+// finest, a loose oracle) and one pass answer it. Shooting alone needed ~15 000 shots at
+// ρ = 0.999 (25 s at this mesh, minutes at the default one); the geometric tail
+// (engine/solver/geometric_tail.h) stops after a few sweeps. `residual` sets the tail's test too
+// (a tenth of it).
+std::unique_ptr<test::SolvedScene> solveStiffRoom(double rho, std::optional<double> residual, BakeOptions options) {
   options.residual = residual;
-  options.oracle_tolerance = 1e-2;
-  options.min_element_size = 2.0;
-  options.passes = 1;
-  // A guard against a hang, not a speed target: the ρ = 0.999 room takes ~25 s alone, and CI's
-  // parallel ctest on a shared machine stopped it at 120 s 4% short of its 15 900 shots.
+  // A guard against a hang, not a speed target (the default options' ρ = 0.999 room: ~10 s).
   options.time_limit_s = 900.0;
   auto s = test::solveScene(stiffRoom(rho), options);
   EXPECT_TRUE(s->stats.converged) << "stopped at unshot fraction " << s->stats.convergence.back().unshot_fraction
                                   << " after " << s->stats.shots << " shots";
   return s;
+}
+
+BakeOptions coarse() {
+  BakeOptions options;
+  options.oracle_tolerance = 1e-2;
+  options.min_element_size = 2.0;
+  options.passes = 1;
+  return options;
 }
 
 double expectedMean(double rho) {
@@ -98,17 +104,39 @@ void expectStableAndBelowTheClosedForm(const test::SolvedScene& s, double rho, d
 // Each shot's form-factor sum is restored to 1 where no light can leave (the Refiner's closure
 // of enclosed shooters): without it a small loss per shot is multiplied by the ~1/(1 − ρ) bounces.
 TEST(StiffRoom, Reflectance099MeetsTheFluxBalance) {
-  const auto s = solveStiffRoom(0.99, 1e-3);
+  const auto s = solveStiffRoom(0.99, 1e-3, coarse());
   EXPECT_NEAR(measuredMean(*s, 0.99) / expectedMean(0.99), 1.0, 0.01);
   expectStableAndBelowTheClosedForm(*s, 0.99, 0.01);
 }
 
 // Before the closure 0.9454 of the closed form on this mesh (0.778 at the default mesh, where
-// this room does not converge in 120 s here); with it 0.9919 (15 888 shots, about 25 s).
+// this room did not converge in 120 s here); with it 0.9919 (15 888 shots, about 25 s); with the
+// geometric tail 0.9969 (40 shots, 0.1 s).
 TEST(StiffRoom, Reflectance0999MeetsTheFluxBalance) {
-  const auto s = solveStiffRoom(0.999, 5e-3);
+  const auto s = solveStiffRoom(0.999, 5e-3, coarse());
   EXPECT_NEAR(measuredMean(*s, 0.999) / expectedMean(0.999), 1.0, 0.05);
   expectStableAndBelowTheClosedForm(*s, 0.999, 0.05);
+}
+
+// The default options, mesh and residual: the reflected light at every point is the room's
+// uniform radiosity but for the first bounce, so it must read the closed form within 1% of it
+// plus that bounce's unevenness, above as below; the tail must be what stopped the solve.
+TEST(StiffRoom, Reflectance0999ConvergesAtTheDefaultOptions) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto s = solveStiffRoom(0.999, BakeOptions{}.residual, BakeOptions{});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(s->stats.tail_extrapolated);
+  std::printf("[ measured ] %zu shots, %zu sweeps, %.1f s\n", s->stats.shots, s->stats.tail_sweeps, seconds);
+  const double expected = expectedMean(0.999);
+  EXPECT_NEAR(measuredMean(*s, 0.999) / expected, 1.0, 0.01);
+  expectStableAndBelowTheClosedForm(*s, 0.999, 0.01);
+  const double first_bounce = 0.999 * kFlux / (4.0 * std::numbers::pi) / (0.9 * 0.9);
+  for (const Vec3& x : {Vec3(2, 0, 2.5), Vec3(0.5, 0, 4.5), Vec3(2, 3, 0.5), Vec3(3.9, 1, 2.5), Vec3(0, 2.9, 0.1)}) {
+    const Vec3 n = x.y == 0 ? Vec3(0, 1, 0) : x.y == 3 ? Vec3(0, -1, 0) : x.x == 0 ? Vec3(1, 0, 0) : Vec3(-1, 0, 0);
+    const Vec3 at = x.x == 3.9 ? Vec3(4, x.y, x.z) : x;
+    EXPECT_NEAR(s->luxAt(at, n) - directLux(at, n), expected, 0.01 * expected + first_bounce)
+        << at.x << "," << at.y << "," << at.z;
+  }
 }
 
 // A time limit the room cannot converge in: the bake stops, says it did not converge, and its

@@ -120,6 +120,9 @@ struct BakeOptions {
   // reflects and nothing emits, so there is no interreflection phase to run.
   bool interreflection = true;
   UnshotLight unshot_light = UnshotLight::geometric_tail;
+  // An uploaded job's bake (--confine-inputs): what it writes names its inputs relative to the
+  // output folder or by their file names, never by the machine's paths (its folder is served).
+  bool confined_paths = false;
 
   // Spectra (engine/spectral): input spectra for materials and lights, and the representation
   // light is carried in (automatic: rgb without spectra, else chosen by projection error).

@@ -326,6 +326,7 @@ BakeRequest bakeRequestFrom(const ParsedArgs& args) {
       applySharedOption(request.options, option, *text);
   if (const auto points = args.value("--points")) request.points = fs::path(*points);
   request.options.points_series = args.has("--points-series");
+  request.options.confined_paths = args.has("--confine-inputs");
   for (const auto& text : args.valuesOf("--spectrum")) jobs::setSpectrum(request.options, spectrumFlag(text));
   // The command line's lights come after the spec's, so a node both name takes its file from
   // the command line (attachLightFiles applies them in order).

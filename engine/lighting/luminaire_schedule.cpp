@@ -1,6 +1,7 @@
 #include "engine/lighting/luminaire_schedule.h"
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <tuple>
@@ -56,8 +57,9 @@ std::vector<LuminaireEntry> luminaireSchedule(const Scene& scene) {
       ++out[it->second].count;
   };
   for (const PunctualLight& light : scene.lights)
-    add({kindName(light.type), light.source, luminaireName(light), lampLumens(light), emittedLumens(light), 1,
-         light.group});
+    // The photometric file by name, as a schedule lists it (a job's full path is the server's).
+    add({kindName(light.type), std::filesystem::path(light.source).filename().string(), luminaireName(light),
+         lampLumens(light), emittedLumens(light), 1, light.group});
   // Each glTF primitive instance's emissive area, by material (a primitive has one; a scene built
   // in code may give its triangles several), in the order first met.
   std::map<std::pair<uint32_t, uint32_t>, size_t> emitter_of;

@@ -13,12 +13,16 @@ using nlohmann::json;
 
 void writeBakeRecord(const std::filesystem::path& out_dir, const std::filesystem::path& scene_path,
                      const BakeOptions& options, size_t polygons, size_t surfaces, const VisibilityReport& visibility) {
+  // Confined, relative to the bake folder: the job server serves bake.json.
+  const auto recorded = [&](const std::filesystem::path& file) {
+    const std::filesystem::path whole = std::filesystem::absolute(file);
+    return (options.confined_paths ? std::filesystem::relative(whole, std::filesystem::absolute(out_dir)) : whole).string();
+  };
   json light_files = json::array();
-  for (const auto& f : options.light_files)
-    light_files.push_back({{"node", f.node}, {"file", std::filesystem::absolute(f.file).string()}});
+  for (const auto& f : options.light_files) light_files.push_back({{"node", f.node}, {"file", recorded(f.file)}});
   json groups = json::object();
   for (const auto& g : options.light_groups.groups) groups[g.name] = g.members;
-  writeJson(out_dir / "bake.json", {{"source", std::filesystem::absolute(scene_path).string()},
+  writeJson(out_dir / "bake.json", {{"source", recorded(scene_path)},
                                     {"light_files", light_files},
                                     {"light_groups", options.light_groups.from_extras ? json("extras") : groups},
                                     {"sky_horizontal_illuminance_lux", options.sky_horizontal_illuminance_lux},
@@ -41,13 +45,17 @@ BakeRecord::BakeRecord(const std::filesystem::path& bake_dir) : file_(bake_dir /
   }
 }
 
-std::filesystem::path BakeRecord::source() const { return meta_.value("source", std::string()); }
+std::filesystem::path BakeRecord::source() const { return inBakeFolder(meta_.value("source", std::string())); }
+
+std::filesystem::path BakeRecord::inBakeFolder(const std::filesystem::path& recorded) const {
+  return recorded.is_relative() && !recorded.empty() ? file_.parent_path() / recorded : recorded;
+}
 
 BakeOptions BakeRecord::lighting() const {
   BakeOptions lighting;
   try {
     for (const auto& f : meta_.value("light_files", json::array()))
-      lighting.light_files.push_back({f.at("node").get<std::string>(), f.at("file").get<std::string>()});
+      lighting.light_files.push_back({f.at("node").get<std::string>(), inBakeFolder(f.at("file").get<std::string>())});
     lighting.sky_horizontal_illuminance_lux = meta_.value("sky_horizontal_illuminance_lux", 0.0);
     // Bakes before light groups were recorded had none.
     const json groups = meta_.value("light_groups", json::object());

@@ -22,6 +22,7 @@ class BakeRecord {
   // Throws InputError when DIR has no bake.json or it is not JSON.
   explicit BakeRecord(const std::filesystem::path& bake_dir);
 
+  // The scene; a path recorded relative (a confined bake's) is the bake folder's.
   std::filesystem::path source() const;
   // The lights, the sky, the input geometry and the visibility the bake used. Throws InputError.
   BakeOptions lighting() const;
@@ -30,6 +31,8 @@ class BakeRecord {
   BakeOptions solutionOptions() const;
 
  private:
+  std::filesystem::path inBakeFolder(const std::filesystem::path& recorded) const;
+
   std::filesystem::path file_;
   nlohmann::json meta_;
 };

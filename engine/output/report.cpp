@@ -227,7 +227,7 @@ json reportJson(const BakeRun& run, const BakeSummary& summary) {
   const Atlas& atlas = run.atlas;
   const std::optional<MemoryPlan>& memory = run.plan.memory;
   return {
-      {"scene", {{"file", run.scene_path.string()},
+      {"scene", {{"file", run.options.confined_paths ? run.scene_path.filename().string() : run.scene_path.string()},
                  {"input_triangles", scene.input_triangles},
                  {"triangles", scene.triangles.size()},
                  {"polygons", run.polygons.size()},

@@ -91,7 +91,8 @@ json spectralPlanJson(const spectral::SpectralPlan& plan, const spectral::Channe
   json inputs = json::array();
   for (const auto& in : plan.inputs)
     inputs.push_back({{"spectrum", in.assignment.key()},
-                      {"file", in.assignment.file.string()},
+                      // By name, as a report lists its inputs (a job's full path is the server's).
+                      {"file", in.assignment.file.filename().string()},
                       {"column", in.assignment.column},
                       {"four_sample_luminance_error", in.four_sample.luminance},
                       {"four_sample_xyz_error", in.four_sample.xyz},

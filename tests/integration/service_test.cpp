@@ -249,6 +249,19 @@ TEST(Service, SubmitSendsTheFilesTheSpecNames) {
   const std::string plan = json::parse(report->body)["plan"].dump();
   EXPECT_NE(plan.find("reflectance.csv"), std::string::npos) << plan;
   EXPECT_NE(plan.find("light.csv"), std::string::npos) << plan;
+  // Nothing served names the server's folders: every artifact, fetched, read for its data path.
+  ASSERT_EQ(runClient({"fetch", id, "--out", (dir / "fetched").string(), "--server", server.url(), "--token-file",
+                       server.tokenFile().string()}, dir / "fetch.log"), 0)
+      << readText(dir / "fetch.log");
+  const std::string data_path = fs::absolute(dir / "data").string();
+  size_t artifacts = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "fetched")) {
+    if (!entry.is_regular_file()) continue;
+    ++artifacts;
+    EXPECT_EQ(readText(entry.path()).find(data_path), std::string::npos)
+        << fs::relative(entry.path(), dir / "fetched") << " names " << data_path;
+  }
+  EXPECT_GT(artifacts, 5u);
 }
 
 // Light groups through the endpoint: the classroom's two rows as groups A and B; each group's

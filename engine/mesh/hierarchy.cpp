@@ -341,20 +341,19 @@ Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f) {
   return flux;
 }
 
-void addIrradianceShaped(SurfaceHierarchy& h, Field shape, const Rgb& factor, const Rgb& reflectance) {
+void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance) {
   const int n = h.functions();
   for (int32_t e = 0; e < static_cast<int32_t>(h.elements.size()); ++e) {
     if (n == 1) {
       Element& el = h.elements[e];
-      const Rgb added = factor * fieldOf(el, shape);
+      const Rgb added = share * el.irradiance;
       el.irradiance += added;
       el.radiosity += reflectance * added;
       continue;
     }
-    const Coeffs source = h.coeffs(e, shape);
     Coeffs irradiance = h.coeffs(e, Field::irradiance), radiosity = h.coeffs(e, Field::radiosity);
     for (int k = 0; k < n; ++k) {
-      const Rgb added = factor * source[k];
+      const Rgb added = share * irradiance[k];
       irradiance[k] += added;
       radiosity[k] += reflectance * added;
     }

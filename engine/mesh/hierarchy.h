@@ -69,15 +69,10 @@ inline void pushPull(SurfaceHierarchy& h, const Rgb& reflectance) { pushPull(h, 
 // A field's flux (lm, RGB) over the whole surface: on the real polygon only.
 Rgb fieldFlux(const SurfaceHierarchy& h, const Frame& frame, Field f);
 inline Rgb unshotFlux(const SurfaceHierarchy& h, const Frame& frame) { return fieldFlux(h, frame, Field::unshot); }
-// Adds `factor` (per channel) times the field `shape` to the irradiance, everywhere, and ρ times
-// that to the radiosity (not to the unshot radiosity). The projections are linear, so every level
-// and coefficient is scaled alike.
-void addIrradianceShaped(SurfaceHierarchy& h, Field shape, const Rgb& factor, const Rgb& reflectance);
-// `share` (per channel) of the irradiance the surface has.
-inline void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance) {
-  addIrradianceShaped(h, Field::irradiance, share, reflectance);
-}
-// For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
+// Adds `share` (per channel) of the irradiance the surface has, everywhere, and ρ times that to
+// its radiosity (not to its unshot radiosity). The projections are linear, so every level and
+// coefficient is scaled alike.
+void addIrradianceShare(SurfaceHierarchy& h, const Rgb& share, const Rgb& reflectance);// For every element, the unshot flux (lm, RGB) on the polygon of the leaves below it: what a
 // shooter node built on it must emit.
 std::vector<Rgb> subtreeUnshotFlux(const SurfaceHierarchy& h, const Frame& frame);
 // Flux (lm, luminance) gathered during the current shot, over every level, on the polygon.

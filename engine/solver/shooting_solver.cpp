@@ -125,13 +125,15 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     const int32_t next =
         fraction <= residualOf(mesh_.options) && !tail_.inLastSweep() ? -1 : tail_.choose(shooter, unshot);
     const bool reached = next < 0;
-    const bool last = reached || secondsSince(t0) > mesh_.options.time_limit_s;
+    // The tail's last sweep is not cut short: half of it scaled would count half the series.
+    const bool out_of_time = secondsSince(t0) > mesh_.options.time_limit_s && !tail_.inLastSweep();
+    const bool last = reached || out_of_time;
     record(unshot, last);
     if (reached) {
       stats.converged = true;
       break;
     }
-    if (secondsSince(t0) > mesh_.options.time_limit_s) {
+    if (out_of_time) {
       stats.stopped_by_time = true;
       break;
     }

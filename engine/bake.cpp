@@ -314,7 +314,7 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   if (!groups.empty()) {
     report["light_groups"] = lightGroupsJson(groups, lightmaps.groups, group_lighting);
     report["light_scenes"] = lightScenesJson(options.light_groups.scenes, report["light_groups"]);
-    if (group_links.shots > 0) report["light_group_links"] = groupLinksJson(group_links);
+    if (group_links.stats.shots > 0) report["light_group_links"] = groupLinksJson(group_links);
   }
   writeJson(out_dir / "report.json", report);
   writeReportPicturesAndHtml(run, *texels, report, out_dir);

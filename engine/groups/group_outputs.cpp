@@ -52,9 +52,9 @@ json lightGroupsJson(const std::vector<GroupAnswer>& groups, const std::vector<L
 
 json groupLinksJson(const GroupLinksRecord& r) {
   return {{"how", "one frozen all-on solve kept its refined interactions (links: all); the groups' shots deposit through them"},
-          {"shots", r.shots},
-          {"stored_links", r.stored_links},
-          {"stored_link_bytes", r.stored_link_bytes},
+          {"shots", r.stats.shots},
+          {"stored_links", r.stats.stored_links},
+          {"stored_link_bytes", r.stats.stored_link_bytes},
           {"solve_s", r.solve_s}};
 }
 

@@ -59,14 +59,9 @@ std::vector<GroupAnswer> solveLightGroups(const Scene& scene, const std::vector<
     storage::OverlayStore overlay(store);
     ShootingSolver solver(scene, polygons, vis, overlay, group_options);
     solver.loadHierarchies();
-    const SolveStats stats = solver.solve(shifted(elapsed_s));
+    SolveStats stats = solver.solve(shifted(elapsed_s));
     shared = solver.takeKeptLinks();
-    if (links_record) {
-      links_record->shots = stats.shots;
-      links_record->stored_links = stats.stored_links;
-      links_record->stored_link_bytes = stats.stored_link_bytes;
-      links_record->solve_s = std::chrono::duration<double>(Clock::now() - start).count();
-    }
+    if (links_record) *links_record = {std::move(stats), std::chrono::duration<double>(Clock::now() - start).count()};
   }
   for (const LightGroup& group : groups) {
     const auto start = Clock::now();

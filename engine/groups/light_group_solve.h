@@ -29,11 +29,9 @@ struct GroupAnswer {
   double solve_s = 0.0;
 };
 
-// The shared links' solve, for the report.
+// The shared links' solve, for the report (its shots and stored links are in `stats`).
 struct GroupLinksRecord {
-  size_t shots = 0;
-  size_t stored_links = 0;
-  size_t stored_link_bytes = 0;
+  SolveStats stats;
   double solve_s = 0.0;
 };
 

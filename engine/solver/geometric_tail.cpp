@@ -27,18 +27,14 @@ void GeometricTail::start(double unshot_lm) {
 }
 
 GeometricTail::Measure GeometricTail::measure() const {
-  const size_t n = mesh_.solution.surfaces.size();
   Measure m;
-  m.irradiance_flux.resize(n);
-  for (uint32_t s = 0; s < n; ++s) {
-    mesh_.pager.pin(s);
-    const Frame& frame = mesh_.polygons[mesh_.solution.surfaces[s].polygon].frame;
-    const SurfaceHierarchy& h = mesh_.solution.hierarchies[s];
-    m.irradiance_flux[s] = fieldFlux(h, frame, Field::irradiance);
-    m.unshot += unshotFlux(h, frame);
-    mesh_.pager.release();
-  }
+  mesh_.measureFluxes(m.irradiance_flux, m.unshot);
   return m;
+}
+
+void GeometricTail::beginSweep(double unshot_lm) {
+  cursor_ = 0;
+  sweep_threshold_lm_ = kSweepShare * unshot_lm;
 }
 
 int32_t GeometricTail::nextInSweep() {
@@ -77,7 +73,6 @@ void GeometricTail::endSweep() {
     last_distribution_.reset();
   }
   sweep_start_ = std::move(now);
-  shot_in_round_ = 0.0;
 }
 
 int32_t GeometricTail::choose(int32_t southwell, double unshot_lm) {
@@ -94,9 +89,7 @@ int32_t GeometricTail::choose(int32_t southwell, double unshot_lm) {
     if (!stiff) return southwell;
     sweeping_ = true;
     sweep_start_ = measure();
-    shot_in_round_ = 0.0;
-    cursor_ = 0;
-    sweep_threshold_lm_ = kSweepShare * unshot_lm;
+    beginSweep(unshot_lm);
   }
   int32_t next = nextInSweep();
   if (next >= 0) return next;
@@ -106,8 +99,7 @@ int32_t GeometricTail::choose(int32_t southwell, double unshot_lm) {
     return -1;
   }
   endSweep();
-  cursor_ = 0;
-  sweep_threshold_lm_ = kSweepShare * unshot_lm;
+  beginSweep(unshot_lm);
   next = nextInSweep();
   if (next < 0) done_ = true;
   return next;

@@ -51,6 +51,7 @@ class GeometricTail {
     Rgb unshot{0.0};                   // the scene's, lm
   };
   Measure measure() const;
+  void beginSweep(double unshot_lm);
   // The next surface holding unshot light from cursor_ on; -1 at the end of the sweep.
   int32_t nextInSweep();
   // At the end of a sweep: compares its deposits with the sweep before and decides on the last.
@@ -60,7 +61,7 @@ class GeometricTail {
 
   SolverMesh& mesh_;
   double round_start_unshot_ = 0.0;
-  double shot_in_round_ = 0.0;  // in the round or the sweep
+  double shot_in_round_ = 0.0;  // until the rounds turn stiff
   bool sweeping_ = false;
   bool done_ = false;
   uint32_t cursor_ = 0;

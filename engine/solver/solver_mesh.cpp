@@ -76,6 +76,19 @@ size_t SolverMesh::meshElements() const {
   return n;
 }
 
+void SolverMesh::measureFluxes(std::vector<Rgb>& irradiance_flux, Rgb& unshot) {
+  const size_t n = solution.surfaces.size();
+  irradiance_flux.resize(n);
+  unshot = Rgb(0.0);
+  for (uint32_t s = 0; s < n; ++s) {
+    pager.pin(s);
+    const Frame& frame = polygons[solution.surfaces[s].polygon].frame;
+    irradiance_flux[s] = fieldFlux(solution.hierarchies[s], frame, Field::irradiance);
+    unshot += unshotFlux(solution.hierarchies[s], frame);
+    pager.release();
+  }
+}
+
 size_t SolverMesh::meshBytes() const {
   size_t bytes = kept_link_bytes;
   for (uint32_t s = 0; s < solution.hierarchies.size(); ++s) bytes += pager.modelledBytes(s);

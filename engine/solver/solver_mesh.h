@@ -49,6 +49,9 @@ class SolverMesh {
   }
   // Every element of every surface, resident or paged out.
   size_t meshElements() const;
+  // Every surface's irradiance flux (lm; into `irradiance_flux`, sized to the surfaces) and the
+  // scene's unshot flux: one pass over the hierarchies.
+  void measureFluxes(std::vector<Rgb>& irradiance_flux, Rgb& unshot);
   // Each element's record and side arrays, twice over for the vectors' spare capacity, and the
   // kept links' bytes.
   size_t meshBytes() const;

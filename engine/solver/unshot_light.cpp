@@ -24,16 +24,7 @@ double channelScale(double unshot, double direct_unshot) {
 void UnshotLightEstimate::recordDirectPass() {
   // Left out, only the light still unshot is reported (apply), which needs no record.
   if (!estimatesUnshotLight(mesh_.options.unshot_light)) return;
-  const size_t n = mesh_.solution.surfaces.size();
-  direct_flux_.assign(n, Rgb(0.0));  // the size it has: no allocation
-  direct_unshot_ = Rgb(0.0);
-  for (uint32_t s = 0; s < n; ++s) {
-    mesh_.pager.pin(s);
-    const Frame& frame = mesh_.polygons[mesh_.solution.surfaces[s].polygon].frame;
-    direct_flux_[s] = fieldFlux(mesh_.solution.hierarchies[s], frame, Field::irradiance);
-    direct_unshot_ += unshotFlux(mesh_.solution.hierarchies[s], frame);
-    mesh_.pager.release();
-  }
+  mesh_.measureFluxes(direct_flux_, direct_unshot_);  // the size it has: no allocation
   recorded_ = true;
   changed_ = true;
 }

@@ -48,8 +48,8 @@ TEST_P(GroupSolve, GroupsAddUpToTheAllOnSolveLeafByLeaf) {
       solveLightGroups(scene, polygons, vis, store, options, groups, all_on.solution(), all_on_stats, 0.0, {}, &shared);
   ASSERT_EQ(answers.size(), 2u);
   const bool haar = GetParam() == BasisKind::haar;
-  EXPECT_EQ(shared.shots > 0, haar);
-  EXPECT_EQ(shared.stored_links > 0, haar);
+  EXPECT_EQ(shared.stats.shots > 0, haar);
+  EXPECT_EQ(shared.stats.stored_links > 0, haar);
   for (const GroupAnswer& a : answers) {
     EXPECT_TRUE(a.stats.converged) << a.group.name;
     // Through the kept interactions, every shot of a shooter the kept solve knew is a reuse.

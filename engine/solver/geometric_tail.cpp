@@ -126,7 +126,7 @@ void GeometricTail::finish() {
 void GeometricTail::record(SolveStats& stats) const {
   stats.tail_sweeps += sweeps_;
   // Of the last pass: the answer is that pass's.
-  stats.tail_extrapolated = done_ && last_sweep_scale_.has_value();
+  stats.tail_extrapolated = extrapolated();
   if (!stats.tail_extrapolated) return;
   stats.tail_change = change_;
   stats.ambient_scale = luminance(*last_sweep_scale_);

@@ -42,6 +42,8 @@ class GeometricTail {
   const std::optional<Rgb>& lastSweepScale() const { return last_sweep_scale_; }
   // Once begun, the last sweep runs to its end whatever the residual says: it shoots the whole series.
   bool inLastSweep() const { return last_sweep_scale_.has_value() && !done_; }
+  // The last sweep has shot: the light it left unshot is cleared, counted by its scale.
+  bool extrapolated() const { return last_sweep_scale_.has_value() && done_; }
   // The sweeps run, whether the tail was extrapolated, by how much and after what change.
   void record(SolveStats& stats) const;
 

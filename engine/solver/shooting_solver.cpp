@@ -125,6 +125,8 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
     const int32_t next =
         fraction <= residualOf(mesh_.options) && !tail_.inLastSweep() ? -1 : tail_.choose(shooter, unshot);
     const bool reached = next < 0;
+    // The series point reads what the tail left: its last sweep's unshot light was cleared.
+    if (reached && tail_.extrapolated()) unshot = queue_.totalUnshot();
     // The tail's last sweep is not cut short: half of it scaled would count half the series.
     const bool out_of_time = secondsSince(t0) > mesh_.options.time_limit_s && !tail_.inLastSweep();
     const bool last = reached || out_of_time;

@@ -77,18 +77,21 @@ Rgb emittedAt(const Scene& scene, const std::vector<Polygon>& polygons, const Pi
 // Pixels traced together before they are shaded surface by surface.
 constexpr size_t kBandPixels = 8192;
 
-// Shades a band's hits grouped by surface, so that a paged-out hierarchy is read once per band
-// and one is held at a time (a floor is megabytes).
+// Shades a band's hits grouped by surface, the groups in parallel, so that a paged-out hierarchy
+// is read once per band and one is held per thread (a floor is megabytes).
 void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
                     const TexelIrradiance& texels, std::vector<PixelHit>& hits, std::vector<glm::vec3>& radiance,
                     PreviewQuantity quantity) {
   std::sort(hits.begin(), hits.end(), [](const PixelHit& a, const PixelHit& b) {
     return a.surface != b.surface ? a.surface < b.surface : a.pixel < b.pixel;
   });
-  for (size_t begin = 0; begin < hits.size();) {
+  std::vector<size_t> starts;
+  for (size_t k = 0; k < hits.size(); ++k)
+    if (k == 0 || hits[k].surface != hits[k - 1].surface) starts.push_back(k);
+  starts.push_back(hits.size());
+  tbb::parallel_for(size_t(0), starts.size() - 1, [&](size_t g) {
+    const size_t begin = starts[g], end = starts[g + 1];
     const int32_t surface = hits[begin].surface;
-    size_t end = begin;
-    while (end < hits.size() && hits[end].surface == surface) ++end;
     std::vector<Rgb> irradiance;
     if (surface >= 0) {
       std::vector<TexelSite> sites(end - begin);
@@ -105,8 +108,7 @@ void shadeBySurface(const Scene& scene, const std::vector<Polygon>& polygons, co
       if (surface >= 0) c = solution.surfaces[surface].reflectance * irradiance[k - begin] / kPi + c;
       radiance[hit.pixel] = glm::vec3(c);
     }
-    begin = end;
-  }
+  });
 }
 
 double exposureScale(const PreviewImage& image) {

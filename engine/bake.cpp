@@ -274,10 +274,14 @@ BakeSummary bake(const std::filesystem::path& scene_path, const std::filesystem:
   clock.start("lightmaps");
   BakeOptions lightmap_options = options;
   if (plan.memory) lightmap_options.lightmap_page_size = plan.memory->page_size;
-  const auto texels = makeTexelIrradiance(options.lightmap_texels, p.scene, p.polygons, solution, *p.visibility);
+  const auto texels = makeTexelIrradiance(options.lightmap_texels, p.scene, p.polygons, solution, *p.visibility,
+                                          options.directional_lightmaps);
   const GroupTexels group_texels = groupTexels(groups, options, *p.visibility);
-  const LightmapOutputs lightmaps =
-      writeLightmapOutputs(p.scene, p.polygons, solution, lightmap_options, *texels, out_dir, group_texels.sources);
+  std::optional<DirectionTexels> directions;
+  if (options.directional_lightmaps) directions.emplace(dynamic_cast<const GatheredTexels&>(*texels));
+  const LightmapOutputs lightmaps = writeLightmapOutputs(p.scene, p.polygons, solution, lightmap_options, *texels,
+                                                         out_dir, group_texels.sources,
+                                                         directions ? &*directions : nullptr);
   summary.warnings.insert(summary.warnings.end(), lightmaps.warnings.begin(), lightmaps.warnings.end());
   clock.stop();
 

@@ -157,6 +157,9 @@ struct BakeOptions {
   double texel_density = 0.0;   // texels per metre, texel_size's inverse (one of the two, or neither)
   // Also write lightmaps/checker_NNN.png: each chart's texels as a checkerboard, to see density.
   bool lightmap_checker = false;
+  // Also write lightmaps/direction_NNN.{exr,png}: each texel's dominant light direction and its
+  // directionality, for normal-mapped surfaces (gathered texels only).
+  bool directional_lightmaps = false;
   size_t target_texels = 1u << 19;
   int lightmap_page_size = 2048;
 };

@@ -82,7 +82,8 @@ class SpecReader {
     if (key == "sky") return readSky(value);
     if (key == "version") return readVersion(value);
     if (key == "limits") return readLimits(value);
-    if (key == "lightmap_checker") return readLightmapChecker(value);
+    if (key == "lightmap_checker") return readFlag(key, value, spec_.options.lightmap_checker);
+    if (key == "directional_lightmaps") return readFlag(key, value, spec_.options.directional_lightmaps);
     if (key == "light_groups") return readLightGroups(value);
     if (key == "light_scenes") return readLightScenes(value);
     if (isLightingKey(key)) {
@@ -99,7 +100,7 @@ class SpecReader {
     std::vector<std::string_view> keys{"version"};
     for (const auto kind : componentKinds()) keys.push_back(kind);
     for (const auto key : numberOptionKeys()) keys.push_back(key);
-    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "light_groups", "light_scenes",
+    for (const auto key : {"points", "spectra", "lights", "sky", "limits", "lightmap_checker", "directional_lightmaps", "light_groups", "light_scenes",
                            "maintenance_factor", "automatic_grids", "grids"})
       keys.push_back(key);
     return joinedNames(keys);
@@ -112,9 +113,9 @@ class SpecReader {
       fail(key, "sets the same option as '" + it->second + "'; give it once");
   }
 
-  void readLightmapChecker(const json& value) {
-    if (!value.is_boolean()) fail("lightmap_checker", "expected true or false, got " + typeName(value));
-    spec_.options.lightmap_checker = value.get<bool>();
+  void readFlag(const std::string& key, const json& value, bool& flag) {
+    if (!value.is_boolean()) fail(key, "expected true or false, got " + typeName(value));
+    flag = value.get<bool>();
   }
 
   // texel_density is texel_size's inverse: the two together would contradict each other.

@@ -59,6 +59,7 @@ struct LightmapPageFiles {
   double range = 1.0;     // the PNG's RGBM range: lux = rgb × a × range
   int width = 0, height = 0;
   std::string checker;    // the density checker PNG, when written (engine/output/lightmap_checker.h)
+  std::string direction_hdr, direction;  // the directional page's EXR and PNG, when written (direction_pages.h)
 };
 
 // Renders and writes every page under out_dir (the EXR and its RGBM PNG), holding one page at a

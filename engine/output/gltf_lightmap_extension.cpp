@@ -20,27 +20,33 @@ int addPageSampler(tinygltf::Model& model) {
   return static_cast<int>(model.samplers.size() - 1);
 }
 
-// The page's RGBM PNG as an external image and its texture; returns the texture's index.
-int addPageTexture(tinygltf::Model& model, const LightmapPageFiles& page, int sampler) {
+// One of the page's PNGs (its RGBM copy, its directions) as an external image and its texture;
+// returns the texture's index.
+int addPageTexture(tinygltf::Model& model, const std::string& uri, int sampler) {
   tinygltf::Image image;
-  image.name = page.encoded;
-  image.uri = page.encoded;
+  image.name = uri;
+  image.uri = uri;
   image.mimeType = "image/png";  // written by the glb writer beside the uri
   model.images.push_back(image);
   tinygltf::Texture texture;
-  texture.name = page.encoded;
+  texture.name = uri;
   texture.sampler = sampler;
   texture.source = static_cast<int>(model.images.size() - 1);
   model.textures.push_back(texture);
   return static_cast<int>(model.textures.size() - 1);
 }
 
-json pageEntry(const LightmapPageFiles& page, int texture) {
+json pageEntry(tinygltf::Model& model, const LightmapPageFiles& page, int sampler) {
   json entry = {{"hdr", page.hdr},
-                {"encoded", {{"texture", texture}, {"encoding", "RGBM"}, {"range", page.range}}},
+                {"encoded",
+                 {{"texture", addPageTexture(model, page.encoded, sampler)}, {"encoding", "RGBM"}, {"range", page.range}}},
                 {"width", page.width},
                 {"height", page.height}};
   if (!page.checker.empty()) entry["checker"] = page.checker;
+  if (!page.direction.empty())
+    entry["direction"] = {{"hdr", page.direction_hdr},
+                          {"texture", addPageTexture(model, page.direction, sampler)},
+                          {"encoding", "0.5 + 0.5 D, world space"}};
   return entry;
 }
 
@@ -81,7 +87,7 @@ void addLightmapExtension(tinygltf::Model& model, const std::vector<LightmapPage
   const int sampler = pages.empty() ? -1 : addPageSampler(model);
   const auto entries = [&](const std::vector<LightmapPageFiles>& files) {
     json out = json::array();
-    for (const LightmapPageFiles& page : files) out.push_back(pageEntry(page, addPageTexture(model, page, sampler)));
+    for (const LightmapPageFiles& page : files) out.push_back(pageEntry(model, page, sampler));
     return out;
   };
   json root = {{"quantity", kLightmapExtensionQuantity},

@@ -1,5 +1,6 @@
 #include "engine/output/lightmap_outputs.h"
 
+#include "engine/output/direction_pages.h"
 #include "engine/output/lightmap_checker.h"
 
 namespace rad {
@@ -7,7 +8,8 @@ namespace rad {
 LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polygon>& polygons,
                                      const Solution& solution, const BakeOptions& options,
                                      const TexelIrradiance& texels, const std::filesystem::path& out_dir,
-                                     const std::vector<GroupTexelSource>& groups) {
+                                     const std::vector<GroupTexelSource>& groups,
+                                     const DirectionTexels* directions) {
   LightmapOutputs out;
   const std::vector<double> region_density = regionTexelDensities(scene.regions);
   out.atlas = Atlas::build(polygons, solution, options, region_density);
@@ -21,6 +23,7 @@ LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polyg
     out.groups = std::move(grouped.groups);
   }
   if (options.lightmap_checker) writeCheckerPages(out.atlas, out_dir, out.pages);
+  if (directions) writeDirectionPages(polygons, solution, out.atlas, out_dir, *directions, out.pages);
   out.glb = writeLightmappedGlb(scene, polygons, solution, out.atlas, out.pages, out.density, out_dir / "scene.glb",
                                 out.groups);
   return out;

@@ -27,10 +27,12 @@ struct LightmapOutputs {
 
 // `options.lightmap_page_size` is the page side the bake may use (the memory plan's, if any).
 // With light groups, the pages are the groups' sum (writeGroupedLightmapPages) and `texels` is
-// not read for them.
+// not read for them. With `directions` every page also gets its directional page (the all-on
+// light's, with light groups too).
 LightmapOutputs writeLightmapOutputs(const Scene& scene, const std::vector<Polygon>& polygons,
                                      const Solution& solution, const BakeOptions& options,
                                      const TexelIrradiance& texels, const std::filesystem::path& out_dir,
-                                     const std::vector<GroupTexelSource>& groups = {});
+                                     const std::vector<GroupTexelSource>& groups = {},
+                                     const DirectionTexels* directions = nullptr);
 
 }  // namespace rad

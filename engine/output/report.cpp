@@ -153,6 +153,7 @@ json encodedPagesJson(const std::vector<LightmapPageFiles>& pages) {
   for (const LightmapPageFiles& p : pages) {
     json entry = {{"uri", p.encoded}, {"encoding", "RGBM"}, {"range", p.range}};
     if (!p.checker.empty()) entry["checker"] = p.checker;
+    if (!p.direction.empty()) entry["direction"] = {{"hdr", p.direction_hdr}, {"png", p.direction}};
     out.push_back(std::move(entry));
   }
   return out;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace rad {
 namespace {
@@ -33,6 +34,8 @@ constexpr double kLeafDifference = 0.1;
 constexpr double kFitConditioning = 1e-3;
 // The cosine rays per axis of the closure test.
 constexpr int kClosureRaysPerAxis = 4;
+// The cosine rays per axis from each leaf that find where its reflected light comes from.
+constexpr int kIndirectRaysPerAxis = 8;
 
 double formFactorOf(const Frame& frame, const Vec3& emitter_normal, const Pieces& pieces, const Vec3& x,
                     const Vec3& n) {
@@ -75,43 +78,63 @@ DirectLight::DirectLight(const Scene& scene, const std::vector<Polygon>& polygon
 // they agree and the part is not near, else the part's quarters, down to a kernel-weighted
 // 5 × 5 grid.
 double DirectLight::emitterVisibleFormFactor(const Emitter& e, const Vec3& x, const Vec3& n, const FrameRect& r,
-                                             const Pieces& pieces, int level) const {
+                                             const Pieces& pieces, int level, Vec3* moment) const {
   const double f = formFactorOf(e.frame, e.normal, pieces, x, n);
   if (f <= 0.0) return 0.0;
   const Vec3 origin = x + vis_.epsilon() * n;
   const Vec3 centre = e.frame.point(0.5 * (r.s0 + r.s1), 0.5 * (r.t0 + r.t1));
   const double diameter = glm::length((r.s1 - r.s0) * e.frame.u + (r.t1 - r.t0) * e.frame.v);
   const bool near = glm::length(centre - x) < kNearDiameters * diameter;
+  const auto seen = [&](double visible) {
+    if (moment && visible > 0.0 && glm::length(centre - x) > 0.0) *moment += visible * glm::normalize(centre - x);
+    return visible;
+  };
   if (!near) {
     const double v = visibleFraction(vis_, origin, n, emitterSamples(e.frame, r, pieces, e.normal, vis_.epsilon()));
-    if (v <= 0.0 || v >= 1.0) return f * v;
+    if (v <= 0.0 || v >= 1.0) return seen(f * v);
   }
   if (level + 1 < kMaxEmitterLevels) {
     double sum = 0.0;
     for (const FrameRect& q : childRects(r, e.frame, 0.0)) {  // quarters
       const Pieces p = clipPieces(pieces, q.s0, q.t0, q.s1, q.t1);
-      if (!p.empty()) sum += emitterVisibleFormFactor(e, x, n, q, p, level + 1);
+      if (!p.empty()) sum += emitterVisibleFormFactor(e, x, n, q, p, level + 1, moment);
     }
     return sum;
   }
-  return f * kernelWeightedVisibleFraction(
-                 vis_, origin, n, penumbraSamples(e.frame, r, pieces, e.normal, vis_.epsilon(), kPenumbraSamplesPerAxis),
-                 e.normal);
+  return seen(f * kernelWeightedVisibleFraction(
+                      vis_, origin, n,
+                      penumbraSamples(e.frame, r, pieces, e.normal, vis_.epsilon(), kPenumbraSamplesPerAxis),
+                      e.normal));
 }
 
-Rgb DirectLight::at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights) const {
+Rgb DirectLight::at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights, Vec3* moment) const {
   Rgb e(0.0);
-  for (const ReachingLight& reach : lights) e += punctualIrradiance(scene_.lights[reach.light], vis_, x, n);
-  if (scene_.sky) e += skyIrradiance(*scene_.sky, vis_, x, n).irradiance;
-  for (const Emitter& emitter : emitters_)
-    e += emitter.exitance * emitterVisibleFormFactor(emitter, x, n, FrameRect{0.0, 0.0, 1.0, 1.0}, emitter.pieces, 0);
+  for (const ReachingLight& reach : lights) {
+    const PunctualLight& light = scene_.lights[reach.light];
+    const Rgb part = punctualIrradiance(light, vis_, x, n);
+    e += part;
+    if (moment && part != Rgb(0.0))
+      *moment += luminance(part) * (light.type == LightType::directional ? -light.direction
+                                                                         : glm::normalize(light.position - x));
+  }
+  if (scene_.sky) {
+    const SkySample sky = skyIrradiance(*scene_.sky, vis_, x, n);
+    e += sky.irradiance;
+    if (moment) *moment += sky.moment;
+  }
+  for (const Emitter& emitter : emitters_) {
+    Vec3 part_moment(0.0);
+    e += emitter.exitance * emitterVisibleFormFactor(emitter, x, n, FrameRect{0.0, 0.0, 1.0, 1.0}, emitter.pieces, 0,
+                                                     moment ? &part_moment : nullptr);
+    if (moment) *moment += luminance(emitter.exitance) * part_moment;
+  }
   return e;
 }
 
 GatheredTexels::GatheredTexels(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
-                               const Visibility& vis)
+                               const Visibility& vis, bool directions)
     : polygons_(polygons), solution_(solution), vis_(vis), direct_(scene, polygons, solution, vis),
-      leaves_(solution.surfaces.size()) {
+      with_directions_(directions), leaves_(solution.surfaces.size()) {
   tbb::parallel_for(size_t(0), solution.surfaces.size(), [&](size_t s) { leaves_[s] = leafIndirect(uint32_t(s)); });
 }
 
@@ -140,7 +163,8 @@ GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
   const Pieces all = polygonPieces(polygon);
   const auto h = solution_.hierarchy(surface);
   LeafLight out{std::vector<glm::vec3>(h->elements.size(), glm::vec3(0.0f)),
-                std::vector<float>(h->elements.size(), 0.0f), std::vector<Vec2>(h->elements.size(), Vec2(0.0))};
+                std::vector<float>(h->elements.size(), 0.0f), std::vector<Vec2>(h->elements.size(), Vec2(0.0)),
+                std::vector<glm::vec3>(with_directions_ ? h->elements.size() : 0, glm::vec3(0.0f))};
   const double eps = vis_.epsilon();
   const std::vector<ReachingLight> lights = direct_.lightsReaching(surface);
   // The mean direct light over the open points, the open share, and the spread of the direct
@@ -188,16 +212,56 @@ GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
     out.indirect[k] = glm::vec3(leaf.irradiance / m.open - m.direct);
     out.open[k] = float(m.open);
     out.centre[k] = m.centre;
+    if (with_directions_) out.direction[k] = leafIndirectDirection(surfacePoint(polygon.frame, m.centre), s.normal);
   }
   return out;
 }
 
-// The reflected light at st: the plane fitted to the leaves met by a 5 × 5 grid two leaves wide
-// around st, each at its centroid, weighted (1 − d/R)² with R 1.25 leaves.
-Rgb GatheredTexels::reflectedAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
-                                const Vec3& lift, const Vec2& st) const {
-  const int32_t own = h.leafIndexAt(st.x, st.y);
-  const Element& at = h.elements[own];
+// Σ b ω / Σ b over cosine rays from x: b the reflected radiosity ρE where each ray lands (a
+// cosine-weighted ray's share of the irradiance is its b / N). Nothing reflected seen: the
+// uniform hemisphere's 2/3 n.
+glm::vec3 GatheredTexels::leafIndirectDirection(const Vec3& x, const Vec3& n) const {
+  Vec3 a, b;
+  orthonormalBasis(n, a, b);
+  const Vec3 origin = x + vis_.epsilon() * n;
+  Vec3 moment(0.0);
+  double total = 0.0;
+  for (int j = 0; j < kIndirectRaysPerAxis; ++j)
+    for (int i = 0; i < kIndirectRaysPerAxis; ++i) {
+      const Vec3 d = cosineDirection(a, b, n, (i + 0.5) / kIndirectRaysPerAxis,
+                                     2.0 * std::numbers::pi * (j + 0.5) / kIndirectRaysPerAxis);
+      const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
+      if (!hit || hit->polygon >= solution_.surface_of.size()) continue;
+      const int32_t seen = solution_.surface_of[hit->polygon][hit->back ? 1 : 0];
+      if (seen < 0) continue;
+      const Vec2 st = glm::clamp(polygons_.at(hit->polygon).frame.local(hit->point), Vec2(0.0), Vec2(1.0));
+      const double reflected =
+          luminance(solution_.surfaces[seen].reflectance * solution_.irradianceAt(uint32_t(seen), st.x, st.y));
+      if (!(reflected > 0.0)) continue;
+      moment += reflected * d;
+      total += reflected;
+    }
+  return glm::vec3(total > 0.0 ? moment / total : (2.0 / 3.0) * n);
+}
+
+Vec3 GatheredTexels::indirectDirectionAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
+                                         const Vec2& st) const {
+  const FitTaps taps = fitTaps(h, leaves, frame, st);
+  Vec3 sum(0.0);
+  double w_sum = 0.0;
+  for (int i = 0; i < taps.count; ++i) {
+    sum += taps.taps[i].w * Vec3(leaves.direction[taps.taps[i].leaf]);
+    w_sum += taps.taps[i].w;
+  }
+  return w_sum > 0.0 ? sum / w_sum : Vec3(0.0);
+}
+
+GatheredTexels::FitTaps GatheredTexels::fitTaps(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
+                                                const Vec2& st) const {
+  FitTaps taps;
+  static_assert(kFitTaps * kFitTaps <= std::tuple_size_v<decltype(taps.taps)>);
+  taps.own = h.leafIndexAt(st.x, st.y);
+  const Element& at = h.elements[taps.own];
   const Vec2 size(at.s1 - at.s0, at.t1 - at.t0);
   const Vec2 metres(glm::length(frame.u), glm::length(frame.v));
   const double radius = kFitRadius * std::max(size.x * metres.x, size.y * metres.y);
@@ -210,23 +274,33 @@ Rgb GatheredTexels::reflectedAt(const SurfaceHierarchy& h, const LeafLight& leav
       const int32_t k = h.leafIndexAt(q.x, q.y);
       if (leaves.open[k] <= 0.0f || std::find(found, found + count, k) != found + count) continue;
       found[count++] = k;
+      const Vec2 d = (leaves.centre[k] - st) * metres;
+      const double dist = glm::length(d);
+      if (dist >= radius && k != taps.own) continue;
+      const double w = k == taps.own && dist >= radius ? 1e-3 : std::pow(1.0 - dist / radius, 2) + 1e-6;
+      taps.taps[taps.count++] = {k, d, w};
     }
+  return taps;
+}
+
+// The reflected light at st: the plane fitted to the leaves met by a 5 × 5 grid two leaves wide
+// around st, each at its centroid, weighted (1 − d/R)² with R 1.25 leaves.
+Rgb GatheredTexels::reflectedAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
+                                const Vec3& lift, const Vec2& st) const {
+  const FitTaps taps = fitTaps(h, leaves, frame, st);
+  const int32_t own = taps.own;
   const Vec3 x = frame.point(st.x, st.y) + lift;
   const double own_luminance = luminance(Rgb(leaves.indirect[own]));
   // Normal equations of the weighted plane fit, in metres about st.
   double m[3][3] = {}, w_sum = 0.0;
   Rgb rhs[3] = {Rgb(0.0), Rgb(0.0), Rgb(0.0)}, mean(0.0);
   Rgb lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (int i = 0; i < count; ++i) {
-    const int32_t k = found[i];
-    const Vec2 d = (leaves.centre[k] - st) * metres;
-    const double dist = glm::length(d);
-    if (dist >= radius && k != own) continue;
+  for (int i = 0; i < taps.count; ++i) {
+    const auto [k, d, w] = taps.taps[i];
     const Rgb v(leaves.indirect[k]);
     const double other = luminance(v);
     const bool differs = std::abs(other - own_luminance) > kLeafDifference * std::max(other, own_luminance);
     if (k != own && differs && vis_.occluded(x, frame.point(leaves.centre[k].x, leaves.centre[k].y) + lift)) continue;
-    const double w = k == own && dist >= radius ? 1e-3 : std::pow(1.0 - dist / radius, 2) + 1e-6;
     const double basis[3] = {1.0, d.x, d.y};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) m[r][c] += w * basis[r] * basis[c];
@@ -255,33 +329,58 @@ Rgb GatheredTexels::reflectedAt(const SurfaceHierarchy& h, const LeafLight& leav
   return glm::max(glm::clamp(value, lo - spread, hi + spread), Rgb(0.0));
 }
 
-std::vector<Rgb> GatheredTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
+template <class T, class Shade>
+std::vector<T> GatheredTexels::perOpenSite(uint32_t surface, std::span<const TexelSite> sites, Shade shade) const {
   const Surface& s = solution_.surfaces[surface];
-  const Polygon& polygon = polygons_.at(s.polygon);
   const auto h = solution_.hierarchy(surface);
-  const LeafLight& leaves = leaves_[surface];
+  const SiteContext c{s, polygons_.at(s.polygon).frame, *h, leaves_[surface], vis_.epsilon() * s.normal,
+                      direct_.lightsReaching(surface)};
+  std::vector<T> out;
+  out.reserve(sites.size());
+  for (const TexelSite& site : sites) {
+    const Vec3 x = surfacePoint(c.frame, site.st);
+    const int32_t own = h->leafIndexAt(site.st.x, site.st.y);
+    const bool closed = c.leaves.open[own] < 1.0f && closedAt(x, s.normal);
+    out.push_back(closed ? T(0.0) : shade(c, x, site.st));
+  }
+  return out;
+}
+
+std::vector<Rgb> GatheredTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
+  return perOpenSite<Rgb>(surface, sites, [&](const SiteContext& c, const Vec3& x, const Vec2& st) {
+    return direct_.at(x, c.surface.normal, c.lights) + reflectedAt(c.h, c.leaves, c.frame, c.lift, st);
+  });
+}
+
+std::vector<Vec3> GatheredTexels::directions(uint32_t surface, std::span<const TexelSite> sites) const {
+  if (!with_directions_) throw std::logic_error("GatheredTexels::directions needs the directions constructor");
+  return perOpenSite<Vec3>(surface, sites, [&](const SiteContext& c, const Vec3& x, const Vec2& st) {
+    Vec3 moment(0.0);
+    const double direct = luminance(direct_.at(x, c.surface.normal, c.lights, &moment));
+    const double reflected = luminance(reflectedAt(c.h, c.leaves, c.frame, c.lift, st));
+    moment += reflected * indirectDirectionAt(c.h, c.leaves, c.frame, st);
+    const double total = direct + reflected;
+    Vec3 d = total > 0.0 ? moment / total : Vec3(0.0);
+    const double length = glm::length(d);
+    if (!std::isfinite(length)) d = Vec3(0.0);
+    else if (length > 1.0) d /= length;  // a sum of unit vectors weighted by their shares: only rounding
+    return d;
+  });
+}
+
+std::vector<Rgb> DirectionTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
   std::vector<Rgb> out;
   out.reserve(sites.size());
-  const Vec3 lift = vis_.epsilon() * s.normal;
-  const std::vector<ReachingLight> lights = direct_.lightsReaching(surface);
-  for (const TexelSite& site : sites) {
-    const Vec3 x = surfacePoint(polygon.frame, site.st);
-    const int32_t own = h->leafIndexAt(site.st.x, site.st.y);
-    const bool closed = leaves.open[own] < 1.0f && closedAt(x, s.normal);
-    if (closed) {
-      out.push_back(Rgb(0.0));
-      continue;
-    }
-    out.push_back(direct_.at(x, s.normal, lights) + reflectedAt(*h, leaves, polygon.frame, lift, site.st));
-  }
+  for (const Vec3& d : texels_.directions(surface, sites)) out.push_back(Rgb(0.5) + 0.5 * d);
   return out;
 }
 
 std::unique_ptr<TexelIrradiance> makeTexelIrradiance(TexelMethod method, const Scene& scene,
                                                      const std::vector<Polygon>& polygons,
-                                                     const Solution& solution, const Visibility& vis) {
+                                                     const Solution& solution, const Visibility& vis,
+                                                     bool directions) {
   if (method == TexelMethod::element) return std::make_unique<ElementTexels>(solution);
-  return std::make_unique<GatheredTexels>(scene, polygons, solution, vis);
+  return std::make_unique<GatheredTexels>(scene, polygons, solution, vis, directions);
 }
 
 }  // namespace rad

@@ -67,7 +67,9 @@ class DirectLight {
               const Visibility& vis);
   // The punctual lights `at` looks at for points of `surface`.
   std::vector<ReachingLight> lightsReaching(uint32_t surface) const { return culling_.reaching(surface); }
-  Rgb at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights) const;
+  // With `moment`, also adds Σ of each light's irradiance (luminance) times the unit direction it
+  // comes from (an emissive surface's toward the centre of each part the recursion evaluates).
+  Rgb at(const Vec3& x, const Vec3& n, std::span<const ReachingLight> lights, Vec3* moment = nullptr) const;
 
  private:
   struct Emitter {
@@ -76,8 +78,9 @@ class DirectLight {
     Rgb exitance;
     Pieces pieces;
   };
+  // `moment`, when given, gains each evaluated part's visible form factor times its direction.
   double emitterVisibleFormFactor(const Emitter& e, const Vec3& x, const Vec3& n, const FrameRect& r,
-                                  const Pieces& pieces, int level) const;
+                                  const Pieces& pieces, int level, Vec3* moment) const;
 
   const Scene& scene_;
   const Visibility& vis_;
@@ -87,20 +90,59 @@ class DirectLight {
 
 class GatheredTexels final : public TexelIrradiance {
  public:
-  // Computes every leaf's indirect light, surface by surface (a paged hierarchy is read once).
+  // Computes every leaf's indirect light, surface by surface (a paged hierarchy is read once);
+  // with `directions`, also the direction it comes from (kIndirectRaysPerAxis² cosine rays from
+  // each leaf to the surfaces' reflected light), for directions().
   GatheredTexels(const Scene& scene, const std::vector<Polygon>& polygons, const Solution& solution,
-                 const Visibility& vis);
+                 const Visibility& vis, bool directions = false);
   std::vector<Rgb> evaluate(uint32_t surface, std::span<const TexelSite> sites) const override;
+  // The dominant direction of the light at each site, world space, with its length the light's
+  // directionality: D = Σ E_j ω_j / Σ E_j over what arrives (luminance), |D| ≤ 1; 1 where one
+  // light gives everything, 2/3 for a uniformly bright hemisphere; (0, 0, 0) where no light
+  // arrives. Needs the `directions` constructor.
+  std::vector<Vec3> directions(uint32_t surface, std::span<const TexelSite> sites) const;
 
  private:
   struct LeafLight {
     std::vector<glm::vec3> indirect;  // per element: the open part's reflected light (leaves)
     std::vector<float> open;          // per element: the share of its samples that are open
     std::vector<Vec2> centre;         // per element: the centroid of its open samples (frame)
+    // per element, only with directions: the reflected light's Σ b ω / Σ b over its rays
+    std::vector<glm::vec3> direction;
   };
+  // The leaves around st a fit reads: each open leaf a 5 × 5 grid two leaves wide meets within
+  // kFitRadius leaves of st (the point's own always), its centroid's offset in metres and its
+  // weight (1 − d/R)².
+  struct FitTaps {
+    struct Tap {
+      int32_t leaf;
+      Vec2 d;
+      double w;
+    };
+    std::array<Tap, 25> taps;
+    int count = 0;
+    int32_t own = 0;
+  };
+  FitTaps fitTaps(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame, const Vec2& st) const;
+  // The reflected light's mean direction at st: the leaves' directions, weighted as reflectedAt.
+  Vec3 indirectDirectionAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame,
+                           const Vec2& st) const;
+  glm::vec3 leafIndirectDirection(const Vec3& x, const Vec3& n) const;
   Rgb reflectedAt(const SurfaceHierarchy& h, const LeafLight& leaves, const Frame& frame, const Vec3& lift,
                   const Vec2& st) const;
   LeafLight leafIndirect(uint32_t surface) const;
+  // What shading a site of one surface reads.
+  struct SiteContext {
+    const Surface& surface;
+    const Frame& frame;
+    const SurfaceHierarchy& h;
+    const LeafLight& leaves;
+    Vec3 lift;
+    std::vector<ReachingLight> lights;
+  };
+  // `shade(context, x, st)` at each site the closure test leaves open, T(0) at the others.
+  template <class T, class Shade>
+  std::vector<T> perOpenSite(uint32_t surface, std::span<const TexelSite> sites, Shade shade) const;
   // Whether x is under touching geometry: half or more of 16 cosine rays meet back faces (one ray
   // along n first: where it meets a front face the point is open).
   bool closedAt(const Vec3& x, const Vec3& n) const;
@@ -109,11 +151,24 @@ class GatheredTexels final : public TexelIrradiance {
   const Solution& solution_;
   const Visibility& vis_;
   DirectLight direct_;
+  bool with_directions_ = false;
   std::vector<LeafLight> leaves_;  // per surface
+};
+
+// A directional page's texels: 0.5 + 0.5 D per channel (D of GatheredTexels::directions), the
+// encoding of Unity's directional lightmaps.
+class DirectionTexels final : public TexelIrradiance {
+ public:
+  explicit DirectionTexels(const GatheredTexels& texels) : texels_(texels) {}
+  std::vector<Rgb> evaluate(uint32_t surface, std::span<const TexelSite> sites) const override;
+
+ private:
+  const GatheredTexels& texels_;
 };
 
 std::unique_ptr<TexelIrradiance> makeTexelIrradiance(TexelMethod method, const Scene& scene,
                                                      const std::vector<Polygon>& polygons,
-                                                     const Solution& solution, const Visibility& vis);
+                                                     const Solution& solution, const Visibility& vis,
+                                                     bool directions = false);
 
 }  // namespace rad

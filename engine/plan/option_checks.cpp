@@ -19,6 +19,10 @@ void checkOptionCombinations(const BakeOptions& options, bool spectral_solve, bo
   if (options.mesh_cache_mib > 0.0 && options.points_series)
     throw InputError(scene_name + ": points_series reads every hierarchy while the solve runs, "
                      "which mesh_cache_mib keeps out of memory: use one or the other");
+  // The directions come from the gathered texels' light, which the element texels do not compute.
+  if (options.directional_lightmaps && options.lightmap_texels != TexelMethod::gathered)
+    throw InputError(scene_name + ": directional_lightmaps takes the light's directions from the gathered texels: "
+                     "bake it with --lightmap-texels gathered, or without directional_lightmaps");
 }
 
 }  // namespace rad

@@ -18,6 +18,7 @@ SkySample skyIrradiance(const OvercastSky& sky, const Visibility& vis, const Vec
   const int m = std::max(1, sky.samples_per_axis);
   const Vec3 from = x + vis.epsilon() * n;
   double sum = 0.0;
+  Vec3 moment(0.0);
   int above = 0, visible = 0;
   for (int i = 0; i < m; ++i) {
     // u = sin² of the angle from the normal: equal steps in u are equal steps of projected solid angle.
@@ -32,10 +33,12 @@ SkySample skyIrradiance(const OvercastSky& sky, const Visibility& vis, const Vec
       if (vis.occludedToward(from, d)) continue;
       ++visible;
       sum += l;
+      moment += l * d;
     }
   }
   SkySample s;
   s.irradiance = Rgb(std::numbers::pi * sum / (static_cast<double>(m) * m));
+  s.moment = std::numbers::pi * moment / (static_cast<double>(m) * m);
   s.any_above_horizon = above > 0;
   s.visible_fraction = above > 0 ? static_cast<double>(visible) / above : 0.0;
   return s;

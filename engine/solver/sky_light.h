@@ -11,6 +11,9 @@ double skyLuminance(const OvercastSky& sky, const Vec3& towards_sky);
 
 struct SkySample {
   Rgb irradiance{0.0};           // lux (white: the sky's luminance in every channel)
+  // Σ of each visible direction's share of the irradiance times the direction: its length over
+  // the irradiance is how much the light comes from one direction (directional lightmaps).
+  Vec3 moment{0.0};
   double visible_fraction = 0.0;  // of the sampled directions above the horizon, those that reach the sky
   bool any_above_horizon = false;
 };

@@ -1,5 +1,5 @@
 // The job spec's lightmap keys: texel_density (texel_size's inverse, never both) and
-// lightmap_checker.
+// lightmap_checker and directional_lightmaps.
 #include "jobs/job_spec.h"
 
 #include "tests/jobs/spec_files.h"
@@ -15,11 +15,14 @@ std::string errorOf(const std::string& test, const std::string& text) { return t
 
 TEST(LightmapSpec, ReadsTexelDensityAndTheChecker) {
   const JobSpec spec =
-      readJobSpecFile(test::writeSpec("lightmap_spec_keys", R"({"texel_density": 40, "lightmap_checker": true})"));
+      readJobSpecFile(test::writeSpec("lightmap_spec_keys", R"({"texel_density": 40, "lightmap_checker": true, "directional_lightmaps": true})"));
   EXPECT_DOUBLE_EQ(spec.options.texel_density, 40.0);
   EXPECT_DOUBLE_EQ(spec.options.texel_size, 0.0);
   EXPECT_TRUE(spec.options.lightmap_checker);
-  EXPECT_FALSE(readJobSpecFile(test::writeSpec("lightmap_spec_default", "{}")).options.lightmap_checker);
+  EXPECT_TRUE(spec.options.directional_lightmaps);
+  const JobSpec plain = readJobSpecFile(test::writeSpec("lightmap_spec_default", "{}"));
+  EXPECT_FALSE(plain.options.lightmap_checker);
+  EXPECT_FALSE(plain.options.directional_lightmaps);
 }
 
 TEST(LightmapSpec, TexelSizeAndDensityTogetherAreRefusedInEitherOrder) {
@@ -36,6 +39,9 @@ TEST(LightmapSpec, BadValuesNameTheKey) {
   EXPECT_NE(errorOf("negative", R"({"texel_density": -1})").find("texel_density: must not be negative"), std::string::npos);
   EXPECT_NE(errorOf("string", R"({"texel_density": "40"})").find("texel_density: expected a number"), std::string::npos);
   EXPECT_NE(errorOf("checker", R"({"lightmap_checker": 1})").find("lightmap_checker: expected true or false, got number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("directional", R"({"directional_lightmaps": "yes"})")
+                .find("directional_lightmaps: expected true or false, got string"),
             std::string::npos);
 }
 

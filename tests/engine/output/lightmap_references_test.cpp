@@ -1,5 +1,5 @@
 // A whole bake's lightmap references: scene.glb's RADIOSITY_lightmap extension against the files
-// it names (EXR pages, their RGBM PNGs, the density checker), report.json's density table against
+// it names (EXR pages, their RGBM PNGs, the density checker, the directional pages), report.json's density table against
 // the regions' requests, and the Khronos validator's verdict on the glb.
 #include "engine/bake.h"
 #include "engine/output/gltf_lightmap_extension.h"
@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include <stb/stb_image.h>
 
 #include <cstring>
 #include <fstream>
@@ -73,6 +75,7 @@ const Baked& bakedOnce() {
     options.texel_density = 20.0;
     options.lightmap_page_size = 256;
     options.lightmap_checker = true;
+    options.directional_lightmaps = true;
     b.summary = bake(threeFloorScene(), b.dir, options);
     std::ifstream in(b.dir / "report.json");
     b.report = json::parse(in);
@@ -148,6 +151,33 @@ TEST(LightmapReferences, PagesResolveToFilesAndThePngMatchesTheExr) {
     }
     ASSERT_TRUE(page.contains("checker"));
     EXPECT_TRUE(fs::exists(b.dir / page["checker"].get<std::string>()));
+    // The directional page: its EXR on the same atlas, and its PNG the EXR's bytes.
+    ASSERT_TRUE(page.contains("direction")) << page.dump();
+    const json& direction = page["direction"];
+    const LightmapImage dir_exr = readExr(b.dir / direction["hdr"].get<std::string>());
+    EXPECT_EQ(dir_exr.width, exr.width);
+    const json& dir_texture = b.glb["textures"].at(direction["texture"].get<size_t>());
+    const json& dir_image = b.glb["images"].at(dir_texture["source"].get<size_t>());
+    int w = 0, h = 0, channels = 0;
+    const fs::path dir_png = b.dir / dir_image["uri"].get<std::string>();
+    unsigned char* bytes = stbi_load(dir_png.c_str(), &w, &h, &channels, 3);
+    ASSERT_NE(bytes, nullptr) << dir_png;
+    ASSERT_EQ(size_t(w) * h * 3, dir_exr.rgb.size());
+    double worst_byte = 0.0;
+    for (size_t i = 0; i < dir_exr.rgb.size(); ++i)
+      worst_byte = std::max(worst_byte, std::abs(bytes[i] / 255.0 - dir_exr.rgb[i]));
+    stbi_image_free(bytes);
+    EXPECT_LE(worst_byte, 0.5 / 255.0 + 1e-6);
+    // Only the lamp lights these floors: every lit texel's D is a unit vector, up and away.
+    size_t lit = 0;
+    for (size_t t = 0; t * 3 < exr.rgb.size(); ++t) {
+      if (exr.rgb[t * 3 + 1] <= 1.0) continue;
+      const Vec3 d(2.0 * dir_exr.rgb[t * 3] - 1.0, 2.0 * dir_exr.rgb[t * 3 + 1] - 1.0, 2.0 * dir_exr.rgb[t * 3 + 2] - 1.0);
+      ASSERT_NEAR(glm::length(d), 1.0, 0.01) << "texel " << t;
+      ASSERT_GT(d.y, 0.0) << "texel " << t;
+      ++lit;
+    }
+    EXPECT_GT(lit, 100u);
   }
   // Measured, for docs/outputs.md: the largest error relative to the texel's largest channel.
   std::cout << "RGBM: largest |png - exr| / texel max channel = " << worst << "\n";
@@ -195,7 +225,7 @@ TEST(LightmapReferences, TheGlbPassesTheKhronosValidatorWithoutWarnings) {
   size_t pngs = 0;
   for (const json& r : report["info"]["resources"])
     pngs += r.value("pointer", "").rfind("/images/", 0) == 0 && r.value("mimeType", "") == "image/png";
-  EXPECT_EQ(pngs, b.glb["extensions"][kLightmapExtension]["pages"].size());
+  EXPECT_EQ(pngs, 2 * b.glb["extensions"][kLightmapExtension]["pages"].size()) << "each page's RGBM and directions";
 }
 
 }  // namespace

@@ -34,6 +34,12 @@ std::string mib(uint64_t bytes) {
 // an 8 MiB stack. The resident limit itself is the worker's, polled; this is the backstop against
 // an allocation too fast for the poll.
 uint64_t kernelDataLimit(uint64_t resident_limit) {
+#ifdef __SANITIZE_ADDRESS__
+  // AddressSanitizer's shadow is terabytes of writable address space, which RLIMIT_DATA counts:
+  // a sanitizer build of the bake could not start under any limit, so only the poll holds there.
+  (void)resident_limit;
+  return 0;
+#endif
   if (resident_limit == 0) return 0;
   constexpr uint64_t kReserve = 256ull << 20;
   constexpr uint64_t kPerThread = 16ull << 20;

@@ -13,6 +13,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A pass that is to be repeated only finds the mesh: the next pass starts again from the
+// emission. The mesh grows little once most light is shot (the classroom's: 7,760 elements at
+// 9.5% unshot, 7,764 at 5.5%), so such a pass stops at this unshot fraction, and the next one
+// refines what is left (and runs again itself if that grew the mesh by more than 1%).
+constexpr double kMeshPassResidual = 0.1;
+
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -62,7 +68,7 @@ SolveStats ShootingSolver::solve(const Progress& progress) {
     resumed = false;
     ++stats.passes;
     // A pass that refined less than 1% more leaves the mesh as good as settled.
-    if (stats.stopped_by_time || mesh_.meshElements() <= loop_.mesh_before + loop_.mesh_before / 100) break;
+    if (stats.stopped_by_time || !loop_.grewThisPass(mesh_.meshElements())) break;
   }
   stats.top_level_links = links_.total();
   stats.refined_interactions = refiner_.refinedInteractions();
@@ -122,8 +128,9 @@ void ShootingSolver::solvePass(SolveStats& stats, Clock::time_point t0,
       stats.max_power_created_lm = std::max(stats.max_power_created_lm, unshot - unshot_before_shot);
     const double fraction = loop_.injected > 0.0 ? unshot / loop_.injected : 0.0;
     if (!std::isfinite(fraction)) throw std::runtime_error("solver: the unshot power is not finite");
-    const int32_t next =
-        fraction <= residualOf(mesh_.options) && !tail_.inLastSweep() ? -1 : tail_.choose(shooter, unshot);
+    const bool repeated = loop_.pass + 1 < mesh_.options.passes && loop_.grewThisPass(mesh_.meshElements());
+    const double target = repeated ? std::max(residualOf(mesh_.options), kMeshPassResidual) : residualOf(mesh_.options);
+    const int32_t next = fraction <= target && !tail_.inLastSweep() ? -1 : tail_.choose(shooter, unshot);
     const bool reached = next < 0;
     // The series point reads what the tail left: its last sweep's unshot light was cleared.
     if (reached && tail_.extrapolated()) unshot = queue_.totalUnshot();

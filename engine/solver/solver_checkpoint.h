@@ -22,6 +22,9 @@ struct LoopState {
   size_t mesh_before = 0;  // the mesh size it began with
   double injected = 0.0;   // emitted plus first reflection of direct light (lm)
   size_t refined_interactions = 0;
+
+  // Whether the mesh has grown by more than 1% in this pass: then another pass follows, if any remain.
+  bool grewThisPass(size_t elements) const { return elements > mesh_before + mesh_before / 100; }
 };
 
 class SolverCheckpoint {

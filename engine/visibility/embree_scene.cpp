@@ -1,8 +1,9 @@
 #include "engine/visibility/embree_scene.h"
 
+#include "engine/core/thread_counters.h"
+
 #include <embree3/rtcore.h>
 
-#include <atomic>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -14,8 +15,8 @@ struct EmbreeScene::Impl {
   RTCScene scene = nullptr;
   std::vector<uint32_t> polygon_of_primitive;
   std::vector<Vec3> polygon_normals;
-  mutable std::atomic<uint64_t> rays{0};
-  mutable std::atomic<uint64_t> shadow_queries{0};
+  enum Counter { kRays, kShadowQueries };
+  ThreadCounters<2> counts;
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -94,7 +95,7 @@ EmbreeScene::EmbreeScene(const Scene& scene, const std::vector<Polygon>& polygon
 EmbreeScene::~EmbreeScene() = default;
 
 bool EmbreeScene::occluded(const Vec3& a, const Vec3& b) const {
-  impl_->shadow_queries.fetch_add(1, std::memory_order_relaxed);
+  impl_->counts.add(Impl::kShadowQueries);
   const Vec3 d = b - a;
   const double length = glm::length(d);
   if (!(length > 2.0 * epsilon_)) return false;
@@ -102,7 +103,7 @@ bool EmbreeScene::occluded(const Vec3& a, const Vec3& b) const {
   rtcInitIntersectContext(&context);
   RTCRay ray = makeRay(a, d / length, epsilon_, length - epsilon_);
   rtcOccluded1(impl_->scene, &context, &ray);
-  impl_->rays.fetch_add(1, std::memory_order_relaxed);
+  impl_->counts.add(Impl::kRays);
   return ray.tfar < 0.0f;
 }
 
@@ -116,7 +117,7 @@ std::optional<RayHit> EmbreeScene::intersect(const Vec3& origin, const Vec3& dir
   rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &rayhit);
-  impl_->rays.fetch_add(1, std::memory_order_relaxed);
+  impl_->counts.add(Impl::kRays);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   RayHit hit;
   hit.polygon = impl_->polygon_of_primitive[rayhit.hit.primID];
@@ -127,12 +128,12 @@ std::optional<RayHit> EmbreeScene::intersect(const Vec3& origin, const Vec3& dir
   return hit;
 }
 
-uint64_t EmbreeScene::raysCast() const { return impl_->rays.load(std::memory_order_relaxed); }
+uint64_t EmbreeScene::raysCast() const { return impl_->counts.total(Impl::kRays); }
 
 VisibilityReport EmbreeScene::report() const {
   VisibilityReport r;
   r.component = "embree";
-  r.shadow_queries = impl_->shadow_queries.load(std::memory_order_relaxed);
+  r.shadow_queries = impl_->counts.total(Impl::kShadowQueries);
   r.embree_rays = raysCast();
   return r;
 }

@@ -1,10 +1,10 @@
 #include "engine/visibility/visibility.h"
 
+#include "engine/core/thread_counters.h"
 #include "engine/visibility/embree_scene.h"
 #include "engine/visibility/voxel_grid.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -35,9 +35,9 @@ class VoxelVisibility final : public Visibility {
         skip_(std::sqrt(3.0) * voxel_size) {}
 
   bool occluded(const Vec3& a, const Vec3& b) const override {
-    queries_.fetch_add(1, std::memory_order_relaxed);
+    counts_.add(kQueries);
     const bool blocked = grid_.estimateBlocked(a, b, skip_);
-    (blocked ? blocked_ : clear_).fetch_add(1, std::memory_order_relaxed);
+    counts_.add(blocked ? kBlocked : kClear);
     return blocked;
   }
   std::optional<RayHit> intersect(const Vec3& origin, const Vec3& direction, double tnear,
@@ -46,11 +46,10 @@ class VoxelVisibility final : public Visibility {
   }
   double epsilon() const override { return embree_.epsilon(); }
   double farDistance() const override { return embree_.farDistance(); }
-  uint64_t raysCast() const override { return queries_.load(std::memory_order_relaxed) + embree_.raysCast(); }
+  uint64_t raysCast() const override { return counts_.total(kQueries) + embree_.raysCast(); }
   VisibilityReport report() const override {
-    VisibilityReport r = gridReport("voxel", grid_, clear_.load(std::memory_order_relaxed),
-                                    blocked_.load(std::memory_order_relaxed));
-    r.shadow_queries = queries_.load(std::memory_order_relaxed);
+    VisibilityReport r = gridReport("voxel", grid_, counts_.total(kClear), counts_.total(kBlocked));
+    r.shadow_queries = counts_.total(kQueries);
     r.embree_rays = embree_.raysCast();
     return r;
   }
@@ -59,7 +58,8 @@ class VoxelVisibility final : public Visibility {
   EmbreeScene embree_;  // first hits only
   VoxelGrid grid_;
   double skip_;
-  mutable std::atomic<uint64_t> queries_{0}, clear_{0}, blocked_{0};
+  enum Counter { kQueries, kClear, kBlocked };
+  ThreadCounters<3> counts_;
 };
 
 // The grid answers what it is sure of, Embree the rest: the answers are Embree's.
@@ -71,10 +71,10 @@ class HybridVisibility final : public Visibility {
   bool occluded(const Vec3& a, const Vec3& b) const override {
     switch (grid_.classify(a, b)) {
       case VoxelGrid::Verdict::clear:
-        clear_.fetch_add(1, std::memory_order_relaxed);
+        counts_.add(kClear);
         return false;
       case VoxelGrid::Verdict::blocked:
-        blocked_.fetch_add(1, std::memory_order_relaxed);
+        counts_.add(kBlocked);
         return true;
       case VoxelGrid::Verdict::uncertain:
         break;
@@ -88,12 +88,11 @@ class HybridVisibility final : public Visibility {
   double epsilon() const override { return embree_.epsilon(); }
   double farDistance() const override { return embree_.farDistance(); }
   uint64_t raysCast() const override {
-    return clear_.load(std::memory_order_relaxed) + blocked_.load(std::memory_order_relaxed) + embree_.raysCast();
+    return counts_.total(kClear) + counts_.total(kBlocked) + embree_.raysCast();
   }
   VisibilityReport report() const override {
     const VisibilityReport e = embree_.report();
-    VisibilityReport r = gridReport("hybrid", grid_, clear_.load(std::memory_order_relaxed),
-                                    blocked_.load(std::memory_order_relaxed));
+    VisibilityReport r = gridReport("hybrid", grid_, counts_.total(kClear), counts_.total(kBlocked));
     r.shadow_queries = r.grid_clear + r.grid_blocked + e.shadow_queries;
     r.embree_rays = e.embree_rays;
     return r;
@@ -102,7 +101,8 @@ class HybridVisibility final : public Visibility {
  private:
   EmbreeScene embree_;
   VoxelGrid grid_;
-  mutable std::atomic<uint64_t> clear_{0}, blocked_{0};
+  enum Counter { kClear, kBlocked };
+  ThreadCounters<2> counts_;
 };
 
 }  // namespace

@@ -46,6 +46,16 @@ double formFactorOf(const Frame& frame, const Vec3& emitter_normal, const Pieces
 
 Vec3 surfacePoint(const Frame& frame, const Vec2& st) { return frame.point(st.x, st.y); }
 
+// `visit(d)` for each direction of a stratified cosine-weighted grid of per_axis² about n.
+template <class Visit>
+void forCosineGrid(const Vec3& n, int per_axis, Visit visit) {
+  Vec3 a, b;
+  orthonormalBasis(n, a, b);
+  for (int j = 0; j < per_axis; ++j)
+    for (int i = 0; i < per_axis; ++i)
+      visit(cosineDirection(a, b, n, (i + 0.5) / per_axis, 2.0 * std::numbers::pi * (j + 0.5) / per_axis));
+}
+
 }  // namespace
 
 std::vector<Rgb> ElementTexels::evaluate(uint32_t surface, std::span<const TexelSite> sites) const {
@@ -142,16 +152,11 @@ bool GatheredTexels::closedAt(const Vec3& x, const Vec3& n) const {
   const Vec3 origin = x + vis_.epsilon() * n;
   const auto first = vis_.intersect(origin, n, 0.0, vis_.farDistance());
   if (!first || !first->back) return false;
-  Vec3 a, b;
-  orthonormalBasis(n, a, b);
   int back = 0;
-  for (int j = 0; j < kClosureRaysPerAxis; ++j)
-    for (int i = 0; i < kClosureRaysPerAxis; ++i) {
-      const Vec3 d = cosineDirection(a, b, n, (i + 0.5) / kClosureRaysPerAxis,
-                                     2.0 * std::numbers::pi * (j + 0.5) / kClosureRaysPerAxis);
-      const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
-      back += hit && hit->back;
-    }
+  forCosineGrid(n, kClosureRaysPerAxis, [&](const Vec3& d) {
+    const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
+    back += hit && hit->back;
+  });
   return 2 * back >= kClosureRaysPerAxis * kClosureRaysPerAxis;
 }
 
@@ -221,26 +226,21 @@ GatheredTexels::LeafLight GatheredTexels::leafIndirect(uint32_t surface) const {
 // cosine-weighted ray's share of the irradiance is its b / N). Nothing reflected seen: the
 // uniform hemisphere's 2/3 n.
 glm::vec3 GatheredTexels::leafIndirectDirection(const Vec3& x, const Vec3& n) const {
-  Vec3 a, b;
-  orthonormalBasis(n, a, b);
   const Vec3 origin = x + vis_.epsilon() * n;
   Vec3 moment(0.0);
   double total = 0.0;
-  for (int j = 0; j < kIndirectRaysPerAxis; ++j)
-    for (int i = 0; i < kIndirectRaysPerAxis; ++i) {
-      const Vec3 d = cosineDirection(a, b, n, (i + 0.5) / kIndirectRaysPerAxis,
-                                     2.0 * std::numbers::pi * (j + 0.5) / kIndirectRaysPerAxis);
-      const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
-      if (!hit || hit->polygon >= solution_.surface_of.size()) continue;
-      const int32_t seen = solution_.surface_of[hit->polygon][hit->back ? 1 : 0];
-      if (seen < 0) continue;
-      const Vec2 st = glm::clamp(polygons_.at(hit->polygon).frame.local(hit->point), Vec2(0.0), Vec2(1.0));
-      const double reflected =
-          luminance(solution_.surfaces[seen].reflectance * solution_.irradianceAt(uint32_t(seen), st.x, st.y));
-      if (!(reflected > 0.0)) continue;
-      moment += reflected * d;
-      total += reflected;
-    }
+  forCosineGrid(n, kIndirectRaysPerAxis, [&](const Vec3& d) {
+    const auto hit = vis_.intersect(origin, d, 0.0, vis_.farDistance());
+    if (!hit || hit->polygon >= solution_.surface_of.size()) return;
+    const int32_t seen = solution_.surface_of[hit->polygon][hit->back ? 1 : 0];
+    if (seen < 0) return;
+    const Vec2 st = glm::clamp(polygons_.at(hit->polygon).frame.local(hit->point), Vec2(0.0), Vec2(1.0));
+    const double reflected =
+        luminance(solution_.surfaces[seen].reflectance * solution_.irradianceAt(uint32_t(seen), st.x, st.y));
+    if (!(reflected > 0.0)) return;
+    moment += reflected * d;
+    total += reflected;
+  });
   return glm::vec3(total > 0.0 ? moment / total : (2.0 / 3.0) * n);
 }
 
